@@ -1,0 +1,8 @@
+add_library(kcontact_bezier
+  src/bernstein_poly.cpp
+  src/nurbs_curve.cpp
+  src/nurbs_surface.cpp
+  src/rotation.cpp)
+add_library(kcontact::bezier ALIAS kcontact_bezier)
+target_include_directories(kcontact_bezier PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(kcontact_bezier PUBLIC kcontact::kernel)
