@@ -4,6 +4,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <ostream>
 #include <string>
 
 namespace kc {
@@ -119,6 +120,8 @@ double Rational::to_double_up() const { return to_double_rounded(q_, MPFR_RNDU);
 std::string Rational::str() const { return q_.get_str(10); }
 
 Rational abs(const Rational& a) { return a.sign() < 0 ? -a : a; }
+
+std::ostream& operator<<(std::ostream& os, const Rational& a) { return os << a.str(); }
 
 Rational binomial(int n, int k) {
   if (k < 0 || k > n) return Rational(0);

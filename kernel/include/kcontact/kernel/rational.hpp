@@ -4,6 +4,7 @@
 #include <gmpxx.h>
 
 #include <compare>
+#include <iosfwd>
 #include <string>
 #include <string_view>
 
@@ -61,6 +62,7 @@ class Rational {
 };
 
 Rational abs(const Rational& a);
+std::ostream& operator<<(std::ostream& os, const Rational& a);
 /// (n choose k) as an exact integer rational.
 Rational binomial(int n, int k);
 

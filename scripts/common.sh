@@ -1,0 +1,47 @@
+# Shared set-up for ./scripts/demo and ./scripts/test (sourced, not run).
+# Installs the Debian packages kcontact needs (only the missing ones), then configures and builds.
+set -euo pipefail
+
+KCONTACT_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+KCONTACT_JOBS="${KCONTACT_JOBS:-$(nproc)}"
+
+KCONTACT_PACKAGES=(
+  cmake make g++ pkg-config
+  clang libclang-rt-14-dev          # libFuzzer target and its sanitizers
+  libcgal-dev libgmp-dev libmpfr-dev libmpfi-dev libboost-dev
+  nlohmann-json3-dev libcli11-dev
+  libgtest-dev librapidcheck-dev libbenchmark-dev
+)
+
+kc_log() { printf '==> %s\n' "$*" >&2; }
+
+kc_install_packages() {
+  local missing=()
+  for p in "${KCONTACT_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if ((${#missing[@]})); then
+    kc_log "installing Debian packages: ${missing[*]}"
+    local sudo=()
+    [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+    "${sudo[@]}" apt-get update -q
+    DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+  fi
+}
+
+# kc_build DIR [cmake args...] -- [targets...]
+kc_build() {
+  local dir="$1"; shift
+  local cfg=() targets=()
+  while (($#)); do
+    if [ "$1" = "--" ]; then shift; targets=("$@"); break; fi
+    cfg+=("$1"); shift
+  done
+  kc_log "configuring $dir"
+  cmake -S "$KCONTACT_ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=Release "${cfg[@]}" >"$dir.configure.log" 2>&1 \
+    || { cat "$dir.configure.log" >&2; return 1; }
+  kc_log "building $dir (${KCONTACT_JOBS} jobs)"
+  local t=()
+  for x in "${targets[@]}"; do t+=(--target "$x"); done
+  cmake --build "$dir" -j "$KCONTACT_JOBS" "${t[@]}"
+}
