@@ -13,6 +13,12 @@ else()
   target_compile_options(kcontact_flags INTERFACE -Wall -Wextra)
 endif()
 
+# GCC 12 reports false -Wrestrict positives inside libstdc++'s std::string operator+ at -O2
+# (GCC bug 105329); they would break -Werror builds of ordinary string code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12 AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(kcontact_flags INTERFACE -Wno-restrict)
+endif()
+
 foreach(flag_var CMAKE_CXX_FLAGS CMAKE_CXX_FLAGS_RELEASE CMAKE_CXX_FLAGS_RELWITHDEBINFO)
   if("${${flag_var}}" MATCHES "-ffast-math|-Ofast")
     message(FATAL_ERROR "kcontact refuses ${flag_var}='${${flag_var}}': interval arithmetic needs IEEE rounding")

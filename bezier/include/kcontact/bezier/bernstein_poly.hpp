@@ -85,57 +85,90 @@ class BernsteinPoly {
   friend BernsteinPoly operator*(const BernsteinPoly& a, const BernsteinPoly& b) { return a.multiply(b); }
   BernsteinPoly scale(const T& c) const;
 
-  /// d p / d x_var in global coordinates (zero constant if p does not depend on var).
+  /// d p / d x_var in global coordinates (zero constant if p does not depend on var or has
+  /// degree 0 along it; otherwise the same axes with the degree along var lowered by one).
   BernsteinPoly derivative(int var) const;
 
-  /// p at a global point: x[var] for every var of p (x indexed by global unknown index).
+  /// p at a global point: x[var] for every var of p (x indexed by global unknown index;
+  /// DomainError if x is too short). Points outside the box are fine (extrapolation); an
+  /// interval x gives an enclosure of the values over it.
   T evaluate(const std::vector<T>& x) const;
-  /// p at local coordinates t_k in [0, 1], one per axis (de Casteljau).
+  /// p at local coordinates t_k (in [0, 1] on the box), one per axis (de Casteljau).
   T evaluate_local(const std::vector<T>& t) const;
 
   /// The same polynomial over the sub-box [lo, hi] of axis `var` (lo < hi, inside or outside the
   /// current domain: the polynomial identity holds everywhere). No-op if p does not depend on var.
   BernsteinPoly restrict_to(int var, const Rational& lo, const Rational& hi) const;
-  /// Splits axis `var` at the global parameter `at` (strictly inside the domain) into the pieces
-  /// over [lo, at] and [at, hi].
+  /// Splits axis `var` at the global parameter `at` (strictly inside the domain, else
+  /// DomainError) into the pieces over [lo, at] and [at, hi]. If p does not depend on var, both
+  /// pieces are p.
   std::pair<BernsteinPoly, BernsteinPoly> subdivide(int var, const Rational& at) const;
   /// Splits at local parameter tau in (0,1) of axis index `axis` (hot path of the solver).
   std::pair<BernsteinPoly, BernsteinPoly> subdivide_local(int axis, const Rational& tau) const;
+  /// The same, writing the pieces into `left` and `right` and reusing their storage (no
+  /// allocation when they already have this size: the solver's per-box buffers). Neither may be
+  /// *this. One de Casteljau pass along the axis over all fibres, in place in `right`.
+  void subdivide_local(int axis, const Rational& tau, BernsteinPoly& left, BernsteinPoly& right) const;
 
-  /// Raises the degree of axis `var` to new_degree (>= current); adds the axis (as a constant
-  /// along it) with domain [lo, hi] if p does not depend on var yet.
+  /// Raises the degree of axis `var` to new_degree (>= current, else DomainError); adds the axis
+  /// (as a constant along it) with domain [lo, hi] if p does not depend on var yet (the
+  /// two-argument form throws DomainError then; the four-argument form requires [lo, hi] to be
+  /// the axis' domain when p has it).
   BernsteinPoly elevate(int var, int new_degree) const;
   BernsteinPoly elevate(int var, int new_degree, const Rational& lo, const Rational& hi) const;
 
   /// Substitutes x_{old} = sum_j A[i][j] * y_{new_vars[j]} + b[i] for every axis i of p (rows of
   /// A follow axes()), giving a polynomial in new_vars over new_domains. Handles rotations and
-  /// shears of the variables, not just per-axis rescaling; the degree in each new variable is the
-  /// total degree of p.
+  /// shears of the variables, not just per-axis rescaling. The degree in y_j is the sum of the
+  /// degrees of the axes i with A[i][j] != 0 (at most the total degree of p); a new variable no
+  /// axis depends on is not an axis of the result (sparsity is kept). Throws DomainError on
+  /// mismatched sizes, duplicated new_vars or an empty domain.
   BernsteinPoly compose_affine(const std::vector<int>& new_vars,
                                const std::vector<std::pair<Rational, Rational>>& new_domains,
                                const std::vector<std::vector<Rational>>& A,
                                const std::vector<Rational>& b) const;
 
-  /// q with p = (x_var - c) * q, where c is the root to divide out (default 0). For exact T
-  /// throws DomainError if p is not divisible; for interval T if the remainder certainly is not
-  /// 0; for double if the remainder is not small relative to the coefficients.
+  /// q with p = (x_var - c) * q, where c is the root to divide out (default 0), anywhere on the
+  /// line (a domain endpoint, interior, or outside). For exact T throws DomainError if p is not
+  /// divisible; for interval T if the remainder certainly is not 0; for double if the remainder
+  /// exceeds 1e-9 times the coefficient scale. q keeps p's axes, the degree along var lowered by
+  /// one (an axis of degree 0 stays, as a constant axis); if p does not depend on var, or has
+  /// degree 0 along it, q is the zero constant (p must then be zero).
   BernsteinPoly divide_by_variable(int var, const Rational& c = Rational(0)) const;
 
-  /// Convex-hull enclosure of the values on the box (min / max of the coefficients).
+  /// Convex-hull enclosure of the values on the box (min / max of the coefficients). For
+  /// interval T, lo = [min of lower bounds, min of upper bounds] (the enclosure of the smallest
+  /// coefficient) and hi likewise; an invalid coefficient makes both invalid.
   Range<T> range() const;
-  /// Certified sign over the whole box: Positive if every coefficient is certainly > 0, etc.
+  /// Certified sign over the whole box: Positive if every coefficient is certainly > 0,
+  /// Negative likewise, Zero only if every coefficient is exactly 0, else Unknown.
   Sign3 sign() const;
+
+  /// The same polynomial without its degree-0 axes (which derivative and divide_by_variable keep).
+  BernsteinPoly without_constant_axes() const;
 
   /// The same polynomial with coefficients converted to U (outward for intervals).
   template <Scalar U>
   BernsteinPoly<U> cast() const;
 
  private:
+  struct Trusted {};  // axes already sorted and valid, sizes consistent: no checks
+  BernsteinPoly(Trusted, std::vector<BernsteinAxis> axes, std::vector<T> coefficients)
+      : axes_(std::move(axes)), coeffs_(std::move(coefficients)) {}
   BernsteinPoly combine(const BernsteinPoly& b, int sign) const;
   BernsteinPoly multiply(const BernsteinPoly& b) const;
   std::vector<BernsteinAxis> axes_;
   std::vector<T> coeffs_;
 };
+
+template <Scalar T>
+template <Scalar U>
+BernsteinPoly<U> BernsteinPoly<T>::cast() const {
+  std::vector<U> c;
+  c.reserve(coeffs_.size());
+  for (const T& v : coeffs_) c.push_back(convert_scalar<U, T>(v));
+  return BernsteinPoly<U>(axes_, std::move(c));
+}
 
 extern template class BernsteinPoly<double>;
 extern template class BernsteinPoly<Interval>;
