@@ -143,6 +143,11 @@ TEST(Rational, ParsesDecimalsExactly) {
   EXPECT_EQ(Rational::parse("-2.5E+2"), Rational(-250));
   EXPECT_EQ(Rational::parse("+3"), Rational(3));
   EXPECT_EQ(Rational::parse("6/4"), Rational(3, 2));
+  // Leading zeros are decimal, never octal.
+  EXPECT_EQ(Rational::parse("0.10"), Rational(1, 10));
+  EXPECT_EQ(Rational::parse("0.09"), Rational(9, 100));
+  EXPECT_EQ(Rational::parse("012"), Rational(12));
+  EXPECT_EQ(Rational::parse("1/010"), Rational(1, 10));
   for (const char* bad : {"", "abc", "1/0", "1.2.3", "1e", "--1", "1/-2", "0x10", "1e9999999"})
     EXPECT_THROW(Rational::parse(bad), kc::DomainError) << bad;
   EXPECT_THROW(Rational(std::numeric_limits<double>::quiet_NaN()), kc::DomainError);

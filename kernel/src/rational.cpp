@@ -53,7 +53,7 @@ Rational Rational::parse(std::string_view text) {
     std::string_view num = s.substr(0, slash), den = s.substr(slash + 1);
     std::string_view numd = (!num.empty() && (num[0] == '-' || num[0] == '+')) ? num.substr(1) : num;
     if (!all_digits(numd) || !all_digits(den)) throw bad("expected p/q with integers p, q");
-    mpz_class n{std::string(numd)}, d{std::string(den)};
+    mpz_class n(std::string(numd), 10), d(std::string(den), 10);  // base 10: a leading 0 is not octal
     if (d == 0) throw bad("zero denominator");
     if (!num.empty() && num[0] == '-') n = -n;
     mpq_class q(n, d);
@@ -90,7 +90,7 @@ Rational Rational::parse(std::string_view text) {
     digits = std::string(s);
   }
   if (exp10 > 100000 || exp10 < -100000) throw bad("exponent out of range");
-  mpz_class n(digits);
+  mpz_class n(digits, 10);
   if (neg) n = -n;
   mpq_class q;
   if (exp10 >= 0) {
