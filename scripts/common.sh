@@ -8,7 +8,7 @@ KCONTACT_JOBS="${KCONTACT_JOBS:-$(nproc)}"
 KCONTACT_PACKAGES=(
   cmake make g++ pkg-config
   clang libclang-rt-14-dev          # libFuzzer target and its sanitizers
-  libcgal-dev libgmp-dev libmpfr-dev libmpfi-dev libboost-dev
+  libcgal-dev libgmp-dev libmpfr-dev libmpfi-dev libboost-dev libeigen3-dev
   nlohmann-json3-dev libcli11-dev
   libgtest-dev librapidcheck-dev libbenchmark-dev
 )
