@@ -21,6 +21,7 @@ kcontact_test(kernel_tests kernel_test.cpp)
 kcontact_test(bernstein_tests bernstein_test.cpp)
 kcontact_test(nurbs_tests nurbs_test.cpp rotation_test.cpp)
 kcontact_test(scene_tests scene_test.cpp)
+target_link_libraries(scene_tests PRIVATE nlohmann_json::nlohmann_json)
 
 if(TARGET kcontact)
   # End-to-end: the executable on every shipped scene, and on bad input.
@@ -33,4 +34,37 @@ if(TARGET kcontact)
   endforeach()
   add_test(NAME cli.bad_input_fails COMMAND kcontact validate ${CMAKE_CURRENT_SOURCE_DIR}/data/bad/nonmonotone_knots.json)
   set_tests_properties(cli.bad_input_fails PROPERTIES WILL_FAIL TRUE LABELS "${KCONTACT_TEST_LABEL};cli")
+  # Exit codes (1 bad input with the one-line message on stderr, 2 usage) and --fix-orientation:
+  # the fixed scene it writes must validate.
+  set(bad ${CMAKE_CURRENT_SOURCE_DIR}/data/bad)
+  add_test(NAME cli.bad_input_exit_code COMMAND sh -c
+    "$<TARGET_FILE:kcontact> validate ${bad}/kink.json 2>err.txt; rc=$?; cat err.txt; test $rc -eq 1 && grep -q 'kink.json: obstacles\\[0\\].knots\\[3\\]: kink' err.txt")
+  add_test(NAME cli.usage_exit_code COMMAND sh -c "$<TARGET_FILE:kcontact> validate >/dev/null 2>&1; test $? -eq 2")
+  add_test(NAME cli.fix_orientation COMMAND sh -c
+    "$<TARGET_FILE:kcontact> validate ${bad}/clockwise_robot.json --fix-orientation -o fixed_orientation.json && $<TARGET_FILE:kcontact> validate fixed_orientation.json")
+  set_tests_properties(cli.bad_input_exit_code cli.usage_exit_code cli.fix_orientation PROPERTIES
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} LABELS "${KCONTACT_TEST_LABEL};cli")
+endif()
+
+kcontact_test(solver_tests solver_test.cpp)
+if(KCONTACT_CGAL_TESTS)
+  kcontact_test(solver_cgal_tests solver_cgal_test.cpp)
+  target_compile_definitions(solver_cgal_tests PRIVATE CGAL_USE_GMP CGAL_USE_MPFR CGAL_USE_MPFI)
+  target_link_libraries(solver_cgal_tests PRIVATE MPFI::MPFI)
+  # CGAL's algebraic kernel trips GCC 12's middle-end warnings inside its own headers.
+  target_compile_options(solver_cgal_tests PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-use-after-free -Wno-maybe-uninitialized>)
+endif()
+kcontact_test(system_io_tests system_io_test.cpp)
+target_link_libraries(system_io_tests PRIVATE nlohmann_json::nlohmann_json)
+
+if(TARGET kcontact)
+  # kcontact solve: the contract output, and a bad system's exit status.
+  add_test(NAME cli.solve_json COMMAND sh -c
+    "$<TARGET_FILE:kcontact> solve --json ${CMAKE_CURRENT_SOURCE_DIR}/data/systems/circle_line.json > solve.json && grep -q '\"format\": \"kcontact-roots/1\"' solve.json && grep -q '\"status\": \"certified-unique\"' solve.json")
+  add_test(NAME cli.solve_float_makes_no_claims COMMAND sh -c
+    "$<TARGET_FILE:kcontact> solve --json --kernel float ${CMAKE_CURRENT_SOURCE_DIR}/data/systems/circle_line.json > solve_float.json && grep -q '\"status\": \"unique\"' solve_float.json && ! grep -q certified-unique solve_float.json")
+  add_test(NAME cli.solve_bad_system COMMAND sh -c
+    "echo '{\"format\": \"kcontact-system/1\", \"unknowns\": []}' > bad_system.json; $<TARGET_FILE:kcontact> solve bad_system.json 2>err_solve.txt; rc=$?; cat err_solve.txt; test $rc -eq 1 && grep -q 'bad_system.json: unknowns: expected a non-empty array' err_solve.txt")
+  set_tests_properties(cli.solve_json cli.solve_float_makes_no_claims cli.solve_bad_system PROPERTIES
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} LABELS "${KCONTACT_TEST_LABEL};cli")
 endif()
