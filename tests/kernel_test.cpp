@@ -150,8 +150,8 @@ TEST(Rational, ParsesDecimalsExactly) {
   EXPECT_EQ(Rational::parse("1/010"), Rational(1, 10));
   for (const char* bad : {"", "abc", "1/0", "1.2.3", "1e", "--1", "1/-2", "0x10", "1e9999999"})
     EXPECT_THROW(Rational::parse(bad), kc::DomainError) << bad;
-  EXPECT_THROW(Rational(std::numeric_limits<double>::quiet_NaN()), kc::DomainError);
-  EXPECT_THROW(Rational(1, 0), kc::DomainError);
+  EXPECT_THROW(Rational{std::numeric_limits<double>::quiet_NaN()}, kc::DomainError);
+  EXPECT_THROW((Rational{1, 0}), kc::DomainError);
 }
 
 TEST(Interval, DivisionByZeroIsAnErrorStateThatPropagates) {

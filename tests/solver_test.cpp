@@ -60,8 +60,7 @@ bool exact_krawczyk_unique(const PolySystem<Rational>& sys, const std::vector<st
   std::vector<std::vector<RI>> J(n, std::vector<RI>(n, RI{Rational(0), Rational(0)}));
   std::vector<std::vector<double>> M(n, std::vector<double>(n, 0.0));
   for (int i = 0; i < n; ++i) {
-    P e = sys.equations[i];
-    for (const auto& a : e.axes()) e = e.restrict_to(a.var, z[a.var].first, z[a.var].second);
+    P e = sys.equations[i].restrict_to_box(z);
     fc[i] = e.evaluate(c);
     for (int j = 0; j < n; ++j) {
       if (!e.depends_on(j)) continue;

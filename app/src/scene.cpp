@@ -304,53 +304,11 @@ std::string type_of(const json& j) {
 /// ("0.1" is 1/10). nullopt for anything else. (Digits are always read in base 10: leading
 /// zeros are not an octal prefix.) The exponent must already be known to be small.
 std::optional<Rational> parse_exact_number(std::string_view s) {
-  auto digits = [](std::string_view d) {
-    return !d.empty() && std::all_of(d.begin(), d.end(), [](char c) { return c >= '0' && c <= '9'; });
-  };
-  auto integer = [](std::string_view d) { return mpz_class(std::string(d), 10); };
-  bool neg = false;
-  if (!s.empty() && (s[0] == '+' || s[0] == '-')) {
-    neg = s[0] == '-';
-    s.remove_prefix(1);
+  try {
+    return Rational::parse(s);
+  } catch (const DomainError&) {
+    return std::nullopt;
   }
-  mpq_class q;
-  if (const auto slash = s.find('/'); slash != std::string_view::npos) {
-    const std::string_view num = s.substr(0, slash), den = s.substr(slash + 1);
-    if (!digits(num) || !digits(den)) return std::nullopt;
-    const mpz_class d = integer(den);
-    if (d == 0) return std::nullopt;
-    q = mpq_class(integer(num), d);
-  } else {
-    long exp10 = 0;
-    if (const auto e = s.find_first_of("eE"); e != std::string_view::npos) {
-      std::string_view es = s.substr(e + 1);
-      bool eneg = false;
-      if (!es.empty() && (es[0] == '+' || es[0] == '-')) {
-        eneg = es[0] == '-';
-        es.remove_prefix(1);
-      }
-      if (!digits(es) || es.size() > 6) return std::nullopt;
-      exp10 = std::stol(std::string(es));
-      if (eneg) exp10 = -exp10;
-      s = s.substr(0, e);
-    }
-    std::string all;
-    if (const auto dot = s.find('.'); dot != std::string_view::npos) {
-      const std::string_view ip = s.substr(0, dot), fp = s.substr(dot + 1);
-      if ((ip.empty() && fp.empty()) || (!ip.empty() && !digits(ip)) || (!fp.empty() && !digits(fp))) return std::nullopt;
-      all = std::string(ip) + std::string(fp);
-      exp10 -= static_cast<long>(fp.size());
-    } else {
-      if (!digits(s)) return std::nullopt;
-      all = std::string(s);
-    }
-    mpz_class scale;
-    mpz_ui_pow_ui(scale.get_mpz_t(), 10, static_cast<unsigned long>(exp10 < 0 ? -exp10 : exp10));
-    q = exp10 >= 0 ? mpq_class(integer(all) * scale) : mpq_class(integer(all), scale);
-  }
-  q.canonicalize();
-  if (neg) q = -q;
-  return Rational(q);
 }
 
 const Rational& huge_bound() {

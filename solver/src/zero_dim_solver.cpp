@@ -388,11 +388,7 @@ class ZeroDimSolver {
   std::vector<BernsteinPoly<T>> restricted_equations(const RBox& z) const {
     std::vector<BernsteinPoly<T>> eqs;
     eqs.reserve(sys_.equations.size());
-    for (const auto& p : sys_.equations) {
-      BernsteinPoly<T> q = p;
-      for (const auto& a : p.axes()) q = q.restrict_to(a.var, z[a.var].first, z[a.var].second);
-      eqs.push_back(std::move(q));
-    }
+    for (const auto& p : sys_.equations) eqs.push_back(p.restrict_to_box(z));
     return eqs;
   }
 
@@ -565,8 +561,7 @@ class ZeroDimSolver {
       // Side-conditions on the tight box.
       Tribool conds_ok = Tribool::True;
       for (std::size_t c = 0; c < sys_.conditions.size(); ++c) {
-        BernsteinPoly<T> q = sys_.conditions[c].poly;
-        for (const auto& a : q.axes()) q = q.restrict_to(a.var, clipped[a.var].first, clipped[a.var].second);
+        BernsteinPoly<T> q = sys_.conditions[c].poly.restrict_to_box(clipped);
         Interval r = range_enclosure(q);
         int s = sys_.conditions[c].sign;
         if ((s > 0 && r.upper() <= 0) || (s < 0 && r.lower() >= 0)) return;  // violates: not a solution
@@ -756,8 +751,7 @@ void ZeroDimSolver<T>::polish_mpfr() {
       Eigen::MatrixXd M(n, n);
       for (int j = 0; j < n; ++j) xm[j] = MpfrInterval(x[j]);
       for (int i = 0; i < n && proved; ++i) {
-        BernsteinPoly<MpfrInterval> q = eqs[i];
-        for (const auto& a : q.axes()) q = q.restrict_to(a.var, z[a.var].first, z[a.var].second);
+        BernsteinPoly<MpfrInterval> q = eqs[i].restrict_to_box(z);
         fc[i] = q.evaluate(xm);
         for (int j = 0; j < n; ++j) {
           if (!q.depends_on(j)) continue;
