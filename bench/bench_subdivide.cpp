@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -131,8 +132,10 @@ class Sweep {
 };
 
 template <kc::Scalar T>
-void bench_sweep(benchmark::State& state, const Workload& w) {
+void bench_sweep(benchmark::State& state, const Workload& w, bool upward_scope = false) {
   kc::MpfrInterval::set_default_precision(kMpfrBits);
+  std::optional<kc::Interval::UpwardRounding> upward;  // the solver's fast path for intervals
+  if (upward_scope) upward.emplace();
   Sweep<T> sweep(w);
   long splits = 0;
   for (auto _ : state) {
@@ -179,7 +182,8 @@ int main(int argc, char** argv) {
                            kc::ScalarTraits<kc::MpfrInterval>::name, kc::ScalarTraits<Rational>::name};
   benchmark::AddCustomContext("host", host_name());
   benchmark::AddCustomContext("hardware_threads", std::to_string(std::thread::hardware_concurrency()));
-  benchmark::AddCustomContext("kernels", "float=double, interval=CGAL Interval_nt<true>, mpfr=MPFI, exact=GMP mpq");
+  benchmark::AddCustomContext("kernels", "float=double, interval=CGAL Interval_nt<true> (interval-upward: inside an "
+                                        "Interval::UpwardRounding scope, as the solver runs), mpfr=MPFI, exact=GMP mpq");
   benchmark::AddCustomContext("mpfr_precision_bits", std::to_string(kMpfrBits));
   benchmark::AddCustomContext("data_seed", std::to_string(kSeed));
   benchmark::AddCustomContext("workload", "one midpoint-subdivision sweep over all unknowns, 2^n leaves, sign() per leaf");
@@ -190,6 +194,8 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("subdivide/" + w.name + "/float").c_str(), [wp](benchmark::State& s) { bench_sweep<double>(s, *wp); })
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("subdivide/" + w.name + "/interval").c_str(), [wp](benchmark::State& s) { bench_sweep<kc::Interval>(s, *wp); })
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("subdivide/" + w.name + "/interval-upward").c_str(), [wp](benchmark::State& s) { bench_sweep<kc::Interval>(s, *wp, true); })
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("subdivide/" + w.name + "/mpfr").c_str(), [wp](benchmark::State& s) { bench_sweep<kc::MpfrInterval>(s, *wp); })
         ->Unit(benchmark::kMicrosecond);
@@ -207,7 +213,8 @@ int main(int argc, char** argv) {
   auto table = [&](const std::map<std::string, double>& t, const char* what) {
     std::printf("\nTime ratios to the float kernel (%s per sweep; host %s, mpfr %ld bits)\n", what, host_name().c_str(),
                 kMpfrBits);
-    std::printf("%-10s %12s %15s %12s %12s\n", "workload", "float [us]", "interval/float", "mpfr/float", "exact/float");
+    std::printf("%-10s %12s %15s %18s %12s %12s\n", "workload", "float [us]", "interval/float", "interval-up/float",
+                "mpfr/float", "exact/float");
     for (const auto& w : workloads) {
       auto get = [&](const char* kernel) {
         auto it = t.find("subdivide/" + w.name + "/" + kernel);
@@ -222,8 +229,8 @@ int main(int argc, char** argv) {
         std::snprintf(buf, sizeof buf, "%.1f", v / f);
         return std::string(buf);
       };
-      std::printf("%-10s %12.1f %15s %12s %12s\n", w.name.c_str(), f * 1e6, ratio(kernels[1]).c_str(),
-                  ratio(kernels[2]).c_str(), ratio(kernels[3]).c_str());
+      std::printf("%-10s %12.1f %15s %18s %12s %12s\n", w.name.c_str(), f * 1e6, ratio(kernels[1]).c_str(),
+                  ratio("interval-upward").c_str(), ratio(kernels[2]).c_str(), ratio(kernels[3]).c_str());
     }
   };
   table(reporter.real_times(), "real time");

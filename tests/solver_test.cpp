@@ -173,8 +173,19 @@ void expect_planted_found(const Planted& p, const kc::SolveResult& r, const std:
   ASSERT_EQ(r.roots.size(), p.roots.size()) << ctx;
   for (const auto& root : p.roots) {
     int hits = 0;
+    // Certified kernels: the exact root lies in the box. The float build makes no such claim:
+    // its boxes are matched by distance.
+    auto near = [&](const kc::RootBox& rb) {
+      if constexpr (kc::ScalarTraits<T>::certified) {
+        return box_contains(rb, root);
+      } else {
+        for (std::size_t j = 0; j < root.size(); ++j)
+          if (std::abs(rb.value[j] - root[j].to_double()) > 1e-10) return false;
+        return true;
+      }
+    };
     for (const auto& rb : r.roots)
-      if (box_contains(rb, root)) {
+      if (near(rb)) {
         ++hits;
         EXPECT_EQ(rb.status, want) << ctx << " " << rb.reason;
         for (std::size_t j = 0; j < root.size(); ++j) EXPECT_NEAR(rb.value[j], root[j].to_double(), 1e-12) << ctx;

@@ -193,7 +193,8 @@ std::string roots_to_json(const PolySystem<Rational>& sys, const SolveResult& r,
   const auto& s = r.stats;
   out["stats"] = {{"boxes", s.boxes},
                   {"excluded", {{"range", s.excluded_range}, {"condition", s.excluded_condition},
-                                {"krawczyk", s.excluded_krawczyk}, {"clipping", s.excluded_clipping}}},
+                                {"krawczyk", s.excluded_krawczyk}, {"preconditioned", s.excluded_preconditioned},
+                                {"clipping", s.excluded_clipping}}},
                   {"reductions", s.reductions},
                   {"max_depth", s.max_depth},
                   {"seconds", s.seconds}};
@@ -222,7 +223,7 @@ std::string roots_to_text(const PolySystem<Rational>& sys, const SolveResult& r,
   }
   const auto& s = r.stats;
   os << "boxes " << s.boxes << ", excluded: range " << s.excluded_range << ", condition " << s.excluded_condition
-     << ", krawczyk " << s.excluded_krawczyk << ", clipping " << s.excluded_clipping << "; max depth " << s.max_depth << "; ";
+     << ", krawczyk " << s.excluded_krawczyk << ", preconditioned " << s.excluded_preconditioned << ", clipping " << s.excluded_clipping << "; max depth " << s.max_depth << "; ";
   os.precision(3);
   os << s.seconds << " s\n";
   return os.str();

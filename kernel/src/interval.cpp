@@ -1,10 +1,23 @@
 #include "kcontact/kernel/interval.hpp"
 
+#include <cfenv>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
 namespace kc {
+
+thread_local int Interval::upward_depth_ = 0;
+
+Interval::UpwardRounding::UpwardRounding() : saved_mode_(std::fegetround()) {
+  std::fesetround(FE_UPWARD);
+  ++upward_depth_;
+}
+
+Interval::UpwardRounding::~UpwardRounding() {
+  --upward_depth_;
+  std::fesetround(saved_mode_);
+}
 
 Interval::Interval(double d) : v_(std::isnan(d) ? 0.0 : d), valid_(!std::isnan(d)) {}
 

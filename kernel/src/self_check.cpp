@@ -53,6 +53,16 @@ SelfCheckReport run_self_check() {
   double d = xx * xx - yy;
   if (d != 0.0) fail("floating-point contraction (FMA) is enabled: build with -ffp-contract=off");
 
+  {
+    // The fast path used inside Interval::UpwardRounding scopes (the solver's).
+    Interval::UpwardRounding up;
+    Interval t3 = Interval(one) / Interval(three);
+    if (!t3.contains(Rational(1, 3)) || !(t3.lower() < t3.upper())) fail("1/3 is not enclosed inside an UpwardRounding scope");
+    Interval n3 = Interval(-one) / Interval(three) - Interval(tenth) * Interval(three);
+    if (!n3.contains(Rational(-1, 3) - Rational(tenth) * Rational(3))) fail("-1/3 - 0.1*3 is not enclosed inside an UpwardRounding scope");
+  }
+  if (std::fegetround() != FE_TONEAREST) fail("an UpwardRounding scope did not restore round-to-nearest");
+
   Interval z = Interval(one) / Interval(-1.0, 1.0);
   if (z.is_valid()) fail("division by an interval containing zero did not give the invalid state");
 

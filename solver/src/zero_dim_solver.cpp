@@ -84,6 +84,7 @@ enum class KrawczykOutcome { NoRoot, Unique, Contracted, Failed };
 struct KrawczykResult {
   KrawczykOutcome outcome = KrawczykOutcome::Failed;
   std::vector<Interval> k;  // K(X)
+  Eigen::MatrixXd Y;        // the preconditioner used (approximate inverse Jacobian at the centre)
 };
 
 /// The Krawczyk operator K(X) = c - Y f(c) + (I - Y J(X)) (X - c), with Y ~ J(c)^-1 in double.
@@ -114,6 +115,7 @@ KrawczykResult krawczyk(const std::vector<BernsteinPoly<T>>& eqs, const RBox& bo
   if (!lu.isInvertible()) return res;
   Eigen::MatrixXd Y = lu.inverse();
   if (!Y.allFinite()) return res;
+  res.Y = Y;
   res.k.resize(n);
   bool inside = true;
   for (int j = 0; j < n; ++j) {
@@ -217,6 +219,11 @@ class ZeroDimSolver {
                         " equations, " + std::to_string(sys_.box.size()) + " unknowns)");
     start_ = Clock::now();
     result_.certified_kernel = ScalarTraits<T>::certified;
+    // Double intervals: keep the FPU rounding upward for the whole solve instead of switching it
+    // in every operation. Plain double arithmetic in the solver only builds approximations (the
+    // preconditioner, centres, split points), for which the rounding direction does not matter.
+    std::optional<Interval::UpwardRounding> upward;
+    if constexpr (std::same_as<T, Interval>) upward.emplace();
     std::vector<Node<T>> stack;
     stack.push_back(Node<T>{sys_.box, sys_.equations, {}, 0});
     for (const auto& c : sys_.conditions) stack.back().conds.push_back(c.poly);
@@ -328,6 +335,7 @@ class ZeroDimSolver {
           kbox = kr.k;
           return true;
         }
+        if (kr.Y.size() > 0 && preconditioned_exclusion(nd, kr.Y)) return false;
         if (kr.outcome == KrawczykOutcome::Contracted) {
           kbox = kr.k;
           bool kshrunk = false;
@@ -354,6 +362,35 @@ class ZeroDimSolver {
     }
     return true;
   }
+
+  /// Bernstein range (and clipping) of the preconditioned system g = Y f, Y ~ J(c)^-1: every
+  /// root of f is a root of each g_i, so a g_i whose range excludes 0 proves the box empty.
+  /// Near a simple root g ~ x - x*, so this excludes neighbouring boxes that the ranges of the
+  /// f_i alone cannot. Skipped when a combination would be too large (sparse systems whose
+  /// rows together depend on many unknowns: there Krawczyk does this job).
+  bool preconditioned_exclusion(const Node<T>& nd, const Eigen::MatrixXd& Y) {
+    const int n = sys_.num_unknowns();
+    std::vector<int> degree(n, -1);
+    for (const auto& p : nd.eqs)
+      for (const auto& a : p.axes()) degree[a.var] = std::max(degree[a.var], a.degree);
+    double size = 1;
+    for (int d : degree) size *= d < 0 ? 1.0 : double(d + 1);
+    if (size > kMaxPreconditionedSize || n < 2) return false;
+    for (int i = 0; i < n; ++i) {
+      BernsteinPoly<T> g;
+      for (int j = 0; j < n; ++j) {
+        if (Y(i, j) == 0) continue;
+        g = g + nd.eqs[j].scale(from_double<T>(Y(i, j)));
+      }
+      Interval r = range_enclosure(g);
+      if (r.lower() > 0 || r.upper() < 0) {
+        ++result_.stats.excluded_preconditioned;
+        return true;
+      }
+    }
+    return false;
+  }
+  static constexpr double kMaxPreconditionedSize = 4096;
 
   /// Tries to prove a unique root in an inflated box around the contracted region (roots on a
   /// face of the box, or on a split plane, can never satisfy K(X) inside int(X) for X itself).

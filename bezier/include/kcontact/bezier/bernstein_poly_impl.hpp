@@ -749,6 +749,26 @@ BernsteinPoly<T> BernsteinPoly<T>::restrict_to(int var, const Rational& lo, cons
   axes[ku].lo = lo;
   axes[ku].hi = hi;
   if (ax.degree == 0 || (lo == ax.lo && hi == ax.hi)) return BernsteinPoly(Trusted{}, std::move(axes), coeffs_);
+  if constexpr (!std::same_as<T, Rational>) {
+    // A sub-interval of the domain: two de Casteljau steps in T (the solver's hot path). The
+    // exact change-of-basis matrix below is kept for extrapolation and for the exact kernel.
+    if (ax.lo <= lo && hi <= ax.hi) {
+      BernsteinPoly left, right;
+      const BernsteinPoly* cur = this;
+      BernsteinPoly tail;
+      if (ax.lo < lo) {
+        subdivide_local(k, (lo - ax.lo) / (ax.hi - ax.lo), left, right);
+        tail = std::move(right);
+        cur = &tail;
+      }
+      if (hi < ax.hi) {
+        const BernsteinAxis& cx = cur->axes_[ku];
+        cur->subdivide_local(k, (hi - cx.lo) / (cx.hi - cx.lo), left, right);
+        return left;
+      }
+      return *cur;
+    }
+  }
   const Rational w = ax.hi - ax.lo;
   auto m = bd::to_map<T>(bd::restriction_matrix(ax.degree, (lo - ax.lo) / w, (hi - ax.lo) / w));
   std::vector<T> c = bd::apply_along_axis(coeffs_, bd::outer_of(axes_, ku), bd::inner_of(axes_, ku), m);

@@ -14,8 +14,26 @@ namespace kc {
 
 class Interval {
   using Base = CGAL::Interval_nt<true>;
+  using Fast = CGAL::Interval_nt<false>;  // assumes the FPU already rounds upward
 
  public:
+  /// While an UpwardRounding object lives on this thread, the FPU rounds towards +inf and the
+  /// interval operations skip CGAL's per-operation switch of the rounding mode (several times
+  /// faster). Double arithmetic outside Interval is then rounded upward too: use it only around
+  /// code whose plain double computations are approximations (the solver's), never around
+  /// formatting or code that relies on round-to-nearest.
+  class UpwardRounding {
+   public:
+    UpwardRounding();
+    ~UpwardRounding();
+    UpwardRounding(const UpwardRounding&) = delete;
+    UpwardRounding& operator=(const UpwardRounding&) = delete;
+
+   private:
+    int saved_mode_;
+  };
+  static bool upward_mode() { return upward_depth_ > 0; }
+
   Interval() : v_(0.0) {}
   Interval(int v) : v_(static_cast<double>(v)) {}  // NOLINT(google-explicit-constructor): exact
   explicit Interval(double d);                      // point interval; invalid if d is NaN
@@ -41,11 +59,21 @@ class Interval {
   Interval& operator-=(const Interval& o) { return *this = *this - o; }
   Interval& operator*=(const Interval& o) { return *this = *this * o; }
   Interval& operator/=(const Interval& o) { return *this = *this / o; }
-  friend Interval operator+(const Interval& a, const Interval& b) { return wrap(a.v_ + b.v_, a.valid_ && b.valid_); }
-  friend Interval operator-(const Interval& a, const Interval& b) { return wrap(a.v_ - b.v_, a.valid_ && b.valid_); }
-  friend Interval operator*(const Interval& a, const Interval& b) { return wrap(a.v_ * b.v_, a.valid_ && b.valid_); }
+  friend Interval operator+(const Interval& a, const Interval& b) {
+    if (upward_depth_ > 0) return wrap(slow(fast(a.v_) + fast(b.v_)), a.valid_ && b.valid_);
+    return wrap(a.v_ + b.v_, a.valid_ && b.valid_);
+  }
+  friend Interval operator-(const Interval& a, const Interval& b) {
+    if (upward_depth_ > 0) return wrap(slow(fast(a.v_) - fast(b.v_)), a.valid_ && b.valid_);
+    return wrap(a.v_ - b.v_, a.valid_ && b.valid_);
+  }
+  friend Interval operator*(const Interval& a, const Interval& b) {
+    if (upward_depth_ > 0) return wrap(slow(fast(a.v_) * fast(b.v_)), a.valid_ && b.valid_);
+    return wrap(a.v_ * b.v_, a.valid_ && b.valid_);
+  }
   friend Interval operator/(const Interval& a, const Interval& b) {
     if (!a.valid_ || !b.valid_ || b.contains_zero()) return invalid();
+    if (upward_depth_ > 0) return wrap(slow(fast(a.v_) / fast(b.v_)), true);
     return wrap(a.v_ / b.v_, true);
   }
 
@@ -61,6 +89,9 @@ class Interval {
 
  private:
   Interval(Base v, bool valid) : v_(v), valid_(valid) {}
+  static Fast fast(const Base& v) { return Fast(v.inf(), v.sup()); }
+  static Base slow(const Fast& f) { return Base(f.inf(), f.sup()); }
+  static thread_local int upward_depth_;
   static Interval wrap(Base v, bool valid) { return Interval(v, valid && !(v.inf() != v.inf()) && !(v.sup() != v.sup())); }
   Base v_;
   bool valid_ = true;

@@ -26,7 +26,7 @@ struct SolverOptions {
   int max_depth = 200;               ///< subdivision levels
   std::size_t max_boxes = 2'000'000; ///< boxes examined before a Budget stop
   double time_limit_seconds = 0;     ///< 0: none
-  bool precondition = true;          ///< Krawczyk / preconditioned exclusion and contraction
+  bool precondition = true;          ///< Krawczyk test and contraction, Bernstein range of Y f (Y ~ J(c)^-1)
   bool domain_reduction = true;      ///< projected-polyhedron (Bezier) clipping per axis
   int polish_bits = 0;               ///< >= 100: also polish certified roots in MPFR at this precision
   bool progress = false;             ///< progress line on stderr
@@ -50,7 +50,8 @@ struct SolveStats {
   std::size_t boxes = 0;                 ///< boxes examined
   std::size_t excluded_range = 0;        ///< by the Bernstein range of an equation
   std::size_t excluded_condition = 0;    ///< by a side-condition
-  std::size_t excluded_krawczyk = 0;     ///< by the preconditioned (Krawczyk) test
+  std::size_t excluded_krawczyk = 0;     ///< by the Krawczyk test (K(X) misses X)
+  std::size_t excluded_preconditioned = 0;  ///< by the Bernstein range of the preconditioned system Y f
   std::size_t excluded_clipping = 0;     ///< by projected-polyhedron clipping
   std::size_t reductions = 0;            ///< boxes shrunk by contraction / clipping
   std::size_t certified = 0;
