@@ -388,3 +388,25 @@ TEST(ZeroDimSolver, MpfrPolishUsesTheExactEquations) {
   // 1/sqrt(5) to 60 digits
   EXPECT_EQ(r.roots[0].value_mpfr[0].substr(0, 60), std::string("0.4472135954999579392818347337462552470881236719223051448541"));
 }
+
+TEST(ZeroDimSolver, DependentEquationsStopOnTheBudgetAndCoverTheCurve) {
+  // f2 = 2 f1: the solution set is a circle, not points. The solver must stop (budget), cover
+  // the circle with unresolved boxes, and never claim a root.
+  PolySystem<Rational> sys = unit_box(2, Rational(-2), Rational(2));
+  P x = var(0, sys), y = var(1, sys);
+  P f = x * x + y * y - cst(Rational(1));
+  sys.equations = {f, f.scale(Rational(2))};
+  kc::SolverOptions opt;
+  opt.max_boxes = 5000;
+  kc::SolveResult r = kc::solve_zero_dim(sys.cast<kc::Interval>(), opt);
+  EXPECT_EQ(r.status, kc::SolveStatus::Budget);
+  for (const auto& rb : r.roots) EXPECT_EQ(rb.status, RootStatus::Unresolved);
+  for (const auto& p : std::vector<std::vector<Rational>>{{Rational(1), Rational(0)}, {Rational(-3, 5), Rational(4, 5)}}) {
+    bool covered = false;
+    for (const auto& rb : r.roots) covered = covered || box_contains(rb, p);
+    EXPECT_TRUE(covered);
+  }
+  // An equation that vanishes identically is refused up front.
+  sys.equations = {f, cst(Rational(0))};
+  EXPECT_THROW(kc::solve_zero_dim(sys), kc::DomainError);
+}

@@ -217,6 +217,13 @@ class ZeroDimSolver {
     if (sys_.equations.size() != sys_.box.size())
       throw DomainError("solve_zero_dim needs as many equations as unknowns (" + std::to_string(sys_.equations.size()) +
                         " equations, " + std::to_string(sys_.box.size()) + " unknowns)");
+    for (std::size_t k = 0; k < sys_.equations.size(); ++k) {
+      bool zero = true;
+      for (const auto& c : sys_.equations[k].coefficients()) zero = zero && sign_of(c) == Sign3::Zero;
+      if (zero)
+        throw DomainError("equation " + std::to_string(k) +
+                          " is identically zero: the solution set is not zero-dimensional");
+    }
     start_ = Clock::now();
     result_.certified_kernel = ScalarTraits<T>::certified;
     // Double intervals: keep the FPU rounding upward for the whole solve instead of switching it
@@ -629,11 +636,20 @@ class ZeroDimSolver {
     // Unique boxes are merged with unique boxes, unresolved with unresolved: an unresolved box
     // next to a proved root may share that root (on their common face) but is kept, since it
     // may hold others.
+    // Sweep along the first unknown (sorted by lower bound) so that many boxes (a budget stop, a
+    // solution set that is not zero-dimensional) do not make this quadratic.
     auto unresolved = [&](std::size_t a) { return roots[a].status == RootStatus::Unresolved; };
-    for (std::size_t a = 0; a < roots.size(); ++a)
-      for (std::size_t b = a + 1; b < roots.size(); ++b)
+    std::vector<std::size_t> order(roots.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return roots[a].box[0][0] < roots[b].box[0][0]; });
+    for (std::size_t ia = 0; ia < order.size(); ++ia) {
+      const std::size_t a = order[ia];
+      for (std::size_t ib = ia + 1; ib < order.size() && roots[order[ib]].box[0][0] <= roots[a].box[0][1]; ++ib) {
+        const std::size_t b = order[ib];
         if (unresolved(a) == unresolved(b) && boxes_intersect(roots[a].box, roots[b].box))
           parent[find(static_cast<int>(a))] = find(static_cast<int>(b));
+      }
+    }
     std::vector<std::vector<int>> groups(roots.size());
     for (std::size_t a = 0; a < roots.size(); ++a) groups[find(static_cast<int>(a))].push_back(static_cast<int>(a));
     std::vector<RootBox> out;
@@ -692,7 +708,9 @@ class ZeroDimSolver {
       rb.value.resize(n);
       for (int j = 0; j < n; ++j) rb.value[j] = 0.5 * (hull[j][0] + hull[j][1]);
       rb.status = RootStatus::Unresolved;
-      rb.reason = "cluster of " + std::to_string(g.size()) + " touching boxes (multiple or tangential root?)";
+      rb.reason = "cluster of " + std::to_string(g.size()) + " touching boxes (" +
+                  (g.size() > 256 ? "a solution set that is not zero-dimensional, or a multiple root"
+                                  : "a multiple or tangential root, or roots closer than the tolerance") + ")";
       rb.residual = residual(rb.value);
       out.push_back(std::move(rb));
     }

@@ -24,7 +24,7 @@ namespace kc {
 struct SolverOptions {
   double tolerance = 1e-10;          ///< a box narrower than this in every unknown is not split further
   int max_depth = 200;               ///< subdivision levels
-  std::size_t max_boxes = 2'000'000; ///< boxes examined before a Budget stop
+  std::size_t max_boxes = 200'000;   ///< boxes examined before a Budget stop
   double time_limit_seconds = 0;     ///< 0: none
   bool precondition = true;          ///< Krawczyk test and contraction, Bernstein range of Y f (Y ~ J(c)^-1)
   bool domain_reduction = true;      ///< projected-polyhedron (Bezier) clipping per axis
