@@ -13,6 +13,9 @@ namespace {
 
 using json = nlohmann::json;
 
+// Values beyond this would overflow the constraint arithmetic (products of several of them).
+const Rational kSystemMaxMagnitude = Rational::parse("1e150");
+
 struct Reader {
   std::string file;
   [[noreturn]] void fail(const std::string& path, const std::string& msg) const { throw SceneError(file, path, msg); }
@@ -69,7 +72,7 @@ PolySystem<Rational> parse_system(const std::string& text, const std::string& na
     if (!iv.is_array() || iv.size() != 2) rd.fail(p + ".interval", "expected [lo, hi]");
     Rational lo = rd.rational(iv[0], p + ".interval[0]"), hi = rd.rational(iv[1], p + ".interval[1]");
     if (!(lo < hi)) rd.fail(p + ".interval", "empty interval: lo = " + lo.str() + " is not below hi = " + hi.str());
-    if (abs(lo) > Rational(1e150) || abs(hi) > Rational(1e150)) rd.fail(p + ".interval", "bounds beyond 1e150");
+    if (abs(lo) > kSystemMaxMagnitude || abs(hi) > kSystemMaxMagnitude) rd.fail(p + ".interval", "bounds beyond 1e150");
     index[n] = static_cast<int>(i);
     sys.names.push_back(n);
     sys.box.push_back({lo, hi});
@@ -107,7 +110,7 @@ PolySystem<Rational> parse_system(const std::string& text, const std::string& na
         rd.fail(mp + "[0]", "expected an array of exponents or an object {name: exponent}");
       }
       Rational c = rd.rational(mons[m][1], mp + "[1]");
-      if (abs(c) > Rational(1e150)) rd.fail(mp + "[1]", "coefficient beyond 1e150");
+      if (abs(c) > kSystemMaxMagnitude) rd.fail(mp + "[1]", "coefficient beyond 1e150");
       for (int k = 0; k < nvar; ++k) used[k] = std::max(used[k], ex[k]);
       exps.push_back(std::move(ex));
       coefs.push_back(std::move(c));

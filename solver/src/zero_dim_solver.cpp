@@ -523,7 +523,15 @@ class ZeroDimSolver {
     result_.roots.push_back(std::move(rb));
   }
 
+  /// max_i |f_i(x)|: exact when the exact equations are known, else an upper bound from T.
   double residual(const std::vector<double>& x) const {
+    if (sys_.exact_equations) {
+      std::vector<Rational> xr(x.size());
+      for (std::size_t j = 0; j < x.size(); ++j) xr[j] = Rational(x[j]);
+      Rational r(0);
+      for (const auto& e : *sys_.exact_equations) r = std::max(r, abs(e.evaluate(xr)));
+      return r.to_double_up();
+    }
     std::vector<T> xt(x.size());
     for (std::size_t j = 0; j < x.size(); ++j) xt[j] = from_double<T>(x[j]);
     double r = 0;
@@ -532,6 +540,46 @@ class ZeroDimSolver {
       r = std::max(r, std::max(std::abs(v.lower()), std::abs(v.upper())));
     }
     return r;
+  }
+
+  /// Newton steps in double from the box centre, kept only while they stay in the (proved) box
+  /// and lower the residual: the reported value, not the proof.
+  void polish_double(RootBox& rb, const RBox& box) const {
+    const int n = sys_.num_unknowns();
+    std::vector<double> x = rb.value;
+    double res = residual(x);
+    for (int it = 0; it < 3 && res > 0; ++it) {
+      std::vector<T> xt(n);
+      for (int j = 0; j < n; ++j) xt[j] = from_double<T>(x[j]);
+      Eigen::MatrixXd J(n, n);
+      Eigen::VectorXd f(n);
+      for (int i = 0; i < n; ++i) {
+        if (sys_.exact_equations) {
+          const std::vector<Rational> xr(x.begin(), x.end());
+          f(i) = (*sys_.exact_equations)[i].evaluate(xr).to_double();
+        } else {
+          f(i) = to_double_of(sys_.equations[i].evaluate(xt));
+        }
+        for (int j = 0; j < n; ++j)
+          J(i, j) = sys_.equations[i].depends_on(j) ? to_double_of(sys_.equations[i].derivative(j).evaluate(xt)) : 0.0;
+      }
+      Eigen::FullPivLU<Eigen::MatrixXd> lu(J);
+      if (!lu.isInvertible()) break;
+      Eigen::VectorXd dx = lu.solve(f);
+      std::vector<double> y(n);
+      bool inside = true;
+      for (int j = 0; j < n; ++j) {
+        y[j] = x[j] - dx(j);
+        inside = inside && std::isfinite(y[j]) && Rational(box[j].first.to_double_up()) <= Rational(y[j]) &&
+                 Rational(y[j]) <= Rational(box[j].second.to_double_down());
+      }
+      if (!inside) break;
+      double ry = residual(y);
+      if (!(ry < res)) break;
+      x = y;
+      res = ry;
+    }
+    rb.value = x;
   }
 
   /// A proved unique root of the box `z` (it lies in `k`): checks it against the system's domain
@@ -618,6 +666,7 @@ class ZeroDimSolver {
         rb.reason = "a unique root of the equations on the boundary of a side-condition";
       }
     }
+    polish_double(rb, clipped);
     rb.residual = residual(rb.value);
     result_.roots.push_back(std::move(rb));
     ++result_.stats.certified;
