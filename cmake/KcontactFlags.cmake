@@ -20,7 +20,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_G
 endif()
 
 foreach(flag_var CMAKE_CXX_FLAGS CMAKE_CXX_FLAGS_RELEASE CMAKE_CXX_FLAGS_RELWITHDEBINFO)
-  if("${${flag_var}}" MATCHES "-ffast-math|-Ofast")
+  if("${${flag_var}}" MATCHES "-ffast-math|-Ofast")  # refuse: see the FATAL_ERROR below
     message(FATAL_ERROR "kcontact refuses ${flag_var}='${${flag_var}}': interval arithmetic needs IEEE rounding")
   endif()
 endforeach()
