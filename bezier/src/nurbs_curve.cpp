@@ -560,7 +560,10 @@ std::array<T, 3> NurbsCurve::evaluate_homogeneous_as(const T& u) const {
       result = h;
       first = false;
     } else {
-      for (int c = 0; c < 3; ++c) result[c] = ScalarTraits<T>::hull(result[c], h[c]);
+      // Only interval parameters meet several spans (double and Rational take exactly one).
+      if constexpr (IntervalScalar<T>) {
+        for (int c = 0; c < 3; ++c) result[c] = hull(result[c], h[c]);
+      }
     }
   }
   return result;

@@ -19,12 +19,6 @@
 
 namespace kc {
 
-std::string ScalarTraits<double>::str(double a) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", a);
-  return buf;
-}
-
 SelfCheckReport run_self_check() {
   SelfCheckReport r;
   auto fail = [&](const std::string& what) {

@@ -580,6 +580,7 @@ class ZeroDimSolver {
       res = ry;
     }
     rb.value = x;
+    rb.residual = res;
   }
 
   /// A proved unique root of the box `z` (it lies in `k`): checks it against the system's domain
@@ -666,8 +667,7 @@ class ZeroDimSolver {
         rb.reason = "a unique root of the equations on the boundary of a side-condition";
       }
     }
-    polish_double(rb, clipped);
-    rb.residual = residual(rb.value);
+    polish_double(rb, clipped);  // also sets rb.residual
     result_.roots.push_back(std::move(rb));
     ++result_.stats.certified;
   }

@@ -32,7 +32,6 @@ class Interval {
    private:
     int saved_mode_;
   };
-  static bool upward_mode() { return upward_depth_ > 0; }
 
   Interval() : v_(0.0) {}
   Interval(int v) : v_(static_cast<double>(v)) {}  // NOLINT(google-explicit-constructor): exact

@@ -10,8 +10,10 @@
 // Guarantees for certified types: every arithmetic result encloses the exact result of the
 // operation applied to any points of the operands; sign()/lt()/le() answer True or False only
 // when that holds for every point. For double the answers are just the float answers.
+// hull() (convex hull of two enclosures) exists for the interval types only.
 #include <cmath>
 #include <concepts>
+#include <cstdio>
 #include <string>
 
 #include "kcontact/kernel/interval.hpp"
@@ -44,8 +46,11 @@ struct ScalarTraits<double> {
   static Tribool lt(double a, double b) { return (std::isnan(a) || std::isnan(b)) ? Tribool::Unknown : to_tribool(a < b); }
   static Tribool le(double a, double b) { return (std::isnan(a) || std::isnan(b)) ? Tribool::Unknown : to_tribool(a <= b); }
   static bool contains(double a, const Rational& q) { return Rational(a) == q; }
-  static double hull(double a, double b) { return 0.5 * (a + b); }  // no enclosure in the float build
-  static std::string str(double a);
+  static std::string str(double a) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", a);
+    return buf;
+  }
 };
 
 template <>
@@ -113,7 +118,6 @@ struct ScalarTraits<Rational> {
   static Tribool lt(const Rational& a, const Rational& b) { return to_tribool(a < b); }
   static Tribool le(const Rational& a, const Rational& b) { return to_tribool(a <= b); }
   static bool contains(const Rational& a, const Rational& q) { return a == q; }
-  static Rational hull(const Rational& a, const Rational& b) { return (a + b) / Rational(2); }  // not an enclosure
   static std::string str(const Rational& a) { return a.str(); }
 };
 
