@@ -47,12 +47,18 @@ if(TARGET kcontact)
 endif()
 
 kcontact_test(solver_tests solver_test.cpp)
+kcontact_test(curve_solver_tests curve_solver_test.cpp)
 if(KCONTACT_CGAL_TESTS)
   kcontact_test(solver_cgal_tests solver_cgal_test.cpp)
   target_compile_definitions(solver_cgal_tests PRIVATE CGAL_USE_GMP CGAL_USE_MPFR CGAL_USE_MPFI)
   target_link_libraries(solver_cgal_tests PRIVATE MPFI::MPFI)
   # CGAL's algebraic kernel trips GCC 12's middle-end warnings inside its own headers.
   target_compile_options(solver_cgal_tests PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-use-after-free -Wno-maybe-uninitialized>)
+  # Curve topology against CGAL's curve analysis (Curve_analysis_2): the same CGAL setup.
+  kcontact_test(curve_cgal_tests curve_cgal_test.cpp)
+  target_compile_definitions(curve_cgal_tests PRIVATE CGAL_USE_GMP CGAL_USE_MPFR CGAL_USE_MPFI)
+  target_link_libraries(curve_cgal_tests PRIVATE MPFI::MPFI)
+  target_compile_options(curve_cgal_tests PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-use-after-free -Wno-maybe-uninitialized>)
 endif()
 kcontact_test(system_io_tests system_io_test.cpp)
 target_link_libraries(system_io_tests PRIVATE nlohmann_json::nlohmann_json)
@@ -66,5 +72,25 @@ if(TARGET kcontact)
   add_test(NAME cli.solve_bad_system COMMAND sh -c
     "echo '{\"format\": \"kcontact-system/1\", \"unknowns\": []}' > bad_system.json; $<TARGET_FILE:kcontact> solve bad_system.json 2>err_solve.txt; rc=$?; cat err_solve.txt; test $rc -eq 1 && grep -q 'bad_system.json: unknowns: expected a non-empty array' err_solve.txt")
   set_tests_properties(cli.solve_json cli.solve_float_makes_no_claims cli.solve_bad_system PROPERTIES
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} LABELS "${KCONTACT_TEST_LABEL};cli")
+  # Curve systems (one unknown more than equations): kcontact-curves/1, no claims with the float
+  # kernel, the certificate file, and the expected topology of the shipped examples.
+  set(sys ${CMAKE_CURRENT_SOURCE_DIR}/data/systems)
+  add_test(NAME cli.solve_curve_json COMMAND sh -c
+    "$<TARGET_FILE:kcontact> solve --json ${sys}/circle.json > curve.json && grep -q '\"format\": \"kcontact-curves/1\"' curve.json && grep -q '\"status\": \"complete\"' curve.json && grep -q '\"closed\": true' curve.json && grep -q '\"certified\": true' curve.json")
+  add_test(NAME cli.solve_curve_float_no_claims COMMAND sh -c
+    "$<TARGET_FILE:kcontact> solve --json --kernel float ${sys}/circle.json > curve_float.json && grep -q '\"format\": \"kcontact-curves/1\"' curve_float.json && grep -q '\"certified_kernel\": false' curve_float.json && grep -q '\"samples\"' curve_float.json && ! grep -q '\"certified\": true' curve_float.json")
+  add_test(NAME cli.solve_curve_certificate COMMAND sh -c
+    "rm -f curve_cert.json; $<TARGET_FILE:kcontact> solve --json --certificate curve_cert.json ${sys}/circle.json > curve_cert_out.json && grep -q '\"format\": \"kcontact-curve-certificate/0\"' curve_cert.json && grep -q '\"nodes\"' curve_cert.json && grep -q '\"leaf\"' curve_cert.json")
+  add_test(NAME cli.solve_curve_certificate_unwritable COMMAND sh -c
+    "$<TARGET_FILE:kcontact> solve --certificate ${CMAKE_CURRENT_BINARY_DIR}/no-such-dir/cert.json ${sys}/circle.json 2>err_cert.txt; rc=$?; cat err_cert.txt; test $rc -eq 1 && grep -q 'cannot write the certificate' err_cert.txt")
+  # One open arc: two vertices, both certified domain-boundary points, no loop.
+  add_test(NAME cli.solve_curve_parabola COMMAND sh -c
+    "$<TARGET_FILE:kcontact> solve --json ${sys}/parabola.json > parabola.json && grep -q '\"status\": \"complete\"' parabola.json && test $(grep -c '\"kind\": \"domain-boundary\"' parabola.json) -eq 2 && grep -q '\"closed\": false' parabola.json && ! grep -q '\"closed\": true' parabola.json")
+  # Three unknowns: one loop; the text report says so.
+  add_test(NAME cli.solve_curve_sphere_plane COMMAND sh -c
+    "$<TARGET_FILE:kcontact> solve ${sys}/sphere_plane.json > sphere_plane.txt && cat sphere_plane.txt && grep -q 'status: complete' sphere_plane.txt && grep -q '1 certified, 0 uncertified; 1 closed loop' sphere_plane.txt")
+  set_tests_properties(cli.solve_curve_json cli.solve_curve_float_no_claims cli.solve_curve_certificate
+    cli.solve_curve_certificate_unwritable cli.solve_curve_parabola cli.solve_curve_sphere_plane PROPERTIES
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} LABELS "${KCONTACT_TEST_LABEL};cli")
 endif()

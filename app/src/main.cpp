@@ -2,7 +2,7 @@
 //
 //   kcontact validate SCENE [--fix-orientation] [-o OUT]   summary of a scene (exit 1 if it is bad)
 //   kcontact render SCENE -o OUT.svg [--width PX]          SVG drawing of a scene
-//   kcontact solve SYSTEM [--json] [--kernel K] [...]      roots of a kcontact-system/1 polynomial system
+//   kcontact solve SYSTEM [--json] [--kernel K] [...]      roots or solution curves of a kcontact-system/1 system
 //
 // Exit status: 0 success; 1 bad input (the SceneError line on stderr) or an output file that cannot
 // be written; 2 usage error; 3 internal error (failed start-up self-check, or a bug: please report).
@@ -11,6 +11,7 @@
 // configure/run pair.
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <fstream>
@@ -101,19 +102,43 @@ int run_render(const CliArgs& a) {
 void configure_solve(CLI::App& cmd, CliArgs& a) {
   auto& s = a.solve;
   cmd.add_option("SYSTEM", s.path, "polynomial system (kcontact-system/1)")->required();
-  cmd.add_flag("--json", s.json, "print kcontact-roots/1 JSON instead of a report");
+  cmd.add_flag("--json", s.json,
+               "print JSON instead of a report: kcontact-roots/1 (square systems) or kcontact-curves/1 "
+               "(one unknown more than equations)");
   cmd.add_option("--kernel", s.kernel, "number kernel: float (no claims), interval, mpfr, exact")
       ->check(CLI::IsMember({"float", "interval", "mpfr", "exact"}));
   cmd.add_option("--mpfr-bits", s.mpfr_bits, "working precision of the mpfr kernel")->check(CLI::Range(53, 100000));
-  cmd.add_option("--tolerance", s.solver.tolerance, "stop splitting boxes narrower than this")->check(CLI::PositiveNumber);
-  cmd.add_option("--max-boxes", s.solver.max_boxes, "budget: boxes to examine (partial results are marked)");
-  cmd.add_option("--time-limit", s.solver.time_limit_seconds, "budget: seconds (partial results are marked)")
+  cmd.add_option("--tolerance", s.solver.tolerance,
+                 "square systems: stop splitting boxes narrower than this (absolute width)")
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--curve-tolerance", s.curve.tolerance,
+                 "curve systems: stop splitting boxes narrower than this fraction of the domain (a box that "
+                 "small which fails the tests becomes an uncertified vertex)")
+      ->check(CLI::Range(1e-15, 1.0));
+  // The budgets and --progress reach both solvers.
+  cmd.add_option_function<std::size_t>(
+         "--max-boxes", [&s](std::size_t n) { s.solver.max_boxes = s.curve.max_boxes = n; },
+         "budget: boxes to examine (partial results are marked)");
+  cmd.add_option_function<double>(
+         "--time-limit", [&s](double t) { s.solver.time_limit_seconds = s.curve.time_limit_seconds = t; },
+         "budget: seconds (partial results are marked)")
       ->check(CLI::NonNegativeNumber);
-  cmd.add_option("--polish-bits", s.solver.polish_bits, "also polish and prove certified roots in MPFR (>= 100 bits)")
+  cmd.add_option("--polish-bits", s.solver.polish_bits,
+                 "square systems: also polish and prove certified roots in MPFR (>= 100 bits)")
       ->check(CLI::Range(100, 100000));
-  cmd.add_flag("!--no-precondition", s.solver.precondition, "disable the Krawczyk test and contraction");
-  cmd.add_flag("!--no-clipping", s.solver.domain_reduction, "disable projected-polyhedron clipping");
-  cmd.add_flag("--progress", s.solver.progress, "progress line on stderr");
+  cmd.add_option("--sample-spacing", s.curve.sample_spacing,
+                 "curve systems: largest distance between consecutive samples, as a fraction of the domain "
+                 "(each unknown scaled to [0, 1])")
+      ->check(CLI::Range(1e-6, 1.0));
+  cmd.add_option("--certificate", s.certificate_path,
+                 "curve systems: also write the subdivision certificate (kcontact-curve-certificate/0) to FILE")
+      ->type_name("FILE");
+  cmd.add_flag_function(
+      "--no-precondition", [&s](std::int64_t) { s.solver.precondition = s.curve.precondition = false; },
+      "disable preconditioning (square systems: the Krawczyk test and contraction; curves: the range of Y f)");
+  cmd.add_flag("!--no-clipping", s.solver.domain_reduction, "square systems: disable projected-polyhedron clipping");
+  cmd.add_flag_function(
+      "--progress", [&s](std::int64_t) { s.solver.progress = s.curve.progress = true; }, "progress line on stderr");
 }
 
 int run_solve(const CliArgs& a) { return kc::run_solve_command(a.solve, std::cout, std::cerr); }
@@ -132,7 +157,9 @@ constexpr Command kCommands[] = {
      configure_validate, run_validate},
     {"render", "draw a scene as SVG: obstacles (solid side shaded), robot at t = 0, t*, 1, start/goal",
      configure_render, run_render},
-    {"solve", "solve a kcontact-system/1 polynomial system: certified root boxes (kcontact-roots/1 with --json)",
+    {"solve",
+     "solve a kcontact-system/1 polynomial system: certified root boxes (kcontact-roots/1 with --json), or with "
+     "one unknown more than equations the solution curves (kcontact-curves/1)",
      configure_solve, run_solve},
     // {"graph", ...}  the contact motion graph of a scene, not yet
 };

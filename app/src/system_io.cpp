@@ -6,12 +6,14 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <utility>
 
 namespace kc {
 
 namespace {
 
 using json = nlohmann::json;
+using ojson = nlohmann::ordered_json;
 
 // Values beyond this would overflow the constraint arithmetic (products of several of them).
 const Rational kSystemMaxMagnitude = Rational::parse("1e150");
@@ -230,6 +232,231 @@ std::string roots_to_text(const PolySystem<Rational>& sys, const SolveResult& r,
   os.precision(3);
   os << s.seconds << " s\n";
   return os.str();
+}
+
+namespace {
+
+// The curve documents keep their keys in the order of the contract (format first). Doubles go out
+// as JSON numbers: nlohmann prints the shortest decimal that reads back to the same
+// double (at most 17 significant digits), so every point and bound round-trips exactly.
+ojson box_json(const std::vector<std::array<double, 2>>& box) {
+  ojson b = ojson::array();
+  for (const auto& iv : box) b.push_back(ojson::array({iv[0], iv[1]}));
+  return b;
+}
+
+ojson exact_box_json(const std::vector<std::pair<Rational, Rational>>& box) {
+  ojson b = ojson::array();
+  for (const auto& iv : box) b.push_back(ojson::array({iv.first.str(), iv.second.str()}));
+  return b;
+}
+
+/// The certified flag as written: the float kernel makes no claims, whatever the solver says.
+bool claim(const CurveSolveResult& r, bool certified) { return r.certified_kernel && certified; }
+
+/// Why an item is not certified. With the float kernel the solver's own words (which may name a
+/// test that passed in floating point) follow "float kernel: no claims", so that nothing reads as a proof.
+std::string uncertified_reason(const CurveSolveResult& r, const std::string& reason) {
+  if (!r.certified_kernel) {
+    const std::string no_claims = "float kernel: no claims";
+    if (reason.empty() || reason.starts_with(no_claims)) return reason.empty() ? no_claims : reason;
+    return no_claims + " (in floating point: " + reason + ")";
+  }
+  return reason.empty() ? "not certified" : reason;
+}
+
+}  // namespace
+
+std::string curves_to_json(const PolySystem<Rational>& sys, const CurveSolveResult& r, const std::string& kernel,
+                           bool pretty) {
+  ojson out;
+  out["format"] = "kcontact-curves/1";
+  out["kernel"] = kernel;
+  out["certified_kernel"] = r.certified_kernel;
+  out["status"] = to_string(r.status);
+  out["unknowns"] = sys.names;
+  ojson vertices = ojson::array();
+  for (std::size_t i = 0; i < r.vertices.size(); ++i) {
+    const CurveVertex& v = r.vertices[i];
+    const bool cert = claim(r, v.certified);
+    vertices.push_back({{"id", i},
+                        {"point", v.point},
+                        {"kind", to_string(v.kind)},
+                        {"certified", cert},
+                        {"box", box_json(v.box)},
+                        {"reason", cert ? v.reason : uncertified_reason(r, v.reason)}});
+  }
+  out["vertices"] = std::move(vertices);
+  ojson edges = ojson::array();
+  for (std::size_t i = 0; i < r.edges.size(); ++i) {
+    const CurveEdge& e = r.edges[i];
+    const bool cert = claim(r, e.certified);
+    ojson j = {{"id", i},         {"from", e.from},     {"to", e.to},          {"closed", e.closed},
+              {"certified", cert}, {"length", e.length}, {"samples", e.samples}};
+    if (!cert) j["reason"] = uncertified_reason(r, e.reason);
+    edges.push_back(std::move(j));
+  }
+  out["edges"] = std::move(edges);
+  ojson regions = ojson::array();
+  for (const auto& b : r.degenerate_regions) regions.push_back(box_json(b));
+  out["degenerate_regions"] = std::move(regions);
+  out["limit_reached"] = r.limit_reached;
+  const CurveSolveStats& s = r.stats;
+  out["stats"] = {{"boxes", s.boxes},
+                  {"excluded_range", s.excluded_range},
+                  {"excluded_condition", s.excluded_condition},
+                  {"excluded_preconditioned", s.excluded_preconditioned},
+                  {"no_loop_empty", s.no_loop_empty},
+                  {"arcs", s.arcs},
+                  {"singular_leaves", s.singular_leaves},
+                  {"degenerate_leaves", s.degenerate_leaves},
+                  {"splits", s.splits},
+                  {"rejected_planes", s.rejected_planes},
+                  {"face_solves", s.face_solves},
+                  {"face_boxes", s.face_boxes},
+                  {"samples", s.samples},
+                  {"length", s.length},
+                  {"certified_length", r.certified_kernel ? s.certified_length : 0.0},
+                  {"max_depth", s.max_depth},
+                  {"seconds", s.seconds}};
+  return out.dump(pretty ? 2 : -1) + "\n";
+}
+
+std::string curves_to_text(const PolySystem<Rational>& sys, const CurveSolveResult& r, const std::string& kernel) {
+  std::ostringstream os;
+  os.precision(6);
+  os << "status: " << to_string(r.status) << " (kernel " << kernel
+     << (r.certified_kernel ? ", certified" : ", float build: no claims") << ")"
+     << (r.limit_reached ? "; a limit stopped the solve: what is listed is still true, but maybe not all" : "")
+     << "\n";
+  os << "curve of " << sys.equations.size() << " equation(s) in " << sys.names.size() << " unknowns (";
+  for (std::size_t j = 0; j < sys.names.size(); ++j) os << (j ? ", " : "") << sys.names[j];
+  os << ")\n";
+  // Vertices by kind, in order of first appearance.
+  std::vector<std::pair<std::string, std::pair<std::size_t, std::size_t>>> kinds;  // kind, (all, certified)
+  for (const CurveVertex& v : r.vertices) {
+    const std::string k = to_string(v.kind);
+    auto it = kinds.begin();
+    while (it != kinds.end() && it->first != k) ++it;
+    if (it == kinds.end()) it = kinds.insert(kinds.end(), {k, {0, 0}});
+    ++it->second.first;
+    if (claim(r, v.certified)) ++it->second.second;
+  }
+  os << r.vertices.size() << " vertex(es)";
+  for (std::size_t i = 0; i < kinds.size(); ++i) {
+    os << (i ? ", " : ": ") << kinds[i].second.first << " " << kinds[i].first;
+    // Only boundary points are ever proved points.
+    if (kinds[i].first == to_string(CurveVertexKind::DomainBoundary) ||
+        kinds[i].first == to_string(CurveVertexKind::ConditionBoundary))
+      os << " (" << kinds[i].second.second << " certified)";
+  }
+  os << "\n";
+  std::size_t certified = 0, closed = 0, samples = 0;
+  double length = 0, certified_length = 0;
+  for (const CurveEdge& e : r.edges) {
+    const bool c = claim(r, e.certified);
+    certified += c ? 1 : 0;
+    closed += e.closed ? 1 : 0;
+    samples += e.samples.size();
+    length += e.length;
+    if (c) certified_length += e.length;
+  }
+  os << r.edges.size() << " edge(s): " << certified << " certified, " << r.edges.size() - certified
+     << " uncertified; " << closed << " closed loop(s); " << samples << " samples\n";
+  os << "length " << length << " (certified " << certified_length << ")\n";
+  // The places where something is undecided, at most kListed lines each.
+  constexpr std::size_t kListed = 20;
+  auto put_box = [&](const std::vector<std::array<double, 2>>& b) {
+    for (std::size_t j = 0; j < b.size(); ++j)
+      os << " " << (j < sys.names.size() ? sys.names[j] : "?") << " in [" << b[j][0] << ", " << b[j][1] << "]";
+  };
+  std::size_t listed = 0, more = 0;
+  for (std::size_t i = 0; i < r.edges.size(); ++i) {
+    const CurveEdge& e = r.edges[i];
+    if (claim(r, e.certified) || !r.certified_kernel) continue;
+    if (++listed > kListed) {
+      ++more;
+      continue;
+    }
+    os << "  edge " << i << " uncertified: " << uncertified_reason(r, e.reason) << "\n";
+  }
+  if (more) os << "  ... and " << more << " more uncertified edge(s)\n";
+  listed = more = 0;
+  for (std::size_t i = 0; i < r.vertices.size(); ++i) {
+    const CurveVertex& v = r.vertices[i];
+    const bool trouble = v.kind == CurveVertexKind::Singular || v.kind == CurveVertexKind::Unresolved ||
+                         v.kind == CurveVertexKind::Isolated || v.kind == CurveVertexKind::Budget ||
+                         v.kind == CurveVertexKind::Degenerate;
+    if (!trouble && (claim(r, v.certified) || !r.certified_kernel || v.kind == CurveVertexKind::LoopPoint)) continue;
+    if (++listed > kListed) {
+      ++more;
+      continue;
+    }
+    os << "  vertex " << i << " " << to_string(v.kind) << ":";
+    put_box(v.box);
+    if (!v.reason.empty()) os << "  [" << v.reason << "]";
+    os << "\n";
+  }
+  if (more) os << "  ... and " << more << " more vertex(es)\n";
+  os << r.degenerate_regions.size() << " degenerate region(s)";
+  if (!r.degenerate_regions.empty()) os << " (part of the solution set is not a curve)";
+  os << "\n";
+  for (std::size_t i = 0; i < r.degenerate_regions.size() && i < kListed; ++i) {
+    os << " ";
+    put_box(r.degenerate_regions[i]);
+    os << "\n";
+  }
+  if (r.degenerate_regions.size() > kListed) os << "  ... and " << r.degenerate_regions.size() - kListed << " more\n";
+  const CurveSolveStats& s = r.stats;
+  os << "boxes " << s.boxes << " (" << s.arcs << " arc, " << s.no_loop_empty << " empty, excluded: range "
+     << s.excluded_range << ", condition " << s.excluded_condition << ", preconditioned " << s.excluded_preconditioned
+     << "; singular " << s.singular_leaves << ", degenerate " << s.degenerate_leaves << "); splits " << s.splits
+     << ", rejected planes " << s.rejected_planes << "; face solves " << s.face_solves << " (" << s.face_boxes
+     << " boxes); max depth " << s.max_depth << "; ";
+  os.precision(3);
+  os << s.seconds << " s\n";
+  return os.str();
+}
+
+std::string certificate_to_json(const PolySystem<Rational>& sys, const CurveSolveResult& r, bool pretty) {
+  ojson out;
+  out["format"] = "kcontact-curve-certificate/0";
+  out["certified_kernel"] = r.certified_kernel;
+  out["status"] = to_string(r.status);
+  out["unknowns"] = sys.names;
+  out["domain"] = exact_box_json(sys.box);
+  const CurveCertificate& c = r.certificate;
+  ojson nodes = ojson::array();
+  for (std::size_t i = 0; i < c.nodes.size(); ++i) {
+    const CurveCertNode& n = c.nodes[i];
+    ojson j = {{"id", i},
+              {"box", exact_box_json(n.box)},
+              {"parent", n.parent},
+              {"children", ojson::array({n.children[0], n.children[1]})},
+              {"split_var", n.split_var},
+              {"split_at", n.split_var >= 0 ? ojson(n.split_at.str()) : ojson(nullptr)},
+              {"leaf", to_string(n.leaf)},
+              {"detail", n.detail},
+              {"direction", n.direction},
+              {"points", n.points}};
+    nodes.push_back(std::move(j));
+  }
+  out["nodes"] = std::move(nodes);
+  ojson points = ojson::array();
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    const CurvePointCert& p = c.points[i];
+    const bool cert = claim(r, p.certified);
+    ojson j = {{"id", i},      {"var", p.var},         {"value", p.value.str()}, {"box", box_json(p.box)},
+              {"point", p.point}, {"certified", cert}, {"reason", cert ? p.reason : uncertified_reason(r, p.reason)}};
+    points.push_back(std::move(j));
+  }
+  out["points"] = std::move(points);
+  // Which leaves prove which edge (CurveEdge::boxes, node ids).
+  ojson edges = ojson::array();
+  for (std::size_t i = 0; i < r.edges.size(); ++i)
+    edges.push_back({{"id", i}, {"certified", claim(r, r.edges[i].certified)}, {"boxes", r.edges[i].boxes}});
+  out["edges"] = std::move(edges);
+  return out.dump(pretty ? 2 : -1) + "\n";
 }
 
 }  // namespace kc

@@ -2,6 +2,8 @@
 // contract and proofs/zero_dim_solver.md for why each test is sound.
 #include "kcontact/solver/zero_dim_solver.hpp"
 
+#include "enclosure.hpp"
+
 #include <Eigen/Dense>
 #include <mpfr.h>
 
@@ -29,23 +31,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using RBox = std::vector<std::pair<Rational, Rational>>;
 
-/// Outward double enclosure of a kernel value (for double: the value itself, no claim).
-template <Scalar T>
-Interval enclosure(const T& v) {
-  if constexpr (std::same_as<T, Interval>) {
-    return v;
-  } else if constexpr (std::same_as<T, double>) {
-    return Interval(v);
-  } else {
-    return Interval(lower_of(v), upper_of(v));
-  }
-}
-
-template <Scalar T>
-Interval range_enclosure(const BernsteinPoly<T>& p) {
-  Range<T> r = p.range();
-  return Interval(lower_of(r.lo), upper_of(r.hi));
-}
+using solver_detail::enclosure;
+using solver_detail::range_enclosure;
 
 Interval box_interval(const std::pair<Rational, Rational>& b) {
   return Interval(b.first.to_double_down(), b.second.to_double_up());
@@ -592,7 +579,7 @@ class ZeroDimSolver {
     for (int j = 0; j < n; ++j)
       tight[j] = {std::max(z[j].first, Rational(k[j].lower())), std::min(z[j].second, Rational(k[j].upper()))};
     std::vector<Interval> kk = k;
-    for (int it = 0; it < 6; ++it) {
+    for (int it = 0; it < 40; ++it) {
       RBox cand(n);
       bool ok = true;
       for (int j = 0; j < n && ok; ++j) {
@@ -605,11 +592,36 @@ class ZeroDimSolver {
       KrawczykResult kr = krawczyk(restricted_equations(cand), cand);
       if (kr.outcome != KrawczykOutcome::Unique) break;
       bool progress = false;
+      // Krawczyk contracts linearly at first (a wide box), then quadratically.
       for (int j = 0; j < n; ++j)
-        if (kr.k[j].width() < 0.5 * kk[j].width()) progress = true;
+        if (kr.k[j].width() < 0.9 * kk[j].width()) progress = true;
       kk = kr.k;
       for (int j = 0; j < n; ++j) tight[j] = {Rational(kk[j].lower()), Rational(kk[j].upper())};
       if (!progress) break;
+    }
+    // Krawczyk is not monotone: on a box where the Jacobian varies a lot it can fail although it
+    // succeeded on a larger one. Then shrink around a Newton-polished point instead: a box Z
+    // inside `tight` with K(Z) in int(Z) holds a root, which is the unique root of `tight`.
+    {
+      RootBox probe;
+      probe.value.resize(n);
+      for (int j = 0; j < n; ++j) probe.value[j] = centre(tight[j]);
+      polish_double(probe, tight);
+      for (double factor : {1.0 / 8, 1.0 / 256, 1e-5, 1e-8, 1e-11}) {
+        RBox cand(n);
+        bool ok = true;
+        for (int j = 0; j < n && ok; ++j) {
+          const double w = width(tight[j]).to_double() * factor;
+          const double m = probe.value[j];
+          cand[j] = {Rational((Interval(m) - Interval(w)).lower()), Rational((Interval(m) + Interval(w)).upper())};
+          ok = cand[j].first < cand[j].second && cand[j].first >= tight[j].first && cand[j].second <= tight[j].second;
+        }
+        if (!ok) break;
+        KrawczykResult kr = krawczyk(restricted_equations(cand), cand);
+        if (kr.outcome != KrawczykOutcome::Unique) break;
+        for (int j = 0; j < n; ++j)
+          tight[j] = {std::max(cand[j].first, Rational(kr.k[j].lower())), std::min(cand[j].second, Rational(kr.k[j].upper()))};
+      }
     }
     // Domain: the root lies in `tight`; is it inside the system box?
     bool inside = true, outside = false;
@@ -644,6 +656,11 @@ class ZeroDimSolver {
       if (exact_root) {
         inside = true;
         rb.value = pd;
+        rb.on_domain_boundary.assign(n, 0);
+        for (int j = 0; j < n; ++j) {
+          if (tight[j].first < sys_.box[j].first) rb.on_domain_boundary[j] = -1;
+          if (tight[j].second > sys_.box[j].second) rb.on_domain_boundary[j] = 1;
+        }
         rb.reason = how + "; the root is exactly on the domain boundary";
       }
     }
@@ -667,7 +684,11 @@ class ZeroDimSolver {
         rb.reason = "a unique root of the equations on the boundary of a side-condition";
       }
     }
-    polish_double(rb, clipped);  // also sets rb.residual
+    if (rb.on_domain_boundary.empty()) {
+      polish_double(rb, clipped);  // also sets rb.residual
+    } else {
+      rb.residual = residual(rb.value);  // the exact root: not moved
+    }
     result_.roots.push_back(std::move(rb));
     ++result_.stats.certified;
   }

@@ -44,6 +44,9 @@ struct RootBox {
   RootStatus status = RootStatus::Unresolved;
   double residual = 0;                     ///< max |f_i(value)| evaluated in double
   std::string reason;                      ///< why unresolved / how certified
+  /// Per unknown: -1 (+1) when the root is proved to lie exactly on the domain's lower (upper)
+  /// bound of that unknown (`value` is then the exact root), else 0.
+  std::vector<int> on_domain_boundary;
 };
 
 struct SolveStats {

@@ -1,0 +1,1533 @@
+// Certified subdivision solver for curve systems (n-1 equations, n unknowns); see
+// curve_solver.hpp for the contract and proofs/curve_solver.md for why each test is sound.
+#include "kcontact/solver/curve_solver.hpp"
+
+#include "enclosure.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <optional>
+
+#include "kcontact/kernel/error.hpp"
+
+namespace kc {
+
+const char* to_string(CurveStatus s) {
+  switch (s) {
+    case CurveStatus::Complete: return "complete";
+    case CurveStatus::Budget: return "budget";
+    default: return "degenerate";
+  }
+}
+
+const char* to_string(CurveVertexKind k) {
+  switch (k) {
+    case CurveVertexKind::DomainBoundary: return "domain-boundary";
+    case CurveVertexKind::ConditionBoundary: return "condition-boundary";
+    case CurveVertexKind::Singular: return "singular";
+    case CurveVertexKind::Unresolved: return "unresolved";
+    case CurveVertexKind::Isolated: return "isolated";
+    case CurveVertexKind::Budget: return "budget";
+    case CurveVertexKind::Degenerate: return "degenerate";
+    default: return "loop-point";
+  }
+}
+
+const char* to_string(CurveLeaf l) {
+  switch (l) {
+    case CurveLeaf::Inner: return "inner";
+    case CurveLeaf::ExcludedRange: return "excluded-range";
+    case CurveLeaf::ExcludedCondition: return "excluded-condition";
+    case CurveLeaf::ExcludedPreconditioned: return "excluded-preconditioned";
+    case CurveLeaf::NoLoopEmpty: return "no-loop-empty";
+    case CurveLeaf::NoLoopArc: return "no-loop-arc";
+    case CurveLeaf::Singular: return "singular";
+    case CurveLeaf::Unresolved: return "unresolved";
+    case CurveLeaf::Degenerate: return "degenerate";
+    default: return "budget";
+  }
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using RBox = std::vector<std::pair<Rational, Rational>>;
+using DBox = std::vector<std::array<double, 2>>;
+
+using solver_detail::enclosure;
+using solver_detail::range_enclosure;
+
+DBox to_dbox(const RBox& b) {
+  DBox r(b.size());
+  for (std::size_t j = 0; j < b.size(); ++j) r[j] = {b[j].first.to_double_down(), b[j].second.to_double_up()};
+  return r;
+}
+
+/// A rational box containing a double box (a degenerate side is widened by one ulp).
+RBox to_rbox(const DBox& b) {
+  RBox r(b.size());
+  for (std::size_t j = 0; j < b.size(); ++j) {
+    double lo = b[j][0], hi = b[j][1];
+    if (!(lo < hi)) {
+      lo = std::nextafter(lo, -INFINITY);
+      hi = std::nextafter(hi, INFINITY);
+    }
+    r[j] = {Rational(lo), Rational(hi)};
+  }
+  return r;
+}
+
+bool dboxes_touch(const DBox& a, const DBox& b) {
+  for (std::size_t j = 0; j < a.size(); ++j)
+    if (a[j][1] < b[j][0] || b[j][1] < a[j][0]) return false;
+  return true;
+}
+
+/// p with unknown `var` fixed to s (s inside or on the boundary of p's domain for var); the
+/// unknowns above var are renumbered down by one.
+template <Scalar T>
+BernsteinPoly<T> fix_axis(const BernsteinPoly<T>& p, int var, const Rational& s) {
+  std::vector<BernsteinAxis> axes;
+  for (BernsteinAxis ax : p.axes()) {
+    if (ax.var == var) continue;
+    if (ax.var > var) --ax.var;
+    axes.push_back(ax);
+  }
+  const int a = p.axis_of(var);
+  if (a < 0) return BernsteinPoly<T>(std::move(axes), p.coefficients());
+  const BernsteinAxis& A = p.axes()[a];
+  const BernsteinPoly<T>* src = &p;
+  BernsteinPoly<T> left;
+  int k = 0;
+  if (s == A.lo) {
+    k = 0;
+  } else if (s == A.hi) {
+    k = A.degree;
+  } else {
+    left = p.subdivide_local(a, (s - A.lo) / (A.hi - A.lo)).first;
+    src = &left;
+    k = A.degree;
+  }
+  std::size_t stride = 1;
+  for (std::size_t b = a + 1; b < p.axes().size(); ++b) stride *= static_cast<std::size_t>(p.axes()[b].degree + 1);
+  const std::size_t D = static_cast<std::size_t>(A.degree + 1);
+  const auto& cf = src->coefficients();
+  const std::size_t outer = cf.size() / (D * stride);
+  std::vector<T> out;
+  out.reserve(outer * stride);
+  for (std::size_t o = 0; o < outer; ++o)
+    for (std::size_t i = 0; i < stride; ++i) out.push_back(cf[o * D * stride + static_cast<std::size_t>(k) * stride + i]);
+  return BernsteinPoly<T>(std::move(axes), std::move(out));
+}
+
+/// Determinants of the (n-1)x(n-1) minors of an (n-1) x n interval matrix: t_k = (-1)^k det(J
+/// without column k), the generalised cross product of the rows.
+std::vector<Interval> interval_cross_product(const std::vector<std::vector<Interval>>& J, int n) {
+  // det of rows [r, n-1) on the columns in `mask` (|mask| = n-1-r), by Laplace along row r.
+  std::map<std::pair<int, unsigned>, Interval> memo;
+  auto det = [&](auto&& self, int r, unsigned mask) -> Interval {
+    if (r == n - 1) return Interval(1);
+    auto key = std::make_pair(r, mask);
+    auto it = memo.find(key);
+    if (it != memo.end()) return it->second;
+    Interval acc(0);
+    int sign = 1;
+    for (int c = 0; c < n; ++c) {
+      if (!(mask & (1u << c))) continue;
+      Interval term = J[r][c] * self(self, r + 1, mask & ~(1u << c));
+      acc = sign > 0 ? acc + term : acc - term;
+      sign = -sign;
+    }
+    memo.emplace(key, acc);
+    return acc;
+  };
+  std::vector<Interval> t(n);
+  const unsigned all = (n >= 32) ? ~0u : ((1u << n) - 1u);
+  for (int k = 0; k < n; ++k) {
+    Interval d = det(det, 0, all & ~(1u << k));
+    t[k] = (k % 2 == 0) ? d : -d;
+  }
+  return t;
+}
+
+template <Scalar T>
+class CurveSolver {
+ public:
+  CurveSolver(const PolySystem<T>& sys, const CurveSolverOptions& opt) : sys_(sys), opt_(opt) {}
+
+  CurveSolveResult run() {
+    check_system(sys_);
+    n_ = sys_.num_unknowns();
+    if (n_ < 2 || static_cast<int>(sys_.equations.size()) != n_ - 1)
+      throw DomainError("solve_curve needs one equation fewer than unknowns, and at least one equation (" +
+                        std::to_string(sys_.equations.size()) + " equations, " + std::to_string(n_) + " unknowns)");
+    if (n_ > 16) throw DomainError("solve_curve: at most 16 unknowns are supported");
+    for (std::size_t k = 0; k < sys_.equations.size(); ++k) {
+      bool zero = true;
+      for (const auto& c : sys_.equations[k].coefficients()) zero = zero && sign_of(c) == Sign3::Zero;
+      if (zero)
+        throw DomainError("equation " + std::to_string(k) + " is identically zero: the solution set is not a curve");
+    }
+    start_ = Clock::now();
+    result_.certified_kernel = ScalarTraits<T>::certified;
+    prepare_double_system();
+    std::optional<Interval::UpwardRounding> upward;
+    if constexpr (std::same_as<T, Interval>) upward.emplace();
+
+    Node root;
+    root.box = sys_.box;
+    root.eqs = sys_.equations;
+    for (const auto& c : sys_.conditions) root.conds.push_back(c.poly);
+    root.cert = new_cert_node(root.box, -1);
+    domain_faces(root);
+    std::vector<Node> stack;
+    stack.push_back(std::move(root));
+    while (!stack.empty()) {
+      if (budget_exhausted()) {
+        result_.limit_reached = true;
+        for (auto& nd : stack) close_leaf(nd, CurveLeaf::Budget, "budget: not examined");
+        break;
+      }
+      Node nd = std::move(stack.back());
+      stack.pop_back();
+      process(std::move(nd), stack);
+      progress(stack.size());
+    }
+    build_graph();
+    if (!opt_.keep_certificate) result_.certificate = {};
+    result_.stats.seconds = elapsed();
+    if (opt_.progress) std::fprintf(stderr, "\n");
+    return std::move(result_);
+  }
+
+ private:
+  struct Node {
+    RBox box;
+    std::vector<BernsteinPoly<T>> eqs;
+    std::vector<BernsteinPoly<T>> conds;
+    int depth = 0;
+    std::vector<int> points;                       ///< ids of the boundary points on the closed box
+    std::vector<std::pair<int, Rational>> blind;   ///< planes x_var = value whose points are unknown
+    std::vector<std::vector<double>> witnesses;    ///< points of a 2-dimensional part found above
+    int cert = -1;
+  };
+
+  struct PointInfo {
+    std::vector<int> cond_sign;  ///< per side-condition: +1 / -1 proved, 0 unknown
+    bool crossing = false;       ///< a side-condition crossing inside a box
+    bool on_domain = false;      ///< on the domain boundary
+    bool ok = false;             ///< passed every test (proved with a certified kernel)
+  };
+
+  struct Arc {
+    int leaf = -1;
+    int a = -1, b = -1;
+    std::vector<std::vector<double>> samples;  // from a to b
+  };
+
+  struct Lump {  // a leaf that is neither excluded nor an arc
+    int cert;
+    CurveLeaf kind;
+    std::string reason;
+  };
+
+  // ---- bookkeeping ------------------------------------------------------------------------
+
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  bool budget_exhausted() const {
+    if (result_.stats.boxes >= opt_.max_boxes) return true;
+    if (opt_.time_limit_seconds > 0 && elapsed() > opt_.time_limit_seconds) return true;
+    return false;
+  }
+  void progress(std::size_t pending) {
+    if (!opt_.progress) return;
+    double e = elapsed();
+    if (e - last_progress_ < 0.5) return;
+    last_progress_ = e;
+    std::fprintf(stderr, "\rcurve: boxes %zu, pending %zu, arcs %zu, face solves %zu, elapsed %.1f s   ",
+                 result_.stats.boxes, pending, result_.stats.arcs, result_.stats.face_solves, e);
+  }
+
+  int new_cert_node(const RBox& box, int parent) {
+    CurveCertNode c;
+    c.box = box;
+    c.parent = parent;
+    result_.certificate.nodes.push_back(std::move(c));
+    return static_cast<int>(result_.certificate.nodes.size()) - 1;
+  }
+
+  int add_point(CurvePointCert p, PointInfo info) {
+    result_.certificate.points.push_back(std::move(p));
+    info_.push_back(std::move(info));
+    return static_cast<int>(result_.certificate.points.size()) - 1;
+  }
+
+  void close_leaf(const Node& nd, CurveLeaf kind, const std::string& reason, int detail = -1) {
+    CurveCertNode& c = result_.certificate.nodes[nd.cert];
+    c.leaf = kind;
+    c.detail = detail;
+    c.points = nd.points;
+    if (kind == CurveLeaf::Singular || kind == CurveLeaf::Unresolved || kind == CurveLeaf::Degenerate ||
+        kind == CurveLeaf::Budget)
+      lumps_.push_back({nd.cert, kind, reason});
+    if (kind == CurveLeaf::Singular) ++result_.stats.singular_leaves;
+    if (kind == CurveLeaf::Degenerate) ++result_.stats.degenerate_leaves;
+  }
+
+  // ---- the system in double (tracing, polishing, the degeneracy probe) ---------------------
+
+  void prepare_double_system() {
+    const auto& src_exact = sys_.exact_equations;
+    for (int i = 0; i < n_ - 1; ++i) {
+      BernsteinPoly<double> e = (src_exact && static_cast<int>(src_exact->size()) == n_ - 1)
+                                    ? (*src_exact)[i].template cast<double>()
+                                    : sys_.equations[i].template cast<double>();
+      double sc = 0;
+      for (double c : e.coefficients()) sc = std::max(sc, std::abs(c));
+      scale_.push_back(sc > 0 ? sc : 1.0);
+      std::vector<BernsteinPoly<double>> d(n_);
+      for (int j = 0; j < n_; ++j) d[j] = e.derivative(j);
+      deq_.push_back(std::move(e));
+      djac_.push_back(std::move(d));
+    }
+    W_.resize(n_);
+    for (int j = 0; j < n_; ++j) W_[j] = (sys_.box[j].second - sys_.box[j].first).to_double();
+  }
+
+  Eigen::VectorXd f_at(const std::vector<double>& x) const {
+    Eigen::VectorXd f(n_ - 1);
+    for (int i = 0; i < n_ - 1; ++i) f(i) = deq_[i].evaluate(x);
+    return f;
+  }
+  Eigen::MatrixXd jac_at(const std::vector<double>& x) const {
+    Eigen::MatrixXd J(n_ - 1, n_);
+    for (int i = 0; i < n_ - 1; ++i)
+      for (int j = 0; j < n_; ++j) J(i, j) = deq_[i].depends_on(j) ? djac_[i][j].evaluate(x) : 0.0;
+    return J;
+  }
+  double rel_residual(const std::vector<double>& x) const {
+    double r = 0;
+    for (int i = 0; i < n_ - 1; ++i) r = std::max(r, std::abs(deq_[i].evaluate(x)) / scale_[i]);
+    return r;
+  }
+  double norm_dist(const std::vector<double>& a, const std::vector<double>& b) const {
+    double s = 0;
+    for (int j = 0; j < n_; ++j) {
+      double d = (a[j] - b[j]) / W_[j];
+      s += d * d;
+    }
+    return std::sqrt(s);
+  }
+
+  /// Newton on {f = 0, v . x = level} from x; true when converged (relative residual <= 1e-12).
+  bool newton_level(std::vector<double>& x, const std::vector<double>& v, double level) const {
+    for (int it = 0; it < 12; ++it) {
+      Eigen::MatrixXd A(n_, n_);
+      A.topRows(n_ - 1) = jac_at(x);
+      Eigen::VectorXd F(n_);
+      F.head(n_ - 1) = f_at(x);
+      double lv = 0;
+      for (int j = 0; j < n_; ++j) {
+        A(n_ - 1, j) = v[j];
+        lv += v[j] * x[j];
+      }
+      F(n_ - 1) = lv - level;
+      Eigen::PartialPivLU<Eigen::MatrixXd> lu(A);
+      Eigen::VectorXd dx = lu.solve(F);
+      if (!dx.allFinite()) return false;
+      double step = 0;
+      for (int j = 0; j < n_; ++j) {
+        x[j] -= dx(j);
+        step = std::max(step, std::abs(dx(j)) / W_[j]);
+      }
+      if (step < 1e-15) break;
+    }
+    for (double c : x)
+      if (!std::isfinite(c)) return false;
+    return rel_residual(x) <= 1e-12;
+  }
+
+  /// Levenberg-Marquardt onto the solution set, in coordinates scaled by the equations' sizes
+  /// and the domain widths (robust where the gradients are dependent, as on a 2-dimensional part
+  /// of the solution set); true when it converged (relative residual <= 1e-12).
+  bool project(std::vector<double>& x) const {
+    Eigen::VectorXd f = f_at(x);
+    for (int i = 0; i < n_ - 1; ++i) f(i) /= scale_[i];
+    double res = f.norm();
+    double mu = 1e-6;
+    for (int it = 0; it < 80; ++it) {
+      if (rel_residual(x) <= 1e-13) return true;
+      Eigen::MatrixXd J = jac_at(x);
+      for (int i = 0; i < n_ - 1; ++i)
+        for (int j = 0; j < n_; ++j) J(i, j) *= W_[j] / scale_[i];
+      const Eigen::MatrixXd JtJ = J.transpose() * J;
+      const Eigen::VectorXd g = J.transpose() * f;
+      bool improved = false;
+      for (int tries = 0; tries < 12 && !improved; ++tries) {
+        Eigen::MatrixXd A = JtJ;
+        A.diagonal().array() += mu * (1.0 + JtJ.diagonal().maxCoeff());
+        Eigen::VectorXd dx = A.ldlt().solve(g);
+        if (!dx.allFinite()) return false;
+        std::vector<double> y = x;
+        for (int j = 0; j < n_; ++j) y[j] -= dx(j) * W_[j];
+        Eigen::VectorXd fy = f_at(y);
+        for (int i = 0; i < n_ - 1; ++i) fy(i) /= scale_[i];
+        const double ry = fy.norm();
+        if (ry < res) {
+          x = y;
+          f = fy;
+          res = ry;
+          mu = std::max(1e-12, mu * 0.1);
+          improved = true;
+        } else {
+          mu *= 10;
+        }
+      }
+      if (!improved) break;
+    }
+    return rel_residual(x) <= 1e-12;
+  }
+
+  /// Numerical rank test: the n-1 gradients (scaled by each equation's coefficient size and the
+  /// domain widths) span at most n-2 dimensions at x.
+  bool rank_deficient(const std::vector<double>& x, Eigen::MatrixXd* null2 = nullptr) const {
+    Eigen::MatrixXd J = jac_at(x);
+    for (int i = 0; i < n_ - 1; ++i)
+      for (int j = 0; j < n_; ++j) J(i, j) *= W_[j] / scale_[i];
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullV);
+    const auto& s = svd.singularValues();
+    const double smax = s(0), smin = s(s.size() - 1);
+    bool def = smax <= 1e-10 || smin <= 1e-7 * smax;
+    if (def && null2) *null2 = svd.matrixV().rightCols(2);
+    return def;
+  }
+
+  // ---- per-box tests -------------------------------------------------------------------------
+
+  int excluded_equation(const Node& nd) const {
+    for (std::size_t i = 0; i < nd.eqs.size(); ++i) {
+      Interval r = range_enclosure(nd.eqs[i]);
+      if (r.lower() > 0 || r.upper() < 0) return static_cast<int>(i);
+    }
+    return -1;
+  }
+
+  /// +1: condition k certainly holds on the box; -1: certainly fails; 0: unknown.
+  int condition_status(const Node& nd, std::size_t k) const {
+    Interval r = range_enclosure(nd.conds[k]);
+    const int s = sys_.conditions[k].sign;
+    if (!r.is_valid()) return 0;
+    if ((s > 0 && r.lower() > 0) || (s < 0 && r.upper() < 0)) return 1;
+    if ((s > 0 && r.upper() <= 0) || (s < 0 && r.lower() >= 0)) return -1;
+    return 0;
+  }
+
+  /// The interval Jacobian of the node's equations over its box.
+  bool interval_jacobian(const Node& nd, std::vector<std::vector<Interval>>& J) const {
+    J.assign(n_ - 1, std::vector<Interval>(n_, Interval(0)));
+    for (int i = 0; i < n_ - 1; ++i)
+      for (int j = 0; j < n_; ++j) {
+        if (!nd.eqs[i].depends_on(j)) continue;
+        J[i][j] = range_enclosure(nd.eqs[i].derivative(j));
+        if (!J[i][j].is_valid() || !std::isfinite(J[i][j].lower()) || !std::isfinite(J[i][j].upper())) return false;
+      }
+    return true;
+  }
+
+  /// No-loop test: [J(X); v^T] regular for v ~ the tangent at the centre. On success v is set.
+  bool no_loop(const std::vector<std::vector<Interval>>& J, std::vector<double>& v) const {
+    Eigen::MatrixXd M(n_ - 1, n_);
+    for (int i = 0; i < n_ - 1; ++i)
+      for (int j = 0; j < n_; ++j) M(i, j) = J[i][j].mid();
+    // Work in coordinates scaled by the domain widths (so that the direction is well balanced).
+    Eigen::MatrixXd Ms = M;
+    for (int i = 0; i < n_ - 1; ++i)
+      for (int j = 0; j < n_; ++j) Ms(i, j) *= W_[j];
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Ms, Eigen::ComputeFullV);
+    Eigen::VectorXd ts = svd.matrixV().col(n_ - 1);  // null vector in scaled coordinates
+    std::vector<double> vv(n_);
+    for (int j = 0; j < n_; ++j) vv[j] = ts(j) / W_[j];  // v . x with x scaled back: v_j = ts_j / W_j
+    // A = [M; v^T], C ~ A^-1.
+    Eigen::MatrixXd A(n_, n_);
+    A.topRows(n_ - 1) = M;
+    for (int j = 0; j < n_; ++j) A(n_ - 1, j) = vv[j];
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
+    if (!lu.isInvertible()) return false;
+    Eigen::MatrixXd C = lu.inverse();
+    if (!C.allFinite()) return false;
+    double norm = 0;
+    for (int r = 0; r < n_; ++r) {
+      double row = 0;
+      for (int k = 0; k < n_; ++k) {
+        Interval b(r == k ? 1.0 : 0.0);
+        for (int i = 0; i < n_ - 1; ++i)
+          if (C(r, i) != 0) b -= Interval(C(r, i)) * J[i][k];
+        b -= Interval(C(r, n_ - 1)) * Interval(vv[k]);
+        if (!b.is_valid()) return false;
+        row = (Interval(row) + abs(b)).upper();
+      }
+      norm = std::max(norm, row);
+      if (!(norm < 1)) return false;
+    }
+    v = vv;
+    return true;
+  }
+
+  /// Bernstein range of the combinations Y f, Y ~ the inverse of the n-1 columns of J(centre)
+  /// with the largest minor: every zero of f is a zero of Y f.
+  bool preconditioned_excluded(const Node& nd, const std::vector<std::vector<Interval>>& J) const {
+    std::vector<int> degree(n_, -1);
+    for (const auto& p : nd.eqs)
+      for (const auto& a : p.axes()) degree[a.var] = std::max(degree[a.var], a.degree);
+    double size = 1;
+    for (int d : degree) size *= d < 0 ? 1.0 : double(d + 1);
+    if (size > 20000 || n_ < 3) {
+      if (n_ >= 3) return false;
+    }
+    Eigen::MatrixXd M(n_ - 1, n_);
+    for (int i = 0; i < n_ - 1; ++i)
+      for (int j = 0; j < n_; ++j) M(i, j) = J[i][j].mid() * W_[j];
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeFullV);
+    Eigen::VectorXd t = svd.matrixV().col(n_ - 1);
+    int drop = 0;
+    for (int j = 1; j < n_; ++j)
+      if (std::abs(t(j)) > std::abs(t(drop))) drop = j;
+    Eigen::MatrixXd S(n_ - 1, n_ - 1);
+    for (int i = 0; i < n_ - 1; ++i)
+      for (int j = 0, c = 0; j < n_; ++j)
+        if (j != drop) S(i, c++) = J[i][j].mid();
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(S);
+    if (!lu.isInvertible()) return false;
+    Eigen::MatrixXd Y = lu.inverse();
+    if (!Y.allFinite()) return false;
+    // Raise every equation once to the common axes and degrees; then each combination is a plain
+    // weighted sum of coefficient vectors.
+    std::vector<BernsteinPoly<T>> E;
+    E.reserve(nd.eqs.size());
+    for (const auto& p : nd.eqs) {
+      BernsteinPoly<T> q = p;
+      for (int j = 0; j < n_; ++j)
+        if (degree[j] > 0 && (!q.depends_on(j) || q.axes()[q.axis_of(j)].degree < degree[j]))
+          q = q.elevate(j, degree[j], nd.box[j].first, nd.box[j].second);
+      E.push_back(std::move(q));
+    }
+    const std::size_t m = E[0].size();
+    for (const auto& q : E)
+      if (q.size() != m) return false;
+    std::vector<T> g(m);
+    for (int r = 0; r < n_ - 1; ++r) {
+      std::fill(g.begin(), g.end(), T(0));
+      for (int i = 0; i < n_ - 1; ++i) {
+        if (Y(r, i) == 0) continue;
+        const T y = from_double<T>(Y(r, i));
+        const auto& c = E[i].coefficients();
+        for (std::size_t k = 0; k < m; ++k) g[k] = g[k] + y * c[k];
+      }
+      double lo = INFINITY, hi = -INFINITY;
+      bool straddles = false;
+      for (const T& c : g) {
+        const double cl = lower_of(c), ch = upper_of(c);
+        if (!(cl <= ch)) {
+          straddles = true;  // NaN: no conclusion
+          break;
+        }
+        lo = std::min(lo, cl);
+        hi = std::max(hi, ch);
+        if (lo <= 0 && hi >= 0) {
+          straddles = true;
+          break;
+        }
+      }
+      if (!straddles && (lo > 0 || hi < 0)) return true;
+    }
+    return false;
+  }
+
+  static constexpr int kRefreshDepth = 8;
+
+  /// The system's equations re-expressed on a box (one restriction: tight coefficients).
+  /// In a small box the coefficients in T lose their relative accuracy (rounding errors are
+  /// relative to the coefficients on the whole domain), so there the exact equations, when known,
+  /// are restricted exactly and then converted.
+  std::vector<BernsteinPoly<T>> fresh_equations(const RBox& box) const {
+    std::vector<BernsteinPoly<T>> e;
+    e.reserve(sys_.equations.size());
+    const bool exact = sys_.exact_equations && static_cast<int>(sys_.exact_equations->size()) == n_ - 1 &&
+                       !std::same_as<T, Rational> && max_rel_width(box) < kExactRestrictWidth;
+    for (int i = 0; i < n_ - 1; ++i)
+      e.push_back(exact ? (*sys_.exact_equations)[i].restrict_to_box(box).template cast<T>()
+                        : sys_.equations[i].restrict_to_box(box));
+    return e;
+  }
+  static constexpr double kExactRestrictWidth = 1.0 / 1024;
+
+  bool blind(const Node& nd) const {
+    for (const auto& [var, val] : nd.blind)
+      if (nd.box[var].first == val || nd.box[var].second == val) return true;
+    return false;
+  }
+
+  double max_rel_width(const RBox& b) const {
+    double m = 0;
+    for (int j = 0; j < n_; ++j) m = std::max(m, (b[j].second - b[j].first).to_double() / W_[j]);
+    return m;
+  }
+
+  /// The 2-dimensional probe: the solution set near the box looks like a surface (rank-deficient
+  /// Jacobian at a projected point and at four projected neighbours spanning two directions).
+  /// Is the solution set 2-dimensional at the solution point p? (Rank-deficient Jacobian at p and
+  /// at four projected neighbours at distance h that span two directions.) Returns the null
+  /// directions at p in `N` when it is.
+  bool surface_at(const std::vector<double>& p, double h, Eigen::MatrixXd& N) const {
+    if (!rank_deficient(p, &N)) return false;
+    Eigen::MatrixXd D(n_, 4);
+    int col = 0;
+    for (int e = 0; e < 2; ++e)
+      for (double sgn : {1.0, -1.0}) {
+        std::vector<double> q = p;
+        for (int j = 0; j < n_; ++j) q[j] += sgn * h * N(j, e) * W_[j];
+        if (!project(q) || !rank_deficient(q)) return false;
+        for (int j = 0; j < n_; ++j) D(j, col) = (q[j] - p[j]) / W_[j];
+        if (D.col(col).norm() < 0.3 * h) return false;
+        ++col;
+      }
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(D);
+    return svd.singularValues()(1) >= 0.2 * h;
+  }
+
+  /// The 2-dimensional probe. Start points: the node's witnesses (points of a 2-dimensional part
+  /// found in an ancestor), the centre and a few fixed points of the box, and `extra` (e.g. the
+  /// centres of a failed plane solve's clusters), each projected onto the solution set. On
+  /// success the node's witnesses are replaced by a grid of points spread over that part.
+  bool probe_2d(Node& nd, const std::vector<std::vector<double>>& extra = {}) const {
+    if (n_ < 3) return false;  // one equation in two unknowns: a non-zero polynomial's zero set is a curve
+    const DBox db = to_dbox(nd.box);
+    auto inside = [&](const std::vector<double>& x, double grow) {
+      for (int j = 0; j < n_; ++j) {
+        double w = db[j][1] - db[j][0];
+        if (x[j] < db[j][0] - grow * w || x[j] > db[j][1] + grow * w) return false;
+      }
+      return true;
+    };
+    double wmin = 1;
+    for (int j = 0; j < n_; ++j) wmin = std::min(wmin, (db[j][1] - db[j][0]) / W_[j]);
+    const double h = 0.02 * wmin;
+    std::vector<std::vector<double>> starts;
+    for (const auto& w : nd.witnesses)
+      if (inside(w, 0)) starts.push_back(w);
+    for (int start = 0; start < 5; ++start) {
+      std::vector<double> p(n_);
+      for (int j = 0; j < n_; ++j) {
+        double f = 0.5;
+        if (start > 0) f = 0.1 + 0.8 * std::fmod(start * (0.6180339887498949 + 0.1 * j) + 0.3 * j, 1.0);
+        p[j] = db[j][0] + f * (db[j][1] - db[j][0]);
+      }
+      starts.push_back(p);
+    }
+    for (const auto& e : extra) starts.push_back(e);
+    int tried = 0;
+    for (auto p : starts) {
+      if (++tried > 12) break;
+      if (!project(p) || !inside(p, 0.05)) continue;
+      Eigen::MatrixXd N;
+      if (!surface_at(p, h, N)) continue;
+      // Spread witnesses over the surface inside the box: a breadth-first walk on a grid of
+      // spacing 0.2 (box widths), each point projected and checked for rank deficiency.
+      const double H = 0.2 * wmin;
+      std::vector<std::vector<double>> found{p};
+      for (std::size_t k = 0; k < found.size() && found.size() < kMaxWitnesses; ++k) {
+        Eigen::MatrixXd Nk;
+        if (!rank_deficient(found[k], &Nk)) continue;
+        for (int e = 0; e < 2; ++e)
+          for (double sgn : {1.0, -1.0}) {
+            std::vector<double> q = found[k];
+            for (int j = 0; j < n_; ++j) q[j] += sgn * H * Nk(j, e) * W_[j];
+            if (!project(q) || !inside(q, 0) || !rank_deficient(q)) continue;
+            bool near = false;
+            for (const auto& w : found) near = near || norm_dist(w, q) < 0.5 * H;
+            if (!near && found.size() < kMaxWitnesses) found.push_back(q);
+          }
+      }
+      nd.witnesses = std::move(found);
+      return true;
+    }
+    return false;
+  }
+  static constexpr std::size_t kMaxWitnesses = 400;
+
+  // ---- boundary points -------------------------------------------------------------------
+
+  /// The zero-dimensional solve on the face x_var = s of box `box` (the node's equations).
+  std::optional<SolveResult> face_solve(const std::vector<BernsteinPoly<T>>& eqs, const RBox& box, int var,
+                                        const Rational& s) {
+    PolySystem<T> face;
+    for (int j = 0; j < n_; ++j) {
+      if (j == var) continue;
+      face.names.push_back("x" + std::to_string(j));
+      face.box.push_back(box[j]);
+    }
+    for (const auto& e : eqs) face.equations.push_back(fix_axis(e, var, s));
+    SolverOptions zo;
+    double fw = 0;
+    for (const auto& b : face.box) fw = std::max(fw, (b.second - b.first).to_double());
+    zo.tolerance = std::max(1e-300, 1e-6 * fw);
+    zo.max_boxes = opt_.face_max_boxes;
+    if (opt_.time_limit_seconds > 0) zo.time_limit_seconds = std::max(1e-3, opt_.time_limit_seconds - elapsed());
+    ++result_.stats.face_solves;
+    try {
+      SolveResult r = solve_zero_dim(face, zo);
+      result_.stats.face_boxes += r.stats.boxes;
+      return r;
+    } catch (const DomainError&) {
+      return std::nullopt;  // an identically zero equation on the face: the curve may lie in it
+    }
+  }
+
+  std::vector<double> lift(const std::vector<double>& y, int var, double s) const {
+    std::vector<double> x;
+    x.reserve(n_);
+    for (int j = 0, k = 0; j < n_; ++j) x.push_back(j == var ? s : y[k++]);
+    return x;
+  }
+  DBox lift_box(const DBox& y, int var, double lo, double hi) const {
+    DBox x;
+    for (int j = 0, k = 0; j < n_; ++j) x.push_back(j == var ? std::array<double, 2>{lo, hi} : y[k++]);
+    return x;
+  }
+
+  /// Newton on {f = 0, x_var = s} in double, kept while it stays in `box` and lowers the residual.
+  void polish_point(std::vector<double>& x, int var, const DBox& box) const {
+    double res = rel_residual(x);
+    for (int it = 0; it < 4 && res > 0; ++it) {
+      Eigen::MatrixXd A(n_, n_);
+      A.topRows(n_ - 1) = jac_at(x);
+      A.row(n_ - 1).setZero();
+      Eigen::VectorXd F(n_);
+      F.head(n_ - 1) = f_at(x);
+      F(n_ - 1) = 0;
+      if (var >= 0) {
+        A(n_ - 1, var) = 1;
+      } else {
+        break;
+      }
+      Eigen::VectorXd dx = Eigen::FullPivLU<Eigen::MatrixXd>(A).solve(F);
+      std::vector<double> y = x;
+      bool in = dx.allFinite();
+      for (int j = 0; j < n_ && in; ++j) {
+        y[j] = x[j] - dx(j);
+        in = y[j] >= box[j][0] && y[j] <= box[j][1];
+      }
+      if (!in) break;
+      double ry = rel_residual(y);
+      if (!(ry < res)) break;
+      x = y;
+      res = ry;
+    }
+  }
+
+  /// Signs of every side-condition over a (tiny) box around a point.
+  std::vector<int> condition_signs(const DBox& box) const {
+    std::vector<int> s(sys_.conditions.size(), 0);
+    if (sys_.conditions.empty()) return s;
+    const RBox rb = to_rbox(box);
+    for (std::size_t k = 0; k < sys_.conditions.size(); ++k) {
+      Sign3 g = sys_.conditions[k].poly.restrict_to_box(rb).sign();
+      s[k] = g == Sign3::Positive ? 1 : g == Sign3::Negative ? -1 : 0;
+    }
+    return s;
+  }
+
+  bool root_ok(const RootBox& r) const {
+    return r.status == RootStatus::CertifiedUnique || r.status == RootStatus::Unique;
+  }
+
+  /// Points of the split plane x_var = s of the node; nullopt when the plane is not admissible
+  /// (a point not proved, not strictly inside the plane's face, or with an unknown condition sign).
+  std::optional<std::vector<std::pair<CurvePointCert, PointInfo>>> plane_points(
+      const Node& nd, int var, const Rational& s, std::vector<std::vector<double>>& unresolved) {
+    // The node's equations are at most kRefreshDepth subdivisions old; in small boxes re-express
+    // the exact equations (their coefficients in T would have lost relative accuracy).
+    auto r = face_solve(max_rel_width(nd.box) < kExactRestrictWidth ? fresh_equations(nd.box) : nd.eqs, nd.box, var, s);
+    if (r)
+      for (const RootBox& rb : r->roots)
+        if (!root_ok(rb) && unresolved.size() < 8) unresolved.push_back(lift(rb.value, var, s.to_double()));
+    if (!r || r->status != SolveStatus::Complete) return std::nullopt;
+    std::vector<std::pair<CurvePointCert, PointInfo>> out;
+    const double sd = s.to_double();  // s is dyadic: exact
+    for (const RootBox& rb : r->roots) {
+      if (!root_ok(rb)) return std::nullopt;
+      for (int j = 0, k = 0; j < n_; ++j) {
+        if (j == var) continue;
+        if (!(Rational(rb.box[k][0]) > nd.box[j].first && Rational(rb.box[k][1]) < nd.box[j].second)) return std::nullopt;
+        ++k;
+      }
+      CurvePointCert p;
+      p.var = var;
+      p.value = s;
+      p.box = lift_box(rb.box, var, sd, sd);
+      p.point = lift(rb.value, var, sd);
+      polish_point(p.point, var, p.box);
+      p.certified = rb.status == RootStatus::CertifiedUnique;
+      p.reason = rb.reason;
+      PointInfo info;
+      info.ok = true;
+      info.cond_sign = condition_signs(p.box);
+      for (int c : info.cond_sign)
+        if (c == 0) return std::nullopt;
+      out.push_back({std::move(p), std::move(info)});
+    }
+    return out;
+  }
+
+  /// The boundary points of the domain: roots on its 2n faces.
+  void domain_faces(Node& root) {
+    for (int var = 0; var < n_; ++var)
+      for (int side = 0; side < 2; ++side) {
+        const Rational s = side == 0 ? sys_.box[var].first : sys_.box[var].second;
+        auto r = face_solve(root.eqs, root.box, var, s);
+        if (!r || r->status != SolveStatus::Complete) {
+          root.blind.push_back({var, s});  // unknown points on this face
+          continue;
+        }
+        for (const RootBox& rb : r->roots) add_domain_point(root, var, side, s, rb);
+      }
+  }
+
+  void add_domain_point(Node& root, int var, int side, const Rational& s, const RootBox& rb) {
+    CurvePointCert p;
+    p.var = var;
+    p.value = s;
+    p.box = lift_box(rb.box, var, s.to_double_down(), s.to_double_up());
+    p.point = lift(rb.value, var, s.to_double());
+    p.reason = rb.reason;
+    PointInfo info;
+    info.on_domain = true;
+    bool strictly_inside = true;
+    for (int j = 0, k = 0; j < n_; ++j) {
+      if (j == var) continue;
+      if (!(Rational(rb.box[k][0]) > sys_.box[j].first && Rational(rb.box[k][1]) < sys_.box[j].second))
+        strictly_inside = false;
+      ++k;
+    }
+    if (root_ok(rb) && strictly_inside) {
+      p.certified = rb.status == RootStatus::CertifiedUnique;
+      info.ok = true;
+      polish_point(p.point, var, p.box);
+    } else if (root_ok(rb) && !rb.on_domain_boundary.empty()) {
+      // Exactly on an edge of the domain (on several faces): keep it once, from the face that
+      // comes first, and only if the curve enters the domain there.
+      std::vector<Rational> xe(n_);
+      std::vector<std::pair<int, int>> faces = {{var, side}};
+      for (int j = 0, k = 0; j < n_; ++j) {
+        if (j == var) {
+          xe[j] = s;
+          continue;
+        }
+        const int f = rb.on_domain_boundary[k];
+        xe[j] = f < 0 ? sys_.box[j].first : f > 0 ? sys_.box[j].second : Rational(rb.value[k]);
+        if (f != 0) faces.push_back({j, f < 0 ? 0 : 1});
+        ++k;
+      }
+      for (const auto& f : faces)
+        if (2 * f.first + f.second < 2 * var + side) return;  // recorded from that face
+      for (int j = 0; j < n_; ++j) p.point[j] = xe[j].to_double();
+      std::vector<T> xt(n_);
+      for (int j = 0; j < n_; ++j) xt[j] = from_rational<T>(xe[j]);
+      std::vector<std::vector<Interval>> J(n_ - 1, std::vector<Interval>(n_, Interval(0)));
+      for (int i = 0; i < n_ - 1; ++i)
+        for (int j = 0; j < n_; ++j)
+          if (sys_.equations[i].depends_on(j)) J[i][j] = enclosure(sys_.equations[i].derivative(j).evaluate(xt));
+      std::vector<Interval> t = interval_cross_product(J, n_);
+      // inward sign of t along each face normal: +1 / -1 / 0 unknown
+      int agree = 0;
+      bool unknown = false, mixed = false;
+      for (const auto& [fv, fs] : faces) {
+        Sign3 sg = t[fv].sign();
+        if (sg != Sign3::Positive && sg != Sign3::Negative) {
+          unknown = true;
+          continue;
+        }
+        int inward = (sg == Sign3::Positive ? 1 : -1) * (fs == 0 ? 1 : -1);
+        if (agree == 0) agree = inward;
+        else if (agree != inward) mixed = true;
+      }
+      if (unknown) {
+        p.certified = false;
+        p.reason = "a point exactly on an edge of the domain where the curve may be tangent to a face";
+      } else if (mixed) {
+        // The curve only touches the domain here: an isolated point of the solution set in it.
+        CurveVertex iv;
+        iv.kind = CurveVertexKind::Isolated;
+        iv.point = p.point;
+        iv.box = p.box;
+        iv.certified = ScalarTraits<T>::certified;
+        iv.reason = "the curve meets the domain only at this point of its boundary (it touches an edge or corner)";
+        isolated_.push_back(std::move(iv));
+        return;
+      } else {
+        p.certified = ScalarTraits<T>::certified;
+        info.ok = true;
+        p.reason = "exact root on an edge of the domain; the curve enters the domain there";
+      }
+    } else {
+      p.certified = false;
+      if (p.reason.empty()) p.reason = "a boundary point of the domain that could not be proved";
+    }
+    info.cond_sign = condition_signs(p.box);
+    root.points.push_back(add_point(std::move(p), std::move(info)));
+  }
+
+  // ---- processing a box ------------------------------------------------------------------
+
+  void process(Node nd, std::vector<Node>& stack) {
+    ++result_.stats.boxes;
+    result_.stats.max_depth = std::max(result_.stats.max_depth, nd.depth);
+    if (int k = excluded_equation(nd); k >= 0) {
+      ++result_.stats.excluded_range;
+      close_leaf(nd, CurveLeaf::ExcludedRange, "", k);
+      return;
+    }
+    for (std::size_t k = 0; k < nd.conds.size(); ++k)
+      if (condition_status(nd, k) < 0) {
+        ++result_.stats.excluded_condition;
+        close_leaf(nd, CurveLeaf::ExcludedCondition, "", static_cast<int>(k));
+        return;
+      }
+    const bool is_blind = blind(nd);
+    bool proved_points = !is_blind;
+    for (int id : nd.points) proved_points = proved_points && info_[id].ok;
+    std::vector<std::vector<Interval>> J;
+    std::vector<double> v;
+    const bool have_j = interval_jacobian(nd, J);
+    const bool noloop = have_j && no_loop(J, v);
+    std::string why;
+    if (noloop) {
+      result_.certificate.nodes[nd.cert].direction = v;
+      if (proved_points) {
+        const std::size_t m = nd.points.size();
+        if (m == 0) {
+          ++result_.stats.no_loop_empty;
+          close_leaf(nd, CurveLeaf::NoLoopEmpty, "");
+          return;
+        }
+        if (m == 2) {
+          if (make_arc(nd, v)) {
+            ++result_.stats.arcs;
+            close_leaf(nd, CurveLeaf::NoLoopArc, "");
+            return;
+          }
+          why = "a side-condition crossing could not be proved";
+        } else {
+          why = std::to_string(m) + " boundary points";
+        }
+      } else {
+        why = is_blind ? "boundary points unknown on a face" : "a boundary point could not be proved";
+      }
+    } else {
+      why = "no-loop test fails (possible singular point)";
+      if (have_j && nd.points.empty() && opt_.precondition && preconditioned_excluded(nd, J)) {
+        ++result_.stats.excluded_preconditioned;
+        close_leaf(nd, CurveLeaf::ExcludedPreconditioned, "");
+        return;
+      }
+      // Where an ancestor found a 2-dimensional part, check it again here (cheap: from its
+      // points). Elsewhere the probe runs only when no split plane is admissible (split()).
+      if (opt_.detect_degenerate && !nd.witnesses.empty() && probe_2d(nd)) {
+        if (max_rel_width(nd.box) <= opt_.degenerate_probe_width) {
+          close_leaf(nd, CurveLeaf::Degenerate, "the solution set is 2-dimensional here (numerical rank test)");
+          return;
+        }
+        split_blind(nd, best_axis(nd), stack);
+        return;
+      }
+    }
+    bool small = true;
+    for (int j = 0; j < n_; ++j) small = small && (nd.box[j].second - nd.box[j].first).to_double() <= opt_.tolerance * W_[j];
+    if (small || nd.depth >= opt_.max_depth) {
+      close_leaf(nd, noloop ? CurveLeaf::Unresolved : CurveLeaf::Singular,
+                 (small ? "tolerance reached: " : "maximum depth reached: ") + why);
+      return;
+    }
+    split(nd, stack);
+  }
+
+  int best_axis(const Node& nd) const {
+    int best = 0;
+    double bw = -1;
+    for (int j = 0; j < n_; ++j) {
+      double w = (nd.box[j].second - nd.box[j].first).to_double() / W_[j];
+      if (w > bw) {
+        bw = w;
+        best = j;
+      }
+    }
+    return best;
+  }
+
+  Rational plane_at(const std::pair<Rational, Rational>& b, double frac) const {
+    Rational s = b.first + (b.second - b.first) * Rational(frac);
+    Rational sd(s.to_double());  // dyadic: short numbers, exact doubles
+    if (sd > b.first && sd < b.second) return sd;
+    return s;
+  }
+
+  void split(Node& nd, std::vector<Node>& stack) {
+    std::vector<int> order(n_);
+    std::iota(order.begin(), order.end(), 0);
+    std::vector<double> rel(n_);
+    for (int j = 0; j < n_; ++j) rel[j] = (nd.box[j].second - nd.box[j].first).to_double() / W_[j];
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return rel[a] > rel[b]; });
+    static constexpr double kFirst[] = {0.5, 0.5131, 0.4827, 0.5419};
+    static constexpr double kOther[] = {0.5, 0.5237};
+    std::vector<std::vector<double>> unresolved;  // centres of unproved plane points
+    int failed_solves = 0;
+    for (int oi = 0; oi < n_; ++oi) {
+      const int var = order[oi];
+      if (rel[var] < 0.25 * rel[order[0]]) break;  // do not cut a box into slivers
+      const double* fr = oi == 0 ? kFirst : kOther;
+      const int nf = oi == 0 ? 4 : 2;
+      if (failed_solves >= 6) break;
+      for (int f = 0; f < nf; ++f) {
+        Rational s = plane_at(nd.box[var], fr[f]);
+        if (!(s > nd.box[var].first && s < nd.box[var].second)) continue;
+        if (straddles(nd, var, s)) {
+          ++result_.stats.rejected_planes;
+          continue;
+        }
+        auto pts = plane_points(nd, var, s, unresolved);
+        if (!pts) {
+          ++result_.stats.rejected_planes;
+          ++failed_solves;
+          continue;
+        }
+        std::vector<int> ids;
+        for (auto& [p, info] : *pts) ids.push_back(add_point(std::move(p), std::move(info)));
+        do_split(nd, var, s, ids, false, stack);
+        return;
+      }
+    }
+    // No admissible plane. Where the planes' solution sets were not finite, the solution set
+    // may be 2-dimensional: probe from those points.
+    const bool surface = opt_.detect_degenerate && !unresolved.empty() && probe_2d(nd, unresolved);
+    if (max_rel_width(nd.box) <= opt_.degenerate_probe_width) {
+      if (surface) {
+        close_leaf(nd, CurveLeaf::Degenerate, "the solution set is 2-dimensional here (numerical rank test)");
+      } else {
+        close_leaf(nd, CurveLeaf::Unresolved, "no admissible split plane: the solution set may not be a curve here");
+      }
+      return;
+    }
+    // A large box: split anyway; the points of the plane stay unknown (the boxes on it cannot
+    // be certified), which confines the undecided part to the neighbourhood of the plane.
+    split_blind(nd, order[0], stack);
+  }
+
+  void split_blind(Node& nd, int var, std::vector<Node>& stack) {
+    Rational s = plane_at(nd.box[var], 0.5);
+    do_split(nd, var, s, {}, true, stack);
+  }
+
+  /// A proved point of the node (not on a face x_var = const) whose box meets the plane x_var = s.
+  bool straddles(const Node& nd, int var, const Rational& s) const {
+    for (int id : nd.points) {
+      const CurvePointCert& p = result_.certificate.points[id];
+      if (p.var == var || !info_[id].ok) continue;
+      if (!(Rational(p.box[var][1]) < s || Rational(p.box[var][0]) > s)) return true;
+    }
+    return false;
+  }
+
+  void do_split(Node& nd, int var, const Rational& s, const std::vector<int>& plane_ids, bool blind_plane,
+                std::vector<Node>& stack) {
+    ++result_.stats.splits;
+    Node left, right;
+    left.box = right.box = nd.box;
+    left.box[var].second = s;
+    right.box[var].first = s;
+    left.depth = right.depth = nd.depth + 1;
+    auto split_polys = [&](const std::vector<BernsteinPoly<T>>& src, std::vector<BernsteinPoly<T>>& l,
+                           std::vector<BernsteinPoly<T>>& r) {
+      for (const auto& p : src) {
+        if (p.depends_on(var)) {
+          auto pr = p.subdivide(var, s);
+          l.push_back(std::move(pr.first));
+          r.push_back(std::move(pr.second));
+        } else {
+          l.push_back(p);
+          r.push_back(p);
+        }
+      }
+    };
+    if ((nd.depth + 1) % kRefreshDepth == 0) {
+      // Subdividing interval coefficients again and again widens them: re-express the original
+      // equations on the children's boxes every few levels.
+      left.eqs = fresh_equations(left.box);
+      right.eqs = fresh_equations(right.box);
+    } else {
+      split_polys(nd.eqs, left.eqs, right.eqs);
+    }
+    split_polys(nd.conds, left.conds, right.conds);
+    for (int id : nd.points) {
+      const CurvePointCert& p = result_.certificate.points[id];
+      if (p.var == var) {
+        (p.value == nd.box[var].first ? left : right).points.push_back(id);
+        continue;
+      }
+      const bool in_left = !(Rational(p.box[var][0]) > s);
+      const bool in_right = !(Rational(p.box[var][1]) < s);
+      if (in_left) left.points.push_back(id);
+      if (in_right) right.points.push_back(id);
+    }
+    for (int id : plane_ids) {
+      left.points.push_back(id);
+      right.points.push_back(id);
+    }
+    for (Node* c : {&left, &right}) {
+      for (const auto& w : nd.witnesses) {
+        bool in = true;
+        for (int j = 0; j < n_ && in; ++j) in = Rational(w[j]) >= c->box[j].first && Rational(w[j]) <= c->box[j].second;
+        if (in) c->witnesses.push_back(w);
+      }
+      for (const auto& b : nd.blind)
+        if (c->box[b.first].first == b.second || c->box[b.first].second == b.second) c->blind.push_back(b);
+      if (blind_plane) c->blind.push_back({var, s});
+    }
+    CurveCertNode& cn = result_.certificate.nodes[nd.cert];
+    cn.split_var = var;
+    cn.split_at = s;
+    cn.points = nd.points;
+    const int parent = nd.cert;
+    left.cert = new_cert_node(left.box, parent);
+    right.cert = new_cert_node(right.box, parent);
+    result_.certificate.nodes[parent].children[0] = left.cert;
+    result_.certificate.nodes[parent].children[1] = right.cert;
+    stack.push_back(std::move(right));
+    stack.push_back(std::move(left));
+  }
+
+  // ---- one arc in a box -------------------------------------------------------------------
+
+  Interval level_of(const DBox& b, const std::vector<double>& v) const {
+    Interval acc(0);
+    for (int j = 0; j < n_; ++j) acc += Interval(v[j]) * Interval(b[j][0], b[j][1]);
+    return acc;
+  }
+
+  bool make_arc(const Node& nd, const std::vector<double>& v) {
+    const int ia = nd.points[0], ib = nd.points[1];
+    struct Stop {
+      double level;
+      int id;
+      int cond;
+    };
+    std::vector<Stop> stops;
+    std::vector<std::pair<CurvePointCert, PointInfo>> crossings;
+    std::vector<Interval> crossing_levels;
+    for (std::size_t k = 0; k < nd.conds.size(); ++k) {
+      if (condition_status(nd, k) > 0) continue;
+      // The curve's crossings of condition k = 0 inside the box: a square system.
+      PolySystem<T> sq;
+      for (int j = 0; j < n_; ++j) sq.names.push_back("x" + std::to_string(j));
+      sq.box = nd.box;
+      sq.equations = fresh_equations(nd.box);
+      sq.equations.push_back(sys_.conditions[k].poly.restrict_to_box(nd.box));
+      SolverOptions zo;
+      zo.max_boxes = opt_.face_max_boxes;
+      double fw = 0;
+      for (const auto& b : nd.box) fw = std::max(fw, (b.second - b.first).to_double());
+      zo.tolerance = std::max(1e-300, 1e-7 * fw);
+      ++result_.stats.face_solves;
+      SolveResult r;
+      try {
+        r = solve_zero_dim(sq, zo);
+      } catch (const DomainError&) {
+        return false;
+      }
+      result_.stats.face_boxes += r.stats.boxes;
+      if (r.status != SolveStatus::Complete) return false;
+      for (const RootBox& rb : r.roots) {
+        if (!root_ok(rb)) return false;
+        for (int j = 0; j < n_; ++j)
+          if (!(Rational(rb.box[j][0]) > nd.box[j].first && Rational(rb.box[j][1]) < nd.box[j].second)) return false;
+        CurvePointCert p;
+        p.box = rb.box;
+        p.point = rb.value;
+        p.certified = rb.status == RootStatus::CertifiedUnique;
+        p.reason = "side-condition " + std::to_string(k) + " is 0 here: " + rb.reason;
+        PointInfo info;
+        info.crossing = true;
+        info.ok = true;
+        info.cond_sign = condition_signs(p.box);
+        crossings.push_back({std::move(p), std::move(info)});
+        crossing_levels.push_back(level_of(rb.box, v));
+        stops.push_back({0, static_cast<int>(crossings.size()) - 1, static_cast<int>(k)});
+      }
+    }
+    const auto& pa = result_.certificate.points[ia];
+    const auto& pb = result_.certificate.points[ib];
+    Interval la = level_of(pa.box, v), lb = level_of(pb.box, v);
+    if (!(la.upper() < lb.lower() || lb.upper() < la.lower())) return false;
+    const bool up = la.upper() < lb.lower();
+    // Levels of the crossings: disjoint from each other and strictly between the ends.
+    for (std::size_t c = 0; c < crossings.size(); ++c) {
+      const Interval& lc = crossing_levels[c];
+      if (up ? !(la.upper() < lc.lower() && lc.upper() < lb.lower()) : !(lb.upper() < lc.lower() && lc.upper() < la.lower()))
+        return false;
+      for (std::size_t d = 0; d < c; ++d)
+        if (!(lc.upper() < crossing_levels[d].lower() || crossing_levels[d].upper() < lc.lower())) return false;
+      stops[c].level = lc.mid();
+    }
+    std::sort(stops.begin(), stops.end(), [&](const Stop& a, const Stop& b) { return up ? a.level < b.level : a.level > b.level; });
+    // Condition signs along the arc: known at a, flipped at each (transversal) crossing.
+    std::vector<int> sg = info_[ia].cond_sign;
+    for (int c : sg)
+      if (c == 0) return false;
+    std::vector<bool> keep;
+    auto valid = [&]() {
+      for (std::size_t k = 0; k < sg.size(); ++k)
+        if (sg[k] != sys_.conditions[k].sign) return false;
+      return true;
+    };
+    keep.push_back(valid());
+    for (const Stop& st : stops) {
+      sg[st.cond] = -sg[st.cond];
+      keep.push_back(valid());
+    }
+    if (sg != info_[ib].cond_sign) return false;
+    // Register the crossings, trace, cut at the crossings.
+    std::vector<int> ids;
+    ids.push_back(ia);
+    std::vector<std::vector<double>> stop_points;
+    for (const Stop& st : stops) {
+      ids.push_back(add_point(crossings[st.id].first, crossings[st.id].second));
+      stop_points.push_back(crossings[st.id].first.point);
+    }
+    ids.push_back(ib);
+    stop_points.push_back(pb.point);
+    std::vector<std::vector<std::vector<double>>> pieces = trace(nd.box, v, pa.point, stop_points);
+    for (std::size_t s = 0; s < pieces.size(); ++s) {
+      if (!keep[s]) continue;
+      Arc arc;
+      arc.leaf = nd.cert;
+      arc.a = ids[s];
+      arc.b = ids[s + 1];
+      arc.samples = std::move(pieces[s]);
+      arcs_.push_back(std::move(arc));
+    }
+    return true;
+  }
+
+  /// Predictor-corrector from `a` through the stops (the last is the arc's other end), every
+  /// sample corrected onto the curve at its level v . x; returns one polyline per piece.
+  std::vector<std::vector<std::vector<double>>> trace(const RBox& box, const std::vector<double>& v,
+                                                      const std::vector<double>& a,
+                                                      const std::vector<std::vector<double>>& stops) const {
+    DBox db = to_dbox(box);
+    for (int j = 0; j < n_; ++j) {
+      double w = db[j][1] - db[j][0];
+      db[j][0] -= 1e-9 * w;
+      db[j][1] += 1e-9 * w;
+    }
+    auto inside = [&](const std::vector<double>& x) {
+      for (int j = 0; j < n_; ++j)
+        if (!(x[j] >= db[j][0] && x[j] <= db[j][1])) return false;
+      return true;
+    };
+    auto level = [&](const std::vector<double>& x) {
+      double s = 0;
+      for (int j = 0; j < n_; ++j) s += v[j] * x[j];
+      return s;
+    };
+    const double sigma = opt_.sample_spacing;
+    std::vector<std::vector<std::vector<double>>> out;
+    std::vector<double> cur = a;
+    for (const auto& target : stops) {
+      std::vector<std::vector<double>> piece{cur};
+      const double lt = level(target);
+      for (int guard = 0; guard < 100000; ++guard) {
+        if (norm_dist(cur, target) <= sigma) break;
+        const double lc = level(cur);
+        const double dir = lt > lc ? 1.0 : -1.0;
+        // Tangent: [J; v^T] d = e_n gives v . d = 1.
+        Eigen::MatrixXd A(n_, n_);
+        A.topRows(n_ - 1) = jac_at(cur);
+        for (int j = 0; j < n_; ++j) A(n_ - 1, j) = v[j];
+        Eigen::VectorXd e = Eigen::VectorXd::Zero(n_);
+        e(n_ - 1) = dir;
+        Eigen::VectorXd d = Eigen::PartialPivLU<Eigen::MatrixXd>(A).solve(e);
+        double dn = 0;
+        for (int j = 0; j < n_; ++j) dn += (d(j) / W_[j]) * (d(j) / W_[j]);
+        dn = std::sqrt(dn);
+        if (!(dn > 0) || !std::isfinite(dn)) break;
+        bool advanced = false, reached = false;
+        for (double h = sigma; h > 1e-9 * sigma; h *= 0.5) {
+          std::vector<double> x = cur;
+          for (int j = 0; j < n_; ++j) x[j] += (h / dn) * d(j);
+          const double lx = level(x);
+          if ((lt - lx) * dir <= 0) {
+            reached = true;
+            break;
+          }
+          if (!newton_level(x, v, lx) || !inside(x) || norm_dist(cur, x) > 2 * h) continue;
+          piece.push_back(x);
+          cur = x;
+          advanced = true;
+          break;
+        }
+        if (reached || !advanced) break;
+      }
+      piece.push_back(target);
+      cur = target;
+      out.push_back(std::move(piece));
+    }
+    return out;
+  }
+
+  // ---- the solution graph ------------------------------------------------------------------
+
+  void build_graph() {
+    auto& verts = result_.vertices;
+    auto& edges = result_.edges;
+    const auto& nodes = result_.certificate.nodes;
+    const auto& pts = result_.certificate.points;
+    // 1. Clusters of the undecided leaves (touching boxes).
+    const std::size_t L = lumps_.size();
+    std::vector<DBox> lbox(L);
+    for (std::size_t i = 0; i < L; ++i) lbox[i] = to_dbox(nodes[lumps_[i].cert].box);
+    std::vector<int> parent(L);
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](int a) {
+      while (parent[a] != a) a = parent[a] = parent[parent[a]];
+      return a;
+    };
+    std::vector<std::size_t> order(L);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return lbox[a][0][0] < lbox[b][0][0]; });
+    for (std::size_t x = 0; x < L; ++x)
+      for (std::size_t y = x + 1; y < L && lbox[order[y]][0][0] <= lbox[order[x]][0][1]; ++y)
+        if (dboxes_touch(lbox[order[x]], lbox[order[y]]))
+          parent[find(static_cast<int>(order[x]))] = find(static_cast<int>(order[y]));
+    std::map<int, int> cluster_vertex;      // root lump -> vertex
+    std::vector<int> point_vertex(pts.size(), -1);
+    for (std::size_t i = 0; i < L; ++i) {
+      int r = find(static_cast<int>(i));
+      auto it = cluster_vertex.find(r);
+      if (it == cluster_vertex.end()) {
+        CurveVertex cv;
+        cv.box = lbox[i];
+        cv.kind = CurveVertexKind::Unresolved;
+        cv.reason = lumps_[i].reason;
+        verts.push_back(std::move(cv));
+        it = cluster_vertex.emplace(r, static_cast<int>(verts.size()) - 1).first;
+        kind_rank_.push_back(0);
+      }
+      CurveVertex& cv = verts[it->second];
+      for (int j = 0; j < n_; ++j) {
+        cv.box[j][0] = std::min(cv.box[j][0], lbox[i][j][0]);
+        cv.box[j][1] = std::max(cv.box[j][1], lbox[i][j][1]);
+      }
+      // Kind by priority: degenerate > budget > singular > unresolved.
+      int rank = lumps_[i].kind == CurveLeaf::Degenerate ? 4 : lumps_[i].kind == CurveLeaf::Budget ? 3
+                 : lumps_[i].kind == CurveLeaf::Singular ? 2 : 1;
+      int& cur = kind_rank_[it->second];
+      if (rank > cur) {
+        cur = rank;
+        cv.kind = rank == 4 ? CurveVertexKind::Degenerate : rank == 3 ? CurveVertexKind::Budget
+                  : rank == 2 ? CurveVertexKind::Singular : CurveVertexKind::Unresolved;
+        cv.reason = lumps_[i].reason;
+      }
+      for (int id : nodes[lumps_[i].cert].points) point_vertex[id] = it->second;
+    }
+    // Degenerate regions: the hull of each cluster's degenerate leaves.
+    std::map<int, DBox> degenerate;
+    for (std::size_t i = 0; i < L; ++i) {
+      if (lumps_[i].kind != CurveLeaf::Degenerate) continue;
+      int v = cluster_vertex[find(static_cast<int>(i))];
+      auto it = degenerate.find(v);
+      if (it == degenerate.end()) {
+        degenerate.emplace(v, lbox[i]);
+      } else {
+        for (int j = 0; j < n_; ++j) {
+          it->second[j][0] = std::min(it->second[j][0], lbox[i][j][0]);
+          it->second[j][1] = std::max(it->second[j][1], lbox[i][j][1]);
+        }
+      }
+    }
+    for (auto& [v, b] : degenerate) result_.degenerate_regions.push_back(b);
+    for (std::size_t vi = 0; vi < verts.size(); ++vi) {
+      CurveVertex& cv = verts[vi];
+      cv.point.resize(n_);
+      for (int j = 0; j < n_; ++j) cv.point[j] = 0.5 * (cv.box[j][0] + cv.box[j][1]);
+      std::vector<double> q = cv.point;
+      if (cv.kind == CurveVertexKind::Singular && project(q)) {
+        bool in = true;
+        for (int j = 0; j < n_; ++j) in = in && q[j] >= cv.box[j][0] && q[j] <= cv.box[j][1];
+        if (in) cv.point = q;
+      }
+      cv.certified = false;
+    }
+    // 2. Arcs at each point.
+    std::vector<std::vector<int>> at(pts.size());
+    for (std::size_t a = 0; a < arcs_.size(); ++a) {
+      at[arcs_[a].a].push_back(static_cast<int>(a));
+      at[arcs_[a].b].push_back(static_cast<int>(a));
+    }
+    // 3. End vertices: points with one arc (or more than two) not absorbed by a cluster.
+    for (std::size_t id = 0; id < pts.size(); ++id) {
+      if (point_vertex[id] >= 0 || at[id].empty() || at[id].size() == 2) continue;
+      CurveVertex cv;
+      cv.point = pts[id].point;
+      cv.box = pts[id].box;
+      if (at[id].size() > 2) {
+        cv.kind = CurveVertexKind::Unresolved;
+        cv.reason = "more than two arcs meet at a boundary point";
+      } else if (info_[id].crossing) {
+        cv.kind = CurveVertexKind::ConditionBoundary;
+        cv.certified = pts[id].certified && result_.certified_kernel;
+        cv.reason = pts[id].reason;
+      } else if (info_[id].on_domain) {
+        cv.kind = CurveVertexKind::DomainBoundary;
+        cv.certified = pts[id].certified && result_.certified_kernel;
+        cv.reason = pts[id].reason;
+      } else {
+        cv.kind = CurveVertexKind::Unresolved;
+        cv.reason = "an arc ends at a boundary point between boxes without a continuation";
+      }
+      verts.push_back(std::move(cv));
+      point_vertex[id] = static_cast<int>(verts.size()) - 1;
+    }
+    for (auto& iv : isolated_) {
+      iv.certified = iv.certified && result_.certified_kernel;
+      verts.push_back(iv);
+    }
+    // 4. Walk the chains.
+    std::vector<bool> used(arcs_.size(), false);
+    auto walk = [&](int start_point, int first_arc, int from_vertex, bool closed) {
+      CurveEdge e;
+      e.from = from_vertex;
+      e.closed = closed;
+      e.certified = result_.certified_kernel;
+      int p = start_point, a = first_arc;
+      while (true) {
+        used[a] = true;
+        const Arc& arc = arcs_[a];
+        const bool fwd = arc.a == p;
+        const auto& s = arc.samples;
+        std::size_t begin = e.samples.empty() ? 0 : 1;
+        if (fwd) {
+          for (std::size_t k = begin; k < s.size(); ++k) e.samples.push_back(s[k]);
+        } else {
+          for (std::size_t k = begin; k < s.size(); ++k) e.samples.push_back(s[s.size() - 1 - k]);
+        }
+        if (e.boxes.empty() || e.boxes.back() != arc.leaf) e.boxes.push_back(arc.leaf);
+        if (!pts[arc.a].certified || !pts[arc.b].certified) e.certified = false;
+        const int q = fwd ? arc.b : arc.a;
+        if (closed && q == start_point) {
+          e.to = from_vertex;
+          break;
+        }
+        if (point_vertex[q] >= 0) {
+          e.to = point_vertex[q];
+          break;
+        }
+        int next = -1;
+        for (int b : at[q])
+          if (b != a && !used[b]) next = b;
+        if (next < 0) {  // cannot happen for a consistent graph
+          e.to = -1;
+          e.certified = false;
+          e.reason = "the chain of arcs breaks off";
+          break;
+        }
+        p = q;
+        a = next;
+      }
+      if (!e.certified && e.reason.empty())
+        e.reason = result_.certified_kernel ? "an end point of an arc is not proved" : "float kernel: no claims";
+      for (std::size_t k = 1; k < e.samples.size(); ++k) {
+        double d = 0;
+        for (int j = 0; j < n_; ++j) d += (e.samples[k][j] - e.samples[k - 1][j]) * (e.samples[k][j] - e.samples[k - 1][j]);
+        e.length += std::sqrt(d);
+      }
+      edges.push_back(std::move(e));
+      const int ei = static_cast<int>(edges.size()) - 1;
+      if (edges[ei].from >= 0) verts[edges[ei].from].edges.push_back(ei);
+      if (edges[ei].to >= 0) verts[edges[ei].to].edges.push_back(ei);
+    };
+    for (std::size_t id = 0; id < pts.size(); ++id) {
+      if (point_vertex[id] < 0) continue;
+      for (int a : at[id])
+        if (!used[a]) walk(static_cast<int>(id), a, point_vertex[id], false);
+    }
+    for (std::size_t a = 0; a < arcs_.size(); ++a) {
+      if (used[a]) continue;
+      CurveVertex lv;
+      lv.kind = CurveVertexKind::LoopPoint;
+      lv.point = pts[arcs_[a].a].point;
+      lv.box = pts[arcs_[a].a].box;
+      lv.certified = false;
+      lv.reason = "a point on a closed loop (where its edge starts and ends)";
+      verts.push_back(std::move(lv));
+      walk(arcs_[a].a, static_cast<int>(a), static_cast<int>(verts.size()) - 1, true);
+    }
+    for (auto& cv : verts)
+      if (cv.kind != CurveVertexKind::DomainBoundary && cv.kind != CurveVertexKind::ConditionBoundary &&
+          cv.kind != CurveVertexKind::Isolated)
+        cv.certified = false;
+    for (const auto& e : edges) {
+      result_.stats.length += e.length;
+      if (e.certified) result_.stats.certified_length += e.length;
+      result_.stats.samples += e.samples.size();
+    }
+    if (!result_.degenerate_regions.empty()) {
+      result_.status = CurveStatus::Degenerate;
+    } else if (result_.limit_reached) {
+      result_.status = CurveStatus::Budget;
+    }
+    // A cluster that no arc reaches: an isolated point or a loop smaller than the tolerance.
+    for (std::size_t vi = 0; vi < cluster_vertex.size() && vi < verts.size(); ++vi) {
+      CurveVertex& cv = verts[vi];
+      if (cv.edges.empty() && (cv.kind == CurveVertexKind::Singular || cv.kind == CurveVertexKind::Unresolved)) {
+        cv.kind = CurveVertexKind::Isolated;
+        cv.certified = false;
+      }
+    }
+  }
+
+  const PolySystem<T>& sys_;
+  CurveSolverOptions opt_;
+  CurveSolveResult result_;
+  int n_ = 0;
+  Clock::time_point start_;
+  double last_progress_ = 0;
+  std::vector<BernsteinPoly<double>> deq_;
+  std::vector<std::vector<BernsteinPoly<double>>> djac_;
+  std::vector<double> scale_;
+  std::vector<double> W_;
+  std::vector<PointInfo> info_;
+  std::vector<Arc> arcs_;
+  std::vector<Lump> lumps_;
+  std::vector<CurveVertex> isolated_;
+  std::vector<int> kind_rank_;
+};
+
+}  // namespace
+
+template <Scalar T>
+CurveSolveResult solve_curve(const PolySystem<T>& system, const CurveSolverOptions& options) {
+  return CurveSolver<T>(system, options).run();
+}
+
+template CurveSolveResult solve_curve<double>(const PolySystem<double>&, const CurveSolverOptions&);
+template CurveSolveResult solve_curve<Interval>(const PolySystem<Interval>&, const CurveSolverOptions&);
+template CurveSolveResult solve_curve<MpfrInterval>(const PolySystem<MpfrInterval>&, const CurveSolverOptions&);
+template CurveSolveResult solve_curve<Rational>(const PolySystem<Rational>&, const CurveSolverOptions&);
+
+}  // namespace kc
