@@ -375,7 +375,8 @@ inline CurveFixture sphere_plane_circle(const std::vector<Rational>& c, const Ra
     q[i] = (c[i] + delta * n[i] / nn).to_double();
     nd[i] = n[i].to_double();
   }
-  const auto [e1, e2] = plane_basis(nd);
+  const auto basis = plane_basis(nd);  // not a structured binding: clang 14 cannot capture those
+  const Point e1 = basis.first, e2 = basis.second;
   fx.branches.push_back({[q, e1, e2, rho](double t) {
                            Point p(3);
                            for (std::size_t i = 0; i < 3; ++i) p[i] = q[i] + rho * (std::cos(t) * e1[i] + std::sin(t) * e2[i]);

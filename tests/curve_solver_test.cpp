@@ -965,3 +965,82 @@ TEST(CurveSolver, RejectsBadSystems) {
   mismatched.equations = {kc::test::RPoly::variable(0, Rational(0), Rational(2)) - y};
   EXPECT_THROW(kc::solve_curve(mismatched.cast<kc::Interval>()), kc::DomainError);
 }
+
+// ------------------------------------------------------------------------------------------
+// Side-conditions: the curve is cut where a condition changes sign; only the parts where every
+// condition holds are kept, and the cuts are certified condition-boundary vertices.
+
+namespace {
+
+kc::PolySystem<Rational> circle_with_conditions(const std::vector<std::pair<std::vector<int>, int>>& half_planes) {
+  // x^2 + y^2 = 1/4 on [-1, 1]^2; each condition is a * x + b * y > 0 (sign +1) or < 0 (sign -1)
+  // with (a, b, sign) given as {{a, b}, sign}.
+  auto sys = kc::test::empty_system({{Rational(-1), Rational(1)}, {Rational(-1), Rational(1)}});
+  const auto x = kc::test::var(sys, 0), y = kc::test::var(sys, 1);
+  sys.equations = {kc::test::sq(x) + kc::test::sq(y) - kc::test::cst(Rational(1, 4))};
+  for (const auto& [ab, sign] : half_planes)
+    sys.conditions.push_back({x.scale(Rational(ab[0])) + y.scale(Rational(ab[1])), sign});
+  return sys;
+}
+
+double point_distance(const std::vector<double>& a, double x, double y) { return std::hypot(a[0] - x, a[1] - y); }
+
+}  // namespace
+
+TEST(CurveSolverConditions, UpperHalfOfACircleEndsAtCertifiedConditionBoundaries) {
+  const auto sys = circle_with_conditions({{{0, 1}, +1}});  // y > 0
+  const CurveSolveResult r = kc::solve_curve(sys.cast<kc::Interval>());
+  SCOPED_TRACE(describe(r));
+  ASSERT_EQ(r.status, CurveStatus::Complete);
+  ASSERT_EQ(r.edges.size(), 1u);
+  const auto& e = r.edges[0];
+  EXPECT_FALSE(e.closed);
+  EXPECT_TRUE(e.certified);
+  ASSERT_EQ(r.vertices.size(), 2u);
+  for (const auto& v : r.vertices) {
+    EXPECT_EQ(v.kind, CurveVertexKind::ConditionBoundary);
+    EXPECT_TRUE(v.certified);
+    EXPECT_LT(std::min(point_distance(v.point, 0.5, 0), point_distance(v.point, -0.5, 0)), 1e-12);
+  }
+  for (const auto& s : e.samples) EXPECT_GE(s[1], -1e-12);
+  EXPECT_NEAR(e.length, std::numbers::pi / 2, 2e-3);  // half of the circumference pi
+}
+
+TEST(CurveSolverConditions, TwoConditionsKeepAQuarterAndOneThatAlwaysHoldsChangesNothing) {
+  // x > 0 and y < 0: the quarter in the fourth quadrant; 2x - y + 3 > 0 holds on the whole domain.
+  const auto sys = circle_with_conditions({{{1, 0}, +1}, {{0, 1}, -1}});
+  for (const auto& r : {kc::solve_curve(sys.cast<kc::Interval>()), kc::solve_curve(sys)}) {
+    SCOPED_TRACE(describe(r));
+    ASSERT_EQ(r.status, CurveStatus::Complete);
+    ASSERT_EQ(r.edges.size(), 1u);
+    EXPECT_TRUE(r.edges[0].certified);
+    EXPECT_NEAR(r.edges[0].length, std::numbers::pi / 4, 2e-3);
+    for (const auto& s : r.edges[0].samples) {
+      EXPECT_GE(s[0], -1e-12);
+      EXPECT_LE(s[1], 1e-12);
+    }
+    int cond = 0;
+    for (const auto& v : r.vertices) cond += v.kind == CurveVertexKind::ConditionBoundary && v.certified;
+    EXPECT_EQ(cond, 2);
+  }
+  auto all = circle_with_conditions({});
+  const auto x = kc::test::var(all, 0), y = kc::test::var(all, 1);
+  all.conditions.push_back({x.scale(Rational(2)) - y + kc::test::cst(Rational(3)), +1});
+  const CurveSolveResult r = kc::solve_curve(all.cast<kc::Interval>());
+  SCOPED_TRACE(describe(r));
+  ASSERT_EQ(r.edges.size(), 1u);
+  EXPECT_TRUE(r.edges[0].closed);
+  EXPECT_NEAR(r.edges[0].length, std::numbers::pi, 2e-3);
+}
+
+TEST(CurveSolverConditions, AConditionThatNeverHoldsOnTheCurveLeavesNothing) {
+  // x > 3/4: never on the circle of radius 1/2.
+  auto sys = circle_with_conditions({});
+  const auto x = kc::test::var(sys, 0);
+  sys.conditions.push_back({x - kc::test::cst(Rational(3, 4)), +1});
+  const CurveSolveResult r = kc::solve_curve(sys.cast<kc::Interval>());
+  SCOPED_TRACE(describe(r));
+  EXPECT_EQ(r.status, CurveStatus::Complete);
+  EXPECT_TRUE(r.edges.empty());
+  EXPECT_TRUE(r.vertices.empty());
+}
