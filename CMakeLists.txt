@@ -35,6 +35,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_subdirectory(kernel)
 add_subdirectory(bezier)
 add_subdirectory(solver)
+add_subdirectory(contact)
+add_subdirectory(graph)
 add_subdirectory(app)
 
 if(KCONTACT_FUZZ)

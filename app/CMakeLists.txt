@@ -1,12 +1,15 @@
-# Scene I/O and rendering (a library, so tests and the fuzzer link it), and the executable.
+# Scene I/O, rendering, the solve and graph commands (a library, so tests and the fuzzer link it), and the executable.
 add_library(kcontact_app
   src/scene.cpp
   src/render.cpp
   src/system_io.cpp
-  src/solve_command.cpp)
+  src/solve_command.cpp
+  src/graph_io.cpp
+  src/graph_command.cpp)
 add_library(kcontact::app ALIAS kcontact_app)
 target_include_directories(kcontact_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(kcontact_app PUBLIC kcontact::bezier kcontact::solver PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(kcontact_app PUBLIC kcontact::graph kcontact::bezier kcontact::solver
+                      PRIVATE nlohmann_json::nlohmann_json)
 
 if(KCONTACT_BUILD_APP AND NOT KCONTACT_FUZZ)
   add_executable(kcontact src/main.cpp)

@@ -9,6 +9,9 @@ function(kcontact_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE kcontact::app GTest::gtest GTest::gtest_main rapidcheck rapidcheck_gtest)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  if(KCONTACT_SANITIZE)
+    target_compile_definitions(${name} PRIVATE KCONTACT_SANITIZED=1)
+  endif()
   target_compile_definitions(${name} PRIVATE KCONTACT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              KCONTACT_SCENES="${PROJECT_SOURCE_DIR}/scenes")
   gtest_discover_tests(${name}
@@ -60,6 +63,8 @@ if(KCONTACT_CGAL_TESTS)
   target_link_libraries(curve_cgal_tests PRIVATE MPFI::MPFI)
   target_compile_options(curve_cgal_tests PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-use-after-free -Wno-maybe-uninitialized>)
 endif()
+kcontact_test(rigid_graph_tests rigid_graph_test.cpp)
+target_link_libraries(rigid_graph_tests PRIVATE kcontact::graph)
 kcontact_test(system_io_tests system_io_test.cpp)
 target_link_libraries(system_io_tests PRIVATE nlohmann_json::nlohmann_json)
 
@@ -93,4 +98,46 @@ if(TARGET kcontact)
   set_tests_properties(cli.solve_curve_json cli.solve_curve_float_no_claims cli.solve_curve_certificate
     cli.solve_curve_certificate_unwritable cli.solve_curve_parabola cli.solve_curve_sphere_plane PROPERTIES
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} LABELS "${KCONTACT_TEST_LABEL};cli")
+endif()
+
+kcontact_test(graph_io_tests graph_io_test.cpp)
+target_link_libraries(graph_io_tests PRIVATE nlohmann_json::nlohmann_json)
+
+if(TARGET kcontact)
+  # kcontact graph: the exits that come before any graph is built (usage 2, bad input 1 with the
+  # one-line message, an output directory that cannot be written 1).
+  set(bad ${CMAKE_CURRENT_SOURCE_DIR}/data/bad)
+  set(good ${CMAKE_CURRENT_SOURCE_DIR}/data/good)
+  add_test(NAME cli.graph_needs_rigid COMMAND sh -c
+    "$<TARGET_FILE:kcontact> graph ${good}/small.json -o graph_norigid 2>err_graph_rigid.txt; rc=$?; cat err_graph_rigid.txt; test $rc -eq 2 && grep -q 'only the rigid 2-contact graph exists yet' err_graph_rigid.txt")
+  add_test(NAME cli.graph_needs_output COMMAND sh -c "$<TARGET_FILE:kcontact> graph ${good}/small.json --rigid >/dev/null 2>&1; test $? -eq 2")
+  add_test(NAME cli.graph_missing_scene COMMAND sh -c
+    "$<TARGET_FILE:kcontact> graph no-such-scene.json --rigid -o graph_missing 2>err_graph_missing.txt; rc=$?; cat err_graph_missing.txt; test $rc -eq 1 && grep -q 'no-such-scene.json' err_graph_missing.txt")
+  add_test(NAME cli.graph_bad_scene COMMAND sh -c
+    "$<TARGET_FILE:kcontact> graph ${bad}/kink.json --rigid -o graph_bad 2>err_graph_bad.txt; rc=$?; cat err_graph_bad.txt; test $rc -eq 1 && grep -q 'kink.json: obstacles\\[0\\].knots\\[3\\]: kink' err_graph_bad.txt")
+  add_test(NAME cli.graph_implicit_not_yet COMMAND sh -c
+    "$<TARGET_FILE:kcontact> graph ${good}/small_implicit.json --rigid -o graph_implicit 2>err_graph_implicit.txt; rc=$?; cat err_graph_implicit.txt; test $rc -eq 1 && grep -q 'rigid graph of implicit robots is not implemented yet' err_graph_implicit.txt")
+  add_test(NAME cli.graph_unwritable_dir COMMAND sh -c
+    "rm -rf graph_file && echo x > graph_file; $<TARGET_FILE:kcontact> graph ${good}/small.json --rigid -o graph_file/out 2>err_graph_unwritable.txt; rc=$?; cat err_graph_unwritable.txt; test $rc -eq 1 && grep -q 'kcontact: cannot write graph_file/out/graph.json' err_graph_unwritable.txt")
+  set_tests_properties(cli.graph_needs_rigid cli.graph_needs_output cli.graph_missing_scene cli.graph_bad_scene
+    cli.graph_implicit_not_yet cli.graph_unwritable_dir PROPERTIES
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} LABELS "${KCONTACT_TEST_LABEL};cli")
+  # The golden ellipse-between-lines scene end to end: complete, the four closed-form lines.
+  add_test(NAME cli.graph_ellipse_lines COMMAND sh -c
+    "rm -rf graph_ellipse && $<TARGET_FILE:kcontact> graph ${CMAKE_CURRENT_SOURCE_DIR}/data/scenes/ellipse-between-lines.json --rigid -o graph_ellipse && grep -q '\"format\": \"kcontact-graph/1\"' graph_ellipse/graph.json && grep -q '\"status\": \"complete\"' graph_ellipse/graph.json && test $(grep -c '\"kind\": \"2-contact\"' graph_ellipse/graph.json) -eq 4 && grep -q 'kcontact-stats/1' graph_ellipse/stats.json && grep -q '<svg' graph_ellipse/graph.svg")
+  set_tests_properties(cli.graph_ellipse_lines PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+    LABELS "${KCONTACT_TEST_LABEL};cli")
+  # Every shipped scene with a parametric robot: the command runs within a short budget and
+  # writes its three files (a partial graph is marked "budget"); implicit robots are refused.
+  foreach(scene ${KCONTACT_SHIPPED_SCENES})
+    get_filename_component(stem ${scene} NAME_WE)
+    file(READ ${scene} scene_text)
+    if(scene_text MATCHES "\"kind\": \"implicit-")
+      continue()
+    endif()
+    add_test(NAME cli.graph.${stem} COMMAND sh -c
+      "rm -rf graph_${stem} && $<TARGET_FILE:kcontact> graph ${scene} --rigid --time-limit 4 -o graph_${stem} && ls graph_${stem}/*.json graph_${stem}/*.svg && grep -qE '\"status\": \"(complete|budget|degenerate)\"' graph_${stem}/*graph*.json")
+    set_tests_properties(cli.graph.${stem} PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+      LABELS "${KCONTACT_TEST_LABEL};cli")
+  endforeach()
 endif()

@@ -730,6 +730,11 @@ TEST(CurveSolver, EmbeddedCircleInFourToSixUnknowns) {
 }
 
 TEST(CurveSolver, EmbeddedCircleInEightUnknowns) {
+#ifdef KCONTACT_SANITIZED
+  // ~16 s in Release, ~470 s under ASan/UBSan on the CI machine: the Release run covers it; the
+  // sanitizer run keeps the 4- to 6-unknown embeddings, which exercise the same code paths.
+  GTEST_SKIP() << "Release-only (too slow under the sanitizers)";
+#endif
   expect_fixture<kc::Interval>(kc::test::embed(kc::test::circle_3d(), 8, 108), embedded_options());
 }
 
@@ -746,7 +751,8 @@ TEST(CurveSolver, ParallelLinesAreReportedDegenerate) {
   const auto sys = kc::test::parallel_lines_system();
   CurveSolverOptions opt;
   opt.max_boxes = 20000;
-  opt.time_limit_seconds = 20;  // a safety net, not an assertion: a stop on it is a Budget status
+  opt.face_max_boxes = 300;     // the faces meet the sheet in curves: keep their solves short
+  opt.time_limit_seconds = 90;  // a safety net, not an assertion: a stop on it is a Budget status
   for (int pass = 0; pass < 2; ++pass) {
     SCOPED_TRACE(pass == 0 ? "interval" : "float");
     CurveSolveResult r;
@@ -773,6 +779,23 @@ TEST(CurveSolver, ParallelLinesAreReportedDegenerate) {
     for (const auto& e : r.edges) EXPECT_FALSE(e.certified) << "a certified edge on a 2-dimensional sheet";
     for (const auto& v : r.vertices) EXPECT_FALSE(v.certified) << "a certified point on a 2-dimensional sheet";
   }
+}
+
+TEST(CurveSolver, StopOnDegenerateEndsAtTheFirstSheetRegion) {
+  // The motion graph only needs to know that a tuple is degenerate: the solve stops at the first
+  // 2-dimensional region, still says Degenerate, and marks the unexamined rest as Budget.
+  const auto sys = kc::test::parallel_lines_system();
+  CurveSolverOptions opt;
+  opt.stop_on_degenerate = true;
+  opt.face_max_boxes = 300;
+  opt.time_limit_seconds = 90;  // safety net
+  const CurveSolveResult r = kc::solve_curve(sys.cast<kc::Interval>(), opt);
+  EXPECT_EQ(r.status, CurveStatus::Degenerate) << describe(r);
+  EXPECT_TRUE(r.limit_reached);
+  EXPECT_EQ(r.degenerate_regions.size(), 1u) << describe(r);
+  for (const auto& g : r.degenerate_regions) EXPECT_TRUE(kc::test::parallel_lines_sheet_meets(g));
+  EXPECT_LT(r.stats.boxes, 2000u) << describe(r);
+  for (const auto& e : r.edges) EXPECT_FALSE(e.certified);
 }
 
 TEST(CurveSolver, BudgetStopKeepsTheCurveCovered) {

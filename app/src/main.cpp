@@ -3,21 +3,24 @@
 //   kcontact validate SCENE [--fix-orientation] [-o OUT]   summary of a scene (exit 1 if it is bad)
 //   kcontact render SCENE -o OUT.svg [--width PX]          SVG drawing of a scene
 //   kcontact solve SYSTEM [--json] [--kernel K] [...]      roots or solution curves of a kcontact-system/1 system
+//   kcontact graph SCENE --rigid -o DIR [...]              the rigid 2-contact motion graph at each t*:
+//                                                          DIR/graph.json, stats.json, graph.svg
 //
 // Exit status: 0 success; 1 bad input (the SceneError line on stderr) or an output file that cannot
 // be written; 2 usage error; 3 internal error (failed start-up self-check, or a bug: please report).
 //
-// Subcommands live in one table (kCommands): adding `solve` or `graph` is one entry with its own
-// configure/run pair.
+// Subcommands live in one table (kCommands): each is one entry with its own configure/run pair.
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <fstream>
 #include <iostream>
 #include <string>
 
+#include "kcontact/app/graph_command.hpp"
 #include "kcontact/app/render.hpp"
 #include "kcontact/app/scene.hpp"
 #include "kcontact/app/solve_command.hpp"
@@ -37,6 +40,7 @@ struct CliArgs {
   bool fix_orientation = false;
   int width_px = 900;
   kc::SolveCommandOptions solve;
+  kc::GraphCommandOptions graph;
 };
 
 /// Writes `text` to `path`; throws SceneError-like failure as a std::runtime_error with a message.
@@ -143,6 +147,39 @@ void configure_solve(CLI::App& cmd, CliArgs& a) {
 
 int run_solve(const CliArgs& a) { return kc::run_solve_command(a.solve, std::cout, std::cerr); }
 
+// ---- graph ----------------------------------------------------------------------------------
+
+void configure_graph(CLI::App& cmd, CliArgs& a) {
+  auto& g = a.graph;
+  cmd.add_option("SCENE", g.scene_path, "scene file (kcontact-scene/1)")->required();
+  cmd.add_option("-o,--output", g.output_dir, "directory to write graph.json, stats.json and graph.svg to (made if missing)")
+      ->required()
+      ->type_name("DIR");
+  cmd.add_flag("--rigid", g.rigid, "the rigid 2-contact graph at each t* (required: the only graph so far)");
+  cmd.add_option("--time-limit", g.graph.time_limit_seconds,
+                 "budget per slice in seconds, 0 for none (a stopped build is written, marked \"budget\")")
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--max-boxes", g.graph.max_boxes, "budget per slice: curve-solver boxes over all piece tuples")
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--diagonal-margin", g.graph.diagonal_margin,
+                 "cell width h of the diagonal cover, as a fraction of the robot's parameter domain (0 < F < 0.5): "
+                 "configurations whose two robot contacts on one obstacle are closer than 2 h are not analysed; "
+                 "curves entering that band end at a diagonal-margin vertex")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            char* end = nullptr;
+            const double f = std::strtod(text.c_str(), &end);
+            if (end == text.c_str() || *end != '\0') return "not a number: " + text;
+            return f > 0 && f < 0.5 ? std::string() : "must be in (0, 0.5), got " + text;
+          },
+          "FRACTION in (0, 0.5)"));
+  cmd.add_option("--theta-weight", g.graph.theta_weight, "weight of theta in edge lengths, metric (x, y, W theta)")
+      ->check(CLI::PositiveNumber);
+  cmd.add_flag("--progress", g.graph.progress, "progress line on stderr");
+}
+
+int run_graph(const CliArgs& a) { return kc::run_graph_command(a.graph, std::cout, std::cerr); }
+
 // ---- the subcommand table ---------------------------------------------------------------------
 
 struct Command {
@@ -161,7 +198,10 @@ constexpr Command kCommands[] = {
      "solve a kcontact-system/1 polynomial system: certified root boxes (kcontact-roots/1 with --json), or with "
      "one unknown more than equations the solution curves (kcontact-curves/1)",
      configure_solve, run_solve},
-    // {"graph", ...}  the contact motion graph of a scene, not yet
+    {"graph",
+     "the contact motion graph of a scene (for now --rigid: the rigid 2-contact graph at each t*), written to a "
+     "directory as graph.json (kcontact-graph/1), stats.json (kcontact-stats/1) and graph.svg",
+     configure_graph, run_graph},
 };
 
 }  // namespace

@@ -144,21 +144,6 @@ std::vector<Polyline> robot_outline(const Robot& robot, double t, const RenderOp
 
 // ---------------------------------------------------------------------------------------------
 
-namespace {
-
-struct Style {
-  std::string stroke, fill;
-  double fill_opacity = 0;
-  std::string dash;  ///< in multiples of the stroke width, e.g. "6 3"
-  double width = 1;  ///< in multiples of the base stroke width
-};
-
-struct LegendEntry {
-  std::string label;
-  Style style;
-  bool band = false;
-};
-
 std::string xml_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -173,6 +158,21 @@ std::string xml_escape(const std::string& s) {
   }
   return o;
 }
+
+namespace {
+
+struct Style {
+  std::string stroke, fill;
+  double fill_opacity = 0;
+  std::string dash;  ///< in multiples of the stroke width, e.g. "6 3"
+  double width = 1;  ///< in multiples of the base stroke width
+};
+
+struct LegendEntry {
+  std::string label;
+  Style style;
+  bool band = false;
+};
 
 std::string num(double v) {
   char buf[32];
@@ -274,6 +274,22 @@ class SvgCanvas {
 
   /// The SVG document: the drawing (world units, scaled into pixels) above a legend in pixels.
   std::string document(const std::string& title, const std::vector<LegendEntry>& legend, int width_px) const {
+    return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" +
+           element(title, legend, width_px, "xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\"", "frame");
+  }
+
+  /// The height in pixels of element() for this legend and width.
+  double pixel_height(const std::vector<LegendEntry>& legend, int width_px) const {
+    const double vw = hi_[0] - lo_[0], vh = hi_[1] - lo_[1];
+    const double k = width_px / vw, row = 22;  // as in element()
+    const double draw_h = vh * k, legend_h = row * static_cast<double>(legend.size() + 1) + 12;
+    return std::ceil(draw_h + legend_h);
+  }
+
+  /// The drawing and its legend as one <svg> element with the attributes `attrs` (namespace or
+  /// position) and the clip path id `clip_id`.
+  std::string element(const std::string& title, const std::vector<LegendEntry>& legend, int width_px,
+                      const std::string& attrs, const std::string& clip_id) const {
     const double vw = hi_[0] - lo_[0], vh = hi_[1] - lo_[1];
     const double k = width_px / vw;  // pixels per world unit
     const double draw_h = vh * k;
@@ -281,17 +297,16 @@ class SvgCanvas {
     const double legend_h = row * static_cast<double>(legend.size() + 1) + 12;
     const double total_h = draw_h + legend_h;
     std::string s;
-    s += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-    s += "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" + std::to_string(width_px) +
+    s += "<svg " + attrs + " width=\"" + std::to_string(width_px) +
          "\" height=\"" + num(std::ceil(total_h)) + "\" viewBox=\"0 0 " + std::to_string(width_px) + " " +
          num(std::ceil(total_h)) + "\">\n";
     s += "  <title>" + xml_escape(title) + "</title>\n";
     s += "  <rect x=\"0\" y=\"0\" width=\"" + std::to_string(width_px) + "\" height=\"" + num(std::ceil(total_h)) +
          "\" fill=\"white\"/>\n";
-    s += "  <clipPath id=\"frame\"><rect x=\"0\" y=\"0\" width=\"" + std::to_string(width_px) + "\" height=\"" +
+    s += "  <clipPath id=\"" + clip_id + "\"><rect x=\"0\" y=\"0\" width=\"" + std::to_string(width_px) + "\" height=\"" +
          num(draw_h) + "\"/></clipPath>\n";
     // World coordinates, y up: paths hold (x, -y); this maps them onto the pixel frame.
-    s += "  <g clip-path=\"url(#frame)\"><g transform=\"matrix(" + num(k) + " 0 0 " + num(k) + " " + num(-lo_[0] * k) +
+    s += "  <g clip-path=\"url(#" + clip_id + ")\"><g transform=\"matrix(" + num(k) + " 0 0 " + num(k) + " " + num(-lo_[0] * k) +
          " " + num(hi_[1] * k) + ")\">\n";
     s += body_;
     s += "  </g></g>\n";
@@ -379,8 +394,18 @@ std::string fmt_t(double t) { return fmt_short(t); }
 
 }  // namespace
 
-std::string render_svg(const Scene& scene, const RenderOptions& options) {
+namespace {
+
+/// The scene drawn on a canvas, its legend and title (render_svg and render_scene_panel).
+struct SceneDrawing {
   SvgCanvas canvas;
+  std::vector<LegendEntry> legend;
+  std::string title;
+};
+
+SceneDrawing draw_scene(const Scene& scene, const RenderOptions& options, const SceneOverlay* overlay) {
+  SceneDrawing drawing;
+  SvgCanvas& canvas = drawing.canvas;
   const Robot& robot = scene.robot;
   const bool implicit = robot.kind == RobotKind::ImplicitBlend || robot.kind == RobotKind::ImplicitVolume;
 
@@ -441,6 +466,9 @@ std::string render_svg(const Scene& scene, const RenderOptions& options) {
   for (const auto& o : obstacles) canvas.include(o);
   for (const auto& s : shapes)
     for (const auto& l : s.lines) canvas.include(l);
+  if (overlay != nullptr)
+    for (const auto& o : overlay->outlines)
+      for (const auto& l : o) canvas.include(l);
   if (implicit) {
     // The box is drawn (dotted) so that it is part of the frame.
     const Polyline box{{robot.box[0].to_double(), robot.box[1].to_double()},
@@ -453,7 +481,7 @@ std::string render_svg(const Scene& scene, const RenderOptions& options) {
   const auto frame = canvas.frame();
 
   // 2. Obstacles, solid side shaded.
-  std::vector<LegendEntry> legend;
+  std::vector<LegendEntry>& legend = drawing.legend;
   const Style solid{"#2f3b48", "#8a96a3", 0.55, "", 1.0};
   bool have_blob = false, have_wall = false, have_open = false;
   for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
@@ -501,6 +529,12 @@ std::string render_svg(const Scene& scene, const RenderOptions& options) {
     canvas.path(SvgCanvas::path_data(box, true), box_style);
     legend.push_back({"implicit robot's box (V > 0 on it, certified)", box_style, false});
   }
+  // The overlay (faint, no fill) under the robot shapes.
+  if (overlay != nullptr && !overlay->outlines.empty()) {
+    const Style faint{"#3b7dd8", "", 0, "", 0.7};
+    for (const auto& o : overlay->outlines) canvas.path(outline_path(o, true), faint, " stroke-opacity=\"0.45\"");
+    legend.push_back({overlay->label, faint, false});
+  }
   for (const auto& s : shapes) {
     canvas.path(outline_path(s.lines, true), s.style, " fill-rule=\"evenodd\"");
     if (!implicit)
@@ -515,7 +549,26 @@ std::string render_svg(const Scene& scene, const RenderOptions& options) {
     title += ": " + (slash == std::string::npos ? scene.source : scene.source.substr(slash + 1));
   }
   title += " (robot: " + std::string(to_string(robot.kind)) + ")";
-  return canvas.document(title, legend, options.width_px);
+  drawing.title = std::move(title);
+  return drawing;
+}
+
+}  // namespace
+
+std::string render_svg(const Scene& scene, const RenderOptions& options) {
+  const SceneDrawing d = draw_scene(scene, options, nullptr);
+  return d.canvas.document(d.title, d.legend, options.width_px);
+}
+
+SvgPanel render_scene_panel(const Scene& scene, const RenderOptions& options, const SceneOverlay& overlay,
+                            const std::string& id_prefix, double x, double y) {
+  const SceneDrawing d = draw_scene(scene, options, &overlay);
+  SvgPanel panel;
+  panel.element = d.canvas.element(d.title, d.legend, options.width_px,
+                                   "x=\"" + num(x) + "\" y=\"" + num(y) + "\"", id_prefix + "frame");
+  panel.width = options.width_px;
+  panel.height = d.canvas.pixel_height(d.legend, options.width_px);
+  return panel;
 }
 
 }  // namespace kc

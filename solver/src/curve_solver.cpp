@@ -190,7 +190,7 @@ class CurveSolver {
     std::vector<Node> stack;
     stack.push_back(std::move(root));
     while (!stack.empty()) {
-      if (budget_exhausted()) {
+      if (budget_exhausted() || (opt_.stop_on_degenerate && result_.stats.degenerate_leaves > 0)) {
         result_.limit_reached = true;
         for (auto& nd : stack) close_leaf(nd, CurveLeaf::Budget, "budget: not examined");
         break;
@@ -297,6 +297,7 @@ class CurveSolver {
       deq_.push_back(std::move(e));
       djac_.push_back(std::move(d));
     }
+    for (const auto& c : sys_.conditions) dcond_.push_back({c.poly.template cast<double>(), c.sign});
     W_.resize(n_);
     for (int j = 0; j < n_; ++j) W_[j] = (sys_.box[j].second - sys_.box[j].first).to_double();
   }
@@ -635,7 +636,7 @@ class CurveSolver {
     int tried = 0;
     for (auto p : starts) {
       if (++tried > 12) break;
-      if (!project(p) || !inside(p, 0.05)) continue;
+      if (!project(p) || !inside(p, 0.05) || !conditions_hold(p)) continue;
       Eigen::MatrixXd N;
       if (!surface_at(p, h, N)) continue;
       // Spread witnesses over the surface inside the box: a breadth-first walk on a grid of
@@ -649,7 +650,7 @@ class CurveSolver {
           for (double sgn : {1.0, -1.0}) {
             std::vector<double> q = found[k];
             for (int j = 0; j < n_; ++j) q[j] += sgn * H * Nk(j, e) * W_[j];
-            if (!project(q) || !inside(q, 0) || !rank_deficient(q)) continue;
+            if (!project(q) || !inside(q, 0) || !conditions_hold(q) || !rank_deficient(q)) continue;
             bool near = false;
             for (const auto& w : found) near = near || norm_dist(w, q) < 0.5 * H;
             if (!near && found.size() < kMaxWitnesses) found.push_back(q);
@@ -661,6 +662,18 @@ class CurveSolver {
     return false;
   }
   static constexpr std::size_t kMaxWitnesses = 400;
+
+  /// Every side-condition holds at x with its sign, with a margin (double: for the probe only).
+  /// A 2-dimensional part that lies where a side-condition fails is not part of the solution set
+  /// (the diagonal family of a 2-contact system lies inside the margin condition's strip).
+  bool conditions_hold(const std::vector<double>& x) const {
+    for (const auto& [poly, sign] : dcond_) {
+      double sc = 0;
+      for (double c : poly.coefficients()) sc = std::max(sc, std::abs(c));
+      if (!(sign * poly.evaluate(x) > 1e-9 * sc)) return false;
+    }
+    return true;
+  }
 
   // ---- boundary points -------------------------------------------------------------------
 
@@ -1508,6 +1521,7 @@ class CurveSolver {
   Clock::time_point start_;
   double last_progress_ = 0;
   std::vector<BernsteinPoly<double>> deq_;
+  std::vector<std::pair<BernsteinPoly<double>, int>> dcond_;  ///< side-conditions in double (the probe)
   std::vector<std::vector<BernsteinPoly<double>>> djac_;
   std::vector<double> scale_;
   std::vector<double> W_;

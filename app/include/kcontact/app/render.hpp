@@ -46,4 +46,25 @@ std::vector<Polyline> robot_outline(const Robot& robot, double t, const RenderOp
 /// The whole picture as an SVG document.
 std::string render_svg(const Scene& scene, const RenderOptions& options = {});
 
+/// Extra outlines drawn faintly over the scene, in world coordinates (e.g. the robot placed at
+/// motion-graph samples), with one legend entry.
+struct SceneOverlay {
+  std::vector<std::vector<Polyline>> outlines;  ///< each: the closed loops of one placement
+  std::string label;                            ///< legend text (no entry when there are no outlines)
+};
+
+/// An SVG element meant to be placed inside a larger SVG document.
+struct SvgPanel {
+  std::string element;  ///< one <svg> element (no XML declaration)
+  double width = 0, height = 0;  ///< its size in pixels
+};
+
+/// render_svg's picture plus `overlay` as a nested <svg> element at pixel (x, y), options.width_px
+/// wide. Element ids are prefixed with `id_prefix` so that several panels can share a document.
+SvgPanel render_scene_panel(const Scene& scene, const RenderOptions& options, const SceneOverlay& overlay,
+                            const std::string& id_prefix, double x, double y);
+
+/// Text escaped for SVG/XML content and attribute values (control characters dropped).
+std::string xml_escape(const std::string& s);
+
 }  // namespace kc

@@ -55,6 +55,10 @@ struct CurveSolverOptions {
   /// narrower than this fraction of the domain that fail the no-loop test.
   bool detect_degenerate = true;
   double degenerate_probe_width = 1.0 / 8;
+  /// Stop at the first 2-dimensional region (status Degenerate, limit_reached; the boxes not yet
+  /// examined become Budget vertices). For callers that only need to know that the system is
+  /// degenerate (the motion graph reports such a tuple as a whole).
+  bool stop_on_degenerate = false;
   bool precondition = true;       ///< Bernstein range of Y f (Y ~ the inverse of n-1 columns of J(c))
   std::size_t face_max_boxes = 1000;  ///< budget of each zero-dimensional face / plane solve
   bool keep_certificate = true;   ///< keep the subdivision tree (CurveSolveResult::certificate)

@@ -1,0 +1,147 @@
+#pragma once
+// The rigid robot's 2-contact system (DESIGN.md section 3, paper section 4, eqs. (5)-(7) with
+// K = 2 at t = t*), one system per tuple of Bezier pieces and rotation chart.
+//
+// Unknowns (global indices of every BernsteinPoly of the system):
+//   0 u1, 1 v1, 2 u2, 3 v2, 4 s
+// u_i in the knot span of robot piece i (the robot curve's own parameter), v_i in the knot span
+// of obstacle piece i (that obstacle curve's own parameter), s = tan(phi / 2) in [-1, 1] with
+// theta = phi (chart 0) or theta = phi + pi (chart 1), DESIGN.md section 2.
+//
+// With S = (X, Y) / W a robot piece, D = (Xo, Yo) / Wo an obstacle piece and
+// R = [c -sn; sn c] / w the rotation polynomials of rotation.hpp (w = 1 + s^2), the equations are,
+// multiplied by the positive denominators w W1 W2 Wk Wl (so the zero set is unchanged):
+//   E_x, E_y:  R (S(u1) - S(u2)) - (D_k(v1) - D_l(v2)) = 0        (chord: G1 - G2, H1 - H2)
+//   F_1, F_2:  cross(R S'(u_i), D'(v_i)) = 0                      (tangency)
+// and the side-conditions dot(R S'(u_i), D'(v_i)) < 0 (anti-parallel tangents: the parallel
+// solutions are penetrations). For a rational piece S' is replaced by the numerator
+// X' W - X W' of the quotient rule (S' times W^2 > 0), which has the same zeros and signs.
+// A polynomial piece (all weights equal) is used as (X, Y) / 1, so its degrees stay low.
+//
+// Sparsity: each equation is stored over only the unknowns it depends on (F_1 over u1, v1, s;
+// over u1, s only when obstacle piece k is a straight segment).
+//
+// The diagonal: when the two contacts can use the same robot piece (or two adjacent ones, also
+// across the seam of the closed robot curve) and the same or adjacent obstacle pieces of one
+// curve, the tuple's box meets the 2-dimensional family u1 = u2, v1 = v2, F_1 = 0, on which no
+// subdivision test can pass (its faces meet it too). Such a tuple is covered by sub-boxes that
+// keep the robot contacts apart (diagonal_cover): the robot's domain is cut into cells of width
+// <= h (each piece into equal cells), and the sub-boxes are the pairs of cells (c1, c2) that are
+// neither equal nor adjacent on the closed curve (for the tuple whose two contacts use the same
+// pieces, only c1 < c2: the swapped solutions are the same configurations), merged into strips.
+// Every 2-contact with |u2 - u1| >= 2 h (modulo the period) lies in a sub-box, and no sub-box
+// meets the diagonal. The band |u2 - u1| < 2 h is not analysed: a curve that enters it ends at
+// a margin vertex (it continues towards an order-4 contact, DESIGN.md section 3); the graph says so.
+//
+// Pruning (candidate_tuples): a tuple is dropped before any system is built when a necessary
+// condition provably fails on its pieces: the chord lengths |S(u1) - S(u2)| and
+// |D(v1) - D(v2)| (bounding discs of the control points) cannot be equal, or the rotations allowed
+// by the two tangent cones (anti-parallel tangents), by the two chord directions and by the chart
+// have no common angle. Double arithmetic widened by 1e-9 (relative) and 1e-7 rad.
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "kcontact/bezier/nurbs_curve.hpp"
+#include "kcontact/kernel/rational.hpp"
+#include "kcontact/solver/poly_system.hpp"
+
+namespace kc {
+
+/// Global unknown indices of the rigid 2-contact system.
+enum RigidTwoContactUnknown : int { kU1 = 0, kV1 = 1, kU2 = 2, kV2 = 3, kS = 4 };
+
+/// A Bezier piece of an obstacle: obstacle curve index and piece index in its bezier_pieces().
+struct ObstaclePieceRef {
+  int curve = 0;
+  int piece = 0;
+  friend bool operator==(const ObstaclePieceRef&, const ObstaclePieceRef&) = default;
+};
+
+/// One piece tuple and chart: contact 1 between robot piece robot_piece_1 and obstacle piece
+/// obstacle_1, contact 2 between robot_piece_2 and obstacle_2.
+struct TwoContactTuple {
+  int robot_piece_1 = 0;
+  ObstaclePieceRef obstacle_1;
+  int robot_piece_2 = 0;
+  ObstaclePieceRef obstacle_2;
+  int chart = 0;  ///< 0 or 1
+  /// Sub-ranges of the robot parameters (a diagonal cover's sub-box); empty: the whole pieces.
+  std::vector<Rational> u1_span, u2_span;
+};
+
+/// Text like "(robot 0, obstacle 1.2, robot 3, obstacle 0.0, chart 1)" for messages.
+std::string to_string(const TwoContactTuple& t);
+
+/// A rigid configuration: a local robot point p goes to R(theta) p + (x, y).
+struct RigidConfiguration {
+  double x = 0;
+  double y = 0;
+  double theta = 0;  ///< in (-pi, pi], chart_to_theta(chart, s)
+};
+
+/// The same, exact: cos theta = cos_theta, sin theta = sin_theta (rational, from s and the chart).
+struct RigidConfigurationExact {
+  Rational x, y;
+  Rational cos_theta, sin_theta;
+};
+
+/// Builds the rigid 2-contact systems of one robot curve (at t*) against obstacle curves.
+class RigidTwoContactBuilder {
+ public:
+  /// `robot`: closed and counter-clockwise (signed area > 0); `obstacles`: open or closed. Every
+  /// curve must validate (any degree >= 1). Throws DomainError otherwise, naming the curve.
+  RigidTwoContactBuilder(NurbsCurve robot, std::vector<NurbsCurve> obstacles);
+
+  const NurbsCurve& robot() const { return robot_; }
+  const std::vector<NurbsCurve>& obstacles() const { return obstacles_; }
+  int robot_piece_count() const { return static_cast<int>(robot_pieces_.size()); }
+  int obstacle_count() const { return static_cast<int>(obstacles_.size()); }
+  int obstacle_piece_count(int curve) const;
+  const RationalBezierPiece& robot_piece(int i) const;
+  const RationalBezierPiece& obstacle_piece(const ObstaclePieceRef& ref) const;
+
+  /// True when both contacts use the same robot piece and the same obstacle piece (the system
+  /// then contains the 2-dimensional diagonal family u1 = u2, v1 = v2).
+  static bool is_diagonal(const TwoContactTuple& t);
+  /// True when the diagonal family u1 = u2, v1 = v2 (modulo the periods of closed curves) meets
+  /// the tuple's box: same or adjacent robot ranges and same or adjacent pieces of one obstacle curve.
+  bool touches_diagonal(const TwoContactTuple& t) const;
+  /// Sub-tuples covering the tuple away from the diagonal (see the file comment), cells of width
+  /// <= cell_width (robot parameter units, > 0); {t} when the tuple does not touch the diagonal.
+  std::vector<TwoContactTuple> diagonal_cover(const TwoContactTuple& t, const Rational& cell_width) const;
+
+  /// Every unordered tuple of contacts (contact = robot piece, obstacle piece; contact 1 <= contact 2
+  /// in that order) in both charts that survives the pruning tests above.
+  struct PruneStats {
+    std::size_t total = 0, pruned_distance = 0, pruned_angle = 0;
+  };
+  std::vector<TwoContactTuple> candidate_tuples(PruneStats* stats = nullptr) const;
+
+  /// Period of the closed robot curve's parameter (domain_hi - domain_lo).
+  Rational robot_period() const { return robot_.domain_hi() - robot_.domain_lo(); }
+
+  /// The exact system of the tuple: unknowns u1 v1 u2 v2 s on the pieces' knot spans and
+  /// s in [-1, 1]; equations E_x, E_y, F_1, F_2 (in this order); conditions
+  /// dot_1 < 0, dot_2 < 0 (sign -1); on the spans' sub-box when given. Throws DomainError on a
+  /// chart other than 0 / 1, a piece or curve index out of range, spans outside their pieces, or
+  /// a tuple that touches the diagonal (use diagonal_cover).
+  PolySystem<Rational> build(const TwoContactTuple& t) const;
+
+  /// The configuration of a solution point x = (u1, v1, u2, v2, s): theta from s and the chart,
+  /// (x, y) = D_k(v1) - R(theta) S(u1) (contact 1 exact by construction). Throws DomainError on
+  /// a bad tuple (as build, except that diagonal tuples are accepted) or x.size() != 5.
+  RigidConfiguration configuration(const TwoContactTuple& t, const std::vector<double>& x) const;
+  RigidConfigurationExact configuration_exact(const TwoContactTuple& t, const std::vector<Rational>& x) const;
+
+ private:
+  void check_tuple(const TwoContactTuple& t) const;
+  std::array<Rational, 2> span(const TwoContactTuple& t, int contact) const;
+  NurbsCurve robot_;
+  std::vector<NurbsCurve> obstacles_;
+  std::vector<RationalBezierPiece> robot_pieces_;
+  std::vector<std::vector<RationalBezierPiece>> obstacle_pieces_;
+};
+
+}  // namespace kc

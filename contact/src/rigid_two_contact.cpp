@@ -1,0 +1,512 @@
+#include "kcontact/contact/rigid_two_contact.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "kcontact/bezier/bernstein_poly.hpp"
+#include "kcontact/bezier/rotation.hpp"
+#include "kcontact/kernel/error.hpp"
+
+namespace kc {
+namespace {
+
+using RPoly = BernsteinPoly<Rational>;
+
+/// The same polynomial with every axis at its exact degree (trailing zero monomials dropped):
+/// X' W - X W' has degree 2p - 2 but its product form has degree 2p - 1. Exact in Rational.
+RPoly trim_degrees(const RPoly& p) {
+  if (p.axes().empty()) return p;
+  std::vector<int> vars;
+  std::vector<std::pair<Rational, Rational>> domains;
+  for (const auto& a : p.axes()) {
+    vars.push_back(a.var);
+    domains.emplace_back(a.lo, a.hi);
+  }
+  std::vector<MonomialTerm<Rational>> terms;
+  for (auto& t : p.to_monomials())
+    if (!t.coefficient.is_zero()) terms.push_back(std::move(t));
+  if (terms.empty()) return RPoly::constant(Rational(0));
+  return RPoly::from_monomials(vars, domains, terms).without_constant_axes();
+}
+
+/// A Bezier piece as polynomials in unknown `var`: the point (x, y) / w and the tangent
+/// numerator (dx, dy) (= C' for a polynomial piece, = C' w^2 for a rational one).
+struct PiecePolys {
+  bool polynomial = true;  ///< w is the constant 1
+  RPoly x, y, w;
+  RPoly dx, dy;
+};
+
+PiecePolys piece_polys(const RationalBezierPiece& piece, int var) {
+  PiecePolys r;
+  r.polynomial = piece.is_polynomial();
+  if (r.polynomial) {
+    const Rational w0 = piece.hpoints.front()[2];
+    std::vector<Rational> cx, cy;
+    for (const auto& h : piece.hpoints) {
+      cx.push_back(h[0] / w0);
+      cy.push_back(h[1] / w0);
+    }
+    const BernsteinAxis axis{var, piece.degree, piece.u0, piece.u1};
+    r.x = RPoly({axis}, std::move(cx));
+    r.y = RPoly({axis}, std::move(cy));
+    r.w = RPoly::constant(Rational(1));
+    r.dx = trim_degrees(r.x.derivative(var));
+    r.dy = trim_degrees(r.y.derivative(var));
+  } else {
+    auto h = piece.to_bernstein<Rational>(var);
+    r.x = std::move(h[0]);
+    r.y = std::move(h[1]);
+    r.w = std::move(h[2]);
+    const RPoly dw = r.w.derivative(var);
+    r.dx = trim_degrees(r.x.derivative(var) * r.w - r.x * dw);
+    r.dy = trim_degrees(r.y.derivative(var) * r.w - r.y * dw);
+  }
+  return r;
+}
+
+/// p * (weight of the piece), skipping the product for a polynomial piece (weight 1).
+RPoly times_weight(const RPoly& p, const PiecePolys& piece) { return piece.polynomial ? p : p * piece.w; }
+
+
+/// A disc containing a Bezier piece (its control points, projected): centre and radius, widened.
+struct Disc {
+  double cx = 0, cy = 0, r = 0;
+};
+
+Disc bounding_disc(const RationalBezierPiece& piece) {
+  double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+  std::vector<std::array<double, 2>> pts;
+  for (const auto& h : piece.hpoints) {
+    const double x = (h[0] / h[2]).to_double(), y = (h[1] / h[2]).to_double();
+    pts.push_back({x, y});
+    xmin = std::min(xmin, x), xmax = std::max(xmax, x), ymin = std::min(ymin, y), ymax = std::max(ymax, y);
+  }
+  Disc d;
+  d.cx = 0.5 * (xmin + xmax), d.cy = 0.5 * (ymin + ymax);
+  for (const auto& q : pts) d.r = std::max(d.r, std::hypot(q[0] - d.cx, q[1] - d.cy));
+  d.r = d.r * (1 + 1e-9) + 1e-12 * (std::abs(d.cx) + std::abs(d.cy) + 1);
+  return d;
+}
+
+/// An arc of angles: centre and half-width (half-width >= pi: every angle).
+struct Arc {
+  double mid = 0, half = 4;
+  bool full() const { return half >= std::numbers::pi; }
+};
+
+constexpr double kAngleSlack = 1e-7;
+
+/// The directions of a set of vectors: the smallest arc containing them when they lie in an
+/// open half-plane (every vector non-zero), else the full circle.
+Arc direction_arc(const std::vector<std::array<double, 2>>& vs) {
+  std::vector<double> ang;
+  for (const auto& v : vs) {
+    if (std::hypot(v[0], v[1]) == 0) return {};
+    ang.push_back(std::atan2(v[1], v[0]));
+  }
+  if (ang.empty()) return {};
+  std::sort(ang.begin(), ang.end());
+  // The largest gap between consecutive angles (cyclically); the arc is its complement.
+  double gap = ang.front() + 2 * std::numbers::pi - ang.back();
+  std::size_t after = 0;  // the arc starts at ang[after]
+  for (std::size_t i = 1; i < ang.size(); ++i)
+    if (ang[i] - ang[i - 1] > gap) gap = ang[i] - ang[i - 1], after = i;
+  const double width = 2 * std::numbers::pi - gap;
+  if (width >= std::numbers::pi - 1e-6) return {};
+  Arc a;
+  a.half = 0.5 * width + kAngleSlack;
+  a.mid = ang[after] + 0.5 * width;
+  return a;
+}
+
+/// Tangent directions of a piece: the hodograph's (or the quotient-rule numerator's) Bernstein
+/// coefficients, whose cone contains every tangent of the piece.
+Arc tangent_arc(const PiecePolys& p) {
+  // dx and dy may have different degrees after trim_degrees (or one may be constant): bring both
+  // to the common layout by adding the other times 0 (exact).
+  const RPoly x = p.dx + p.dy.scale(Rational(0)), y = p.dy + p.dx.scale(Rational(0));
+  if (x.coefficients().size() != y.coefficients().size()) return {};
+  std::vector<std::array<double, 2>> vs;
+  for (std::size_t i = 0; i < x.coefficients().size(); ++i)
+    vs.push_back({x.coefficients()[i].to_double(), y.coefficients()[i].to_double()});
+  return direction_arc(vs);
+}
+
+double wrap_pi(double a) {
+  a = std::fmod(a, 2 * std::numbers::pi);
+  if (a > std::numbers::pi) a -= 2 * std::numbers::pi;
+  if (a < -std::numbers::pi) a += 2 * std::numbers::pi;
+  return a;
+}
+
+/// Arcs a - b (angles alpha - beta) and a + constant.
+Arc arc_difference(const Arc& a, const Arc& b) {
+  if (a.full() || b.full()) return {};
+  return {wrap_pi(a.mid - b.mid), a.half + b.half};
+}
+
+bool arcs_meet(const Arc& a, const Arc& b) {
+  if (a.full() || b.full()) return true;
+  return std::abs(wrap_pi(a.mid - b.mid)) <= a.half + b.half + kAngleSlack;
+}
+
+/// Directions of p - q for p, q in two discs (full when the discs may overlap).
+Arc chord_arc(const Disc& p, const Disc& q) {
+  const double dx = p.cx - q.cx, dy = p.cy - q.cy, d = std::hypot(dx, dy), r = p.r + q.r;
+  if (!(d > r * (1 + 1e-9))) return {};
+  return {std::atan2(dy, dx), std::asin(std::min(1.0, r / d)) + kAngleSlack};
+}
+
+/// Range of |p - q| for p, q in two discs.
+std::array<double, 2> chord_length(const Disc& p, const Disc& q) {
+  const double d = std::hypot(p.cx - q.cx, p.cy - q.cy), r = p.r + q.r;
+  return {std::max(0.0, d - r), d + r};
+}
+
+void check_curve(const NurbsCurve& c, const std::string& name) {
+  const auto issues = c.validate(1);
+  if (!issues.empty()) {
+    const auto& i = issues.front();
+    throw DomainError("rigid 2-contact: " + name + (i.path.empty() ? "" : "." + i.path) + ": " + i.message);
+  }
+}
+
+}  // namespace
+
+std::string to_string(const TwoContactTuple& t) {
+  return "(robot piece " + std::to_string(t.robot_piece_1) + ", obstacle " + std::to_string(t.obstacle_1.curve) +
+         " piece " + std::to_string(t.obstacle_1.piece) + ", robot piece " + std::to_string(t.robot_piece_2) +
+         ", obstacle " + std::to_string(t.obstacle_2.curve) + " piece " + std::to_string(t.obstacle_2.piece) +
+         ", chart " + std::to_string(t.chart) +
+         (t.u1_span.size() == 2 ? ", u1 in [" + format_rational(t.u1_span[0]) + ", " + format_rational(t.u1_span[1]) + "]" : "") +
+         (t.u2_span.size() == 2 ? ", u2 in [" + format_rational(t.u2_span[0]) + ", " + format_rational(t.u2_span[1]) + "]" : "") +
+         ")";
+}
+
+RigidTwoContactBuilder::RigidTwoContactBuilder(NurbsCurve robot, std::vector<NurbsCurve> obstacles)
+    : robot_(std::move(robot)), obstacles_(std::move(obstacles)) {
+  check_curve(robot_, "robot");
+  if (!robot_.closed()) throw DomainError("rigid 2-contact: the robot curve must be closed");
+  if (!(robot_.signed_area() > 0))
+    throw DomainError("rigid 2-contact: the robot curve must run counter-clockwise (signed area > 0)");
+  robot_pieces_ = robot_.bezier_pieces();
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+    check_curve(obstacles_[k], "obstacles[" + std::to_string(k) + "]");
+    obstacle_pieces_.push_back(obstacles_[k].bezier_pieces());
+  }
+}
+
+int RigidTwoContactBuilder::obstacle_piece_count(int curve) const {
+  if (curve < 0 || curve >= obstacle_count())
+    throw DomainError("rigid 2-contact: obstacle " + std::to_string(curve) + " does not exist (" +
+                      std::to_string(obstacle_count()) + " obstacles)");
+  return static_cast<int>(obstacle_pieces_[static_cast<std::size_t>(curve)].size());
+}
+
+const RationalBezierPiece& RigidTwoContactBuilder::robot_piece(int i) const {
+  if (i < 0 || i >= robot_piece_count())
+    throw DomainError("rigid 2-contact: robot piece " + std::to_string(i) + " does not exist (the robot has " +
+                      std::to_string(robot_piece_count()) + " pieces)");
+  return robot_pieces_[static_cast<std::size_t>(i)];
+}
+
+const RationalBezierPiece& RigidTwoContactBuilder::obstacle_piece(const ObstaclePieceRef& ref) const {
+  const int n = obstacle_piece_count(ref.curve);
+  if (ref.piece < 0 || ref.piece >= n)
+    throw DomainError("rigid 2-contact: obstacle " + std::to_string(ref.curve) + " piece " + std::to_string(ref.piece) +
+                      " does not exist (it has " + std::to_string(n) + " pieces)");
+  return obstacle_pieces_[static_cast<std::size_t>(ref.curve)][static_cast<std::size_t>(ref.piece)];
+}
+
+bool RigidTwoContactBuilder::is_diagonal(const TwoContactTuple& t) {
+  return t.robot_piece_1 == t.robot_piece_2 && t.obstacle_1 == t.obstacle_2;
+}
+
+std::array<Rational, 2> RigidTwoContactBuilder::span(const TwoContactTuple& t, int contact) const {
+  const RationalBezierPiece& p = robot_piece(contact == 1 ? t.robot_piece_1 : t.robot_piece_2);
+  const std::vector<Rational>& sp = contact == 1 ? t.u1_span : t.u2_span;
+  if (sp.empty()) return {p.u0, p.u1};
+  return {sp[0], sp[1]};
+}
+
+bool RigidTwoContactBuilder::touches_diagonal(const TwoContactTuple& t) const {
+  check_tuple(t);
+  if (t.obstacle_1.curve != t.obstacle_2.curve) return false;
+  const RationalBezierPiece& o1 = obstacle_piece(t.obstacle_1);
+  const RationalBezierPiece& o2 = obstacle_piece(t.obstacle_2);
+  const NurbsCurve& oc = obstacles_[static_cast<std::size_t>(t.obstacle_1.curve)];
+  // x2 - x1 + m Q takes the value 0 on the ranges for some m (m != 0 only across a seam).
+  auto meets = [](const Rational& lo1, const Rational& hi1, const Rational& lo2, const Rational& hi2,
+                  const Rational& period, bool closed) {
+    for (int m = -1; m <= 1; ++m) {
+      if (m != 0 && !closed) continue;
+      const Rational lo = lo2 - hi1 + Rational(m) * period, hi = hi2 - lo1 + Rational(m) * period;
+      if (!(lo > Rational(0)) && !(hi < Rational(0))) return true;
+    }
+    return false;
+  };
+  if (!meets(o1.u0, o1.u1, o2.u0, o2.u1, oc.domain_hi() - oc.domain_lo(), oc.closed())) return false;
+  const auto a = span(t, 1), b = span(t, 2);
+  return meets(a[0], a[1], b[0], b[1], robot_period(), true);
+}
+
+std::vector<TwoContactTuple> RigidTwoContactBuilder::diagonal_cover(const TwoContactTuple& t,
+                                                                    const Rational& cell_width) const {
+  if (!(cell_width > Rational(0))) throw DomainError("rigid 2-contact: the diagonal cell width must be > 0");
+  if (!touches_diagonal(t)) return {t};
+  if (!t.u1_span.empty() || !t.u2_span.empty())
+    throw DomainError("rigid 2-contact " + to_string(t) + ": diagonal_cover takes whole pieces");
+  // Cells of the whole robot domain, piece by piece (global, cyclic order).
+  struct Cell {
+    int piece;
+    Rational lo, hi;
+  };
+  std::vector<Cell> cells;
+  std::vector<int> first_cell;
+  for (int i = 0; i < robot_piece_count(); ++i) {
+    const RationalBezierPiece& p = robot_piece(i);
+    const Rational w = p.u1 - p.u0;
+    long m = 1;
+    while (Rational(m) * cell_width < w) ++m;
+    first_cell.push_back(static_cast<int>(cells.size()));
+    for (long c = 0; c < m; ++c)
+      cells.push_back({i, p.u0 + w * Rational(c) / Rational(m), c + 1 == m ? p.u1 : p.u0 + w * Rational(c + 1) / Rational(m)});
+  }
+  const int n = static_cast<int>(cells.size());
+  auto cyclic = [n](int a, int b) {
+    const int d = std::abs(a - b) % n;
+    return std::min(d, n - d);
+  };
+  const bool same = is_diagonal(t);
+  auto cells_of = [&](int piece) {
+    std::vector<int> r;
+    for (int c = 0; c < n; ++c)
+      if (cells[static_cast<std::size_t>(c)].piece == piece) r.push_back(c);
+    return r;
+  };
+  const std::vector<int> A = cells_of(t.robot_piece_1), B = cells_of(t.robot_piece_2);
+  // Rows c1 with their admissible runs of c2 (contiguous within piece 2), merged when equal.
+  std::vector<TwoContactTuple> out;
+  std::vector<std::pair<int, int>> prev_runs;
+  int row_lo = -1, row_hi = -1;
+  auto flush = [&]() {
+    if (row_lo < 0) return;
+    for (const auto& [r0, r1] : prev_runs) {
+      TwoContactTuple s = t;
+      s.u1_span = {cells[static_cast<std::size_t>(row_lo)].lo, cells[static_cast<std::size_t>(row_hi)].hi};
+      s.u2_span = {cells[static_cast<std::size_t>(r0)].lo, cells[static_cast<std::size_t>(r1)].hi};
+      out.push_back(std::move(s));
+    }
+  };
+  for (const int c1 : A) {
+    std::vector<std::pair<int, int>> runs;
+    for (const int c2 : B) {
+      const bool ok = cyclic(c1, c2) >= 2 && (!same || c2 > c1);
+      if (!ok) continue;
+      if (!runs.empty() && runs.back().second == c2 - 1)
+        runs.back().second = c2;
+      else
+        runs.push_back({c2, c2});
+    }
+    if (row_lo >= 0 && runs == prev_runs) {
+      row_hi = c1;
+      continue;
+    }
+    flush();
+    prev_runs = runs;
+    row_lo = row_hi = c1;
+  }
+  flush();
+  for (const auto& s : out)
+    if (touches_diagonal(s))
+      throw DomainError("rigid 2-contact " + to_string(t) + ": internal error: a diagonal cover box meets the diagonal");
+  return out;
+}
+
+void RigidTwoContactBuilder::check_tuple(const TwoContactTuple& t) const {
+  if (t.chart != 0 && t.chart != 1)
+    throw DomainError("rigid 2-contact " + to_string(t) + ": the chart must be 0 or 1");
+  try {
+    (void)robot_piece(t.robot_piece_1);
+    (void)robot_piece(t.robot_piece_2);
+    (void)obstacle_piece(t.obstacle_1);
+    (void)obstacle_piece(t.obstacle_2);
+  } catch (const DomainError& e) {
+    throw DomainError(std::string(e.what()) + " in tuple " + to_string(t));
+  }
+  for (int c = 1; c <= 2; ++c) {
+    const std::vector<Rational>& sp = c == 1 ? t.u1_span : t.u2_span;
+    if (sp.empty()) continue;
+    const RationalBezierPiece& p = robot_piece(c == 1 ? t.robot_piece_1 : t.robot_piece_2);
+    if (sp.size() != 2 || !(sp[0] < sp[1]) || sp[0] < p.u0 || sp[1] > p.u1)
+      throw DomainError("rigid 2-contact " + to_string(t) + ": the u" + std::to_string(c) +
+                        " span must be a non-empty sub-range of its piece");
+  }
+}
+
+PolySystem<Rational> RigidTwoContactBuilder::build(const TwoContactTuple& t) const {
+  if (touches_diagonal(t))
+    throw DomainError("rigid 2-contact " + to_string(t) +
+                      ": the box meets the 2-dimensional diagonal family u1 = u2, v1 = v2 (F1 = 0); cover it with "
+                      "diagonal_cover (DESIGN.md section 3)");
+  const RationalBezierPiece& rp1 = robot_piece(t.robot_piece_1);
+  const RationalBezierPiece& rp2 = robot_piece(t.robot_piece_2);
+  const RationalBezierPiece& op1 = obstacle_piece(t.obstacle_1);
+  const RationalBezierPiece& op2 = obstacle_piece(t.obstacle_2);
+
+  PolySystem<Rational> sys;
+  sys.names = {"u1", "v1", "u2", "v2", "s"};
+  sys.box = {{rp1.u0, rp1.u1}, {op1.u0, op1.u1}, {rp2.u0, rp2.u1}, {op2.u0, op2.u1}, {Rational(-1), Rational(1)}};
+
+  const PiecePolys s1 = piece_polys(rp1, kU1);
+  const PiecePolys s2 = piece_polys(rp2, kU2);
+  const PiecePolys d1 = piece_polys(op1, kV1);
+  const PiecePolys d2 = piece_polys(op2, kV2);
+  const auto rot = rotation_polys<Rational>(t.chart, kS);
+  const RPoly& c = rot[0];
+  const RPoly& sn = rot[1];
+  const RPoly& w = rot[2];
+
+  // Chord, times w W1 W2 Wk Wl:
+  //   (W2 [R S1 numerator] - W1 [R S2 numerator]) Wk Wl - w W1 W2 (Xk Wl - Xl Wk).
+  const RPoly r1x = c * s1.x - sn * s1.y, r1y = sn * s1.x + c * s1.y;
+  const RPoly r2x = c * s2.x - sn * s2.y, r2y = sn * s2.x + c * s2.y;
+  const RPoly w12 = times_weight(times_weight(w, s1), s2);
+  auto chord = [&](const RPoly& a1, const RPoly& a2, const RPoly& o1, const RPoly& o2) {
+    const RPoly robot_part = times_weight(times_weight(times_weight(a1, s2) - times_weight(a2, s1), d1), d2);
+    const RPoly obstacle_part = w12 * (times_weight(o1, d2) - times_weight(o2, d1));
+    return (robot_part - obstacle_part).without_constant_axes();
+  };
+  sys.equations.push_back(chord(r1x, r2x, d1.x, d2.x));
+  sys.equations.push_back(chord(r1y, r2y, d1.y, d2.y));
+
+  // Tangency and the anti-parallel side-condition per contact: R S' against D'.
+  auto contact = [&](const PiecePolys& s, const PiecePolys& d) {
+    const RPoly tx = c * s.dx - sn * s.dy, ty = sn * s.dx + c * s.dy;
+    return std::pair<RPoly, RPoly>{(tx * d.dy - ty * d.dx).without_constant_axes(),
+                                   (tx * d.dx + ty * d.dy).without_constant_axes()};
+  };
+  const auto c1 = contact(s1, d1);
+  const auto c2 = contact(s2, d2);
+  sys.equations.push_back(c1.first);
+  sys.equations.push_back(c2.first);
+  sys.conditions.push_back({c1.second, -1});
+  sys.conditions.push_back({c2.second, -1});
+  // A diagonal cover's sub-box: the same polynomials on the robot parameters' sub-ranges.
+  if (!t.u1_span.empty() || !t.u2_span.empty()) {
+    const auto a1 = span(t, 1), a2 = span(t, 2);
+    sys.box[kU1] = {a1[0], a1[1]};
+    sys.box[kU2] = {a2[0], a2[1]};
+    for (auto& e : sys.equations) e = e.restrict_to_box(sys.box);
+    for (auto& c : sys.conditions) c.poly = c.poly.restrict_to_box(sys.box);
+  }
+  static const char* const kEquationNames[] = {"E_x (chord)", "E_y (chord)", "F_1 (tangency)", "F_2 (tangency)"};
+  for (std::size_t k = 0; k < sys.equations.size(); ++k)
+    if (sys.equations[k].sign() == Sign3::Zero)
+      throw DomainError("rigid 2-contact " + to_string(t) + ": equation " + kEquationNames[k] +
+                        " vanishes identically (a degenerate piece)");
+  check_system(sys);
+  return sys;
+}
+
+RigidConfiguration RigidTwoContactBuilder::configuration(const TwoContactTuple& t, const std::vector<double>& x) const {
+  check_tuple(t);
+  if (x.size() != 5) throw DomainError("rigid 2-contact: a solution point has 5 coordinates (u1 v1 u2 v2 s)");
+  const double s = x[kS];
+  const double sign = t.chart == 0 ? 1.0 : -1.0;
+  const double den = 1 + s * s;
+  const double ct = sign * (1 - s * s) / den, st = sign * 2 * s / den;
+  const Vec2 p = robot_.evaluate(x[kU1]);
+  const Vec2 d = obstacles_[static_cast<std::size_t>(t.obstacle_1.curve)].evaluate(x[kV1]);
+  RigidConfiguration q;
+  q.x = d[0] - (ct * p[0] - st * p[1]);
+  q.y = d[1] - (st * p[0] + ct * p[1]);
+  q.theta = chart_to_theta(t.chart, s);
+  return q;
+}
+
+RigidConfigurationExact RigidTwoContactBuilder::configuration_exact(const TwoContactTuple& t,
+                                                                    const std::vector<Rational>& x) const {
+  check_tuple(t);
+  if (x.size() != 5) throw DomainError("rigid 2-contact: a solution point has 5 coordinates (u1 v1 u2 v2 s)");
+  const Rational& s = x[kS];
+  const Rational den = Rational(1) + s * s;
+  const Rational sign(t.chart == 0 ? 1 : -1);
+  const auto p = robot_.evaluate_as<Rational>(x[kU1]);
+  const auto d = obstacles_[static_cast<std::size_t>(t.obstacle_1.curve)].evaluate_as<Rational>(x[kV1]);
+  const auto rp = rotate_numerators(t.chart, s, p);
+  RigidConfigurationExact q;
+  q.x = d[0] - rp[0] / den;
+  q.y = d[1] - rp[1] / den;
+  q.cos_theta = sign * (Rational(1) - s * s) / den;
+  q.sin_theta = sign * Rational(2) * s / den;
+  return q;
+}
+
+std::vector<TwoContactTuple> RigidTwoContactBuilder::candidate_tuples(PruneStats* stats) const {
+  PruneStats local;
+  PruneStats& st = stats ? *stats : local;
+  st = {};
+  struct ContactInfo {
+    int robot;
+    ObstaclePieceRef obstacle;
+    Disc robot_disc, obstacle_disc;
+    Arc rotation;  ///< theta with R(theta) S' anti-parallel to D' (from the tangent cones)
+  };
+  std::vector<Disc> rdiscs;
+  std::vector<Arc> rarcs;
+  for (int i = 0; i < robot_piece_count(); ++i) {
+    rdiscs.push_back(bounding_disc(robot_piece(i)));
+    rarcs.push_back(tangent_arc(piece_polys(robot_piece(i), kU1)));
+  }
+  std::vector<ContactInfo> contacts;
+  for (int k = 0; k < obstacle_count(); ++k)
+    for (int l = 0; l < obstacle_piece_count(k); ++l) {
+      const ObstaclePieceRef ref{k, l};
+      const Disc od = bounding_disc(obstacle_piece(ref));
+      const Arc oa = tangent_arc(piece_polys(obstacle_piece(ref), kV1));
+      // angle(S') + theta = angle(D') + pi.
+      for (int i = 0; i < robot_piece_count(); ++i) {
+        Arc rot = arc_difference(oa, rarcs[static_cast<std::size_t>(i)]);
+        if (!rot.full()) rot.mid = wrap_pi(rot.mid + std::numbers::pi);
+        contacts.push_back({i, ref, rdiscs[static_cast<std::size_t>(i)], od, rot});
+      }
+    }
+  const Arc charts[2] = {{0.0, 0.5 * std::numbers::pi + kAngleSlack}, {std::numbers::pi, 0.5 * std::numbers::pi + kAngleSlack}};
+  std::vector<TwoContactTuple> out;
+  for (std::size_t a = 0; a < contacts.size(); ++a)
+    for (std::size_t b = a; b < contacts.size(); ++b) {
+      const ContactInfo& c1 = contacts[a];
+      const ContactInfo& c2 = contacts[b];
+      st.total += 2;
+      // |S(u1) - S(u2)| = |D(v1) - D(v2)| (rotation preserves lengths).
+      const auto lr = chord_length(c1.robot_disc, c2.robot_disc);
+      const auto lo = chord_length(c1.obstacle_disc, c2.obstacle_disc);
+      const double slack = 1e-9 * (lr[1] + lo[1]) + 1e-300;
+      if (lr[0] > lo[1] + slack || lo[0] > lr[1] + slack) {
+        st.pruned_distance += 2;
+        continue;
+      }
+      // R(theta) (S(u1) - S(u2)) = D(v1) - D(v2): theta = angle(obstacle chord) - angle(robot chord).
+      const Arc chord = arc_difference(chord_arc(c1.obstacle_disc, c2.obstacle_disc), chord_arc(c1.robot_disc, c2.robot_disc));
+      for (int chart = 0; chart < 2; ++chart) {
+        const Arc& ch = charts[chart];
+        if (!arcs_meet(c1.rotation, c2.rotation) || !arcs_meet(c1.rotation, ch) || !arcs_meet(c2.rotation, ch) ||
+            !arcs_meet(chord, ch) || !arcs_meet(chord, c1.rotation) || !arcs_meet(chord, c2.rotation)) {
+          ++st.pruned_angle;
+          continue;
+        }
+        out.push_back({c1.robot, c1.obstacle, c2.robot, c2.obstacle, chart, {}, {}});
+      }
+    }
+  return out;
+}
+
+}  // namespace kc

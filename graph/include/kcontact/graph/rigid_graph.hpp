@@ -1,0 +1,118 @@
+#pragma once
+// The rigid robot's 2-contact motion graph at one slice t = t* (paper section 5.1, DESIGN.md
+// section 5): every 2-contact curve of every piece tuple (contact/rigid_two_contact.hpp), solved by
+// the certified curve solver, mapped to configurations (x, y, theta), stitched across piece
+// boundaries, chart boundaries and closed-curve seams, and trimmed to its free parts.
+//
+// What is certified and what is not (each edge and vertex says so):
+// - an edge's solver part: its topology (one smooth arc per certified box, joined through proved
+//   boundary points) and its samples (Newton-corrected, relative residual <= 1e-12);
+// - the free / in-collision classification of an edge is decided by sampling (the robot and the
+//   obstacles are sampled densely at every edge sample); an edge is therefore reported with
+//   certified = false and free_status "sampled" until the certified penetration check exists.
+//   The topology flag stays available as topology_certified.
+#include <array>
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "kcontact/bezier/nurbs_curve.hpp"
+#include "kcontact/solver/curve_solver.hpp"
+
+namespace kc {
+
+/// One contact of a configuration: robot parameter u (robot curve's own knot domain), obstacle
+/// index and obstacle parameter v (that obstacle's own knot domain).
+struct GraphContact {
+  double u = 0;
+  int obstacle = 0;
+  double v = 0;
+};
+
+struct GraphSample {
+  std::array<double, 4> q{};  ///< x, y, theta, t
+  std::vector<GraphContact> contacts;
+};
+
+enum class GraphVertexKind {
+  ObstacleEnd,     ///< a contact reaches an end point of an open obstacle curve
+  Penetration,     ///< the free part ends: elsewhere the robot penetrates an obstacle (a 3-contact
+                   ///< configuration, located to the sampling step; not solved as a 7x7 system yet)
+  DiagonalMargin,  ///< the two contacts come within the diagonal margin of each other on the robot
+                   ///< (the curve continues towards a curvature contact; not analysed)
+  Singular,        ///< a possible singular point of the solution curve (uncertified small box)
+  Unresolved,      ///< the solver could not decide a small box
+  Budget,          ///< a limit stopped the solve here
+  Degenerate,      ///< a 2-dimensional part of the solution set (rotational symmetry)
+  Loop             ///< an arbitrary point of a closed loop
+};
+const char* to_string(GraphVertexKind k);  ///< "obstacle-end", "penetration", ...
+
+struct GraphVertex {
+  int id = 0;
+  GraphVertexKind kind = GraphVertexKind::ObstacleEnd;
+  GraphSample at;
+  bool certified = false;
+  std::string reason;
+};
+
+struct GraphEdge {
+  int id = 0;
+  int from = -1, to = -1;
+  bool closed = false;
+  std::vector<GraphSample> samples;  ///< ordered from `from` to `to`
+  double length = 0;                 ///< polyline length in (x, y, theta_weight * theta)
+  bool topology_certified = false;   ///< every solver arc of the edge is certified
+  bool certified = false;            ///< topology certified and free status certified (never yet)
+  std::string free_status = "sampled";
+  std::string reason;                ///< why not certified
+};
+
+struct RigidGraphOptions {
+  double t_star = 0;              ///< the slice (written into q[3])
+  CurveSolverOptions solver = default_solver_options();  ///< per tuple; the budgets below also bound it
+  static CurveSolverOptions default_solver_options() {
+    CurveSolverOptions o;
+    o.face_max_boxes = 300;  // face solves of a degenerate tuple meet curves: keep them short
+    return o;
+  }
+  std::size_t max_boxes = 2'000'000;  ///< curve boxes over all tuples before a Budget stop
+  double time_limit_seconds = 0;  ///< 0: none
+  /// Per tuple: a tuple that exceeds these is stopped (its part of the graph is partial, noted)
+  /// and the build goes on with the next one.
+  std::size_t tuple_max_boxes = 20'000;
+  double tuple_time_limit_seconds = 10;
+  double diagonal_margin = 1.0 / 32;  ///< fraction of the robot's parameter domain
+  double theta_weight = 1.0;      ///< metric weight of theta in edge lengths
+  int free_check_samples = 64;    ///< robot / obstacle polyline samples per Bezier piece
+  bool progress = false;          ///< progress line on stderr
+};
+
+struct RigidGraphStats {
+  std::size_t tuples_total = 0;      ///< piece tuples x charts enumerated
+  std::size_t tuples_pruned = 0;     ///< discarded before solving (bounding discs, tangent cones)
+  std::size_t tuples_solved = 0;
+  std::size_t tuples_degenerate = 0;
+  std::size_t boxes = 0;
+  std::size_t solver_edges = 0;
+  double seconds_build = 0, seconds_solve = 0, seconds_assemble = 0, seconds_free = 0;
+  double certified_length = 0;       ///< summed solver edge lengths with certified topology
+  double total_length = 0;
+  std::array<double, 5> examined_domain{};  ///< per unknown u1 v1 u2 v2 s: summed box widths / domain
+};
+
+struct RigidGraph {
+  std::string status = "complete";  ///< "complete", "budget" or "degenerate"
+  std::vector<GraphVertex> vertices;
+  std::vector<GraphEdge> edges;
+  std::vector<std::string> notes;   ///< what was not analysed (diagonal strips, degenerate tuples, ...)
+  RigidGraphStats stats;
+};
+
+/// The 2-contact graph of a closed counter-clockwise robot curve (the robot at t*) among
+/// obstacle curves. Throws DomainError on a bad robot (open, clockwise) or bad options.
+RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCurve>& obstacles,
+                             const RigidGraphOptions& options = {});
+
+}  // namespace kc

@@ -1,0 +1,653 @@
+#include "kcontact/graph/rigid_graph.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <numbers>
+#include <numeric>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "kcontact/bezier/rotation.hpp"
+#include "kcontact/contact/rigid_two_contact.hpp"
+#include "kcontact/kernel/error.hpp"
+#include "kcontact/kernel/interval.hpp"
+
+namespace kc {
+
+const char* to_string(GraphVertexKind k) {
+  switch (k) {
+    case GraphVertexKind::ObstacleEnd: return "obstacle-end";
+    case GraphVertexKind::Penetration: return "penetration";
+    case GraphVertexKind::DiagonalMargin: return "diagonal-margin";
+    case GraphVertexKind::Singular: return "singular";
+    case GraphVertexKind::Unresolved: return "unresolved";
+    case GraphVertexKind::Budget: return "budget";
+    case GraphVertexKind::Degenerate: return "degenerate";
+    case GraphVertexKind::Loop: return "loop";
+  }
+  return "?";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double wrap_angle(double a) {
+  a = std::fmod(a, 2 * std::numbers::pi);
+  if (a > std::numbers::pi) a -= 2 * std::numbers::pi;
+  if (a <= -std::numbers::pi) a += 2 * std::numbers::pi;
+  return a;
+}
+
+/// One end of a solver edge and what lies beyond it.
+struct End {
+  int node = -1;  ///< union-find node (one per solver vertex, merged across stitched faces)
+};
+
+/// A solver edge mapped to configurations.
+struct Piece {
+  std::vector<GraphSample> samples;
+  int node[2] = {-1, -1};
+  bool topology_certified = false;
+  bool closed = false;
+  std::string reason;
+};
+
+/// A solver vertex (per tuple) as a node of the junction graph.
+struct Node {
+  GraphSample at;
+  GraphVertexKind kind = GraphVertexKind::Unresolved;
+  bool stitchable = false;  ///< on a face shared with a neighbouring tuple / chart
+  bool certified_point = false;
+  std::string reason;
+  std::vector<std::pair<int, int>> ends;  ///< (piece, side)
+};
+
+struct UnionFind {
+  std::vector<int> p;
+  int add() {
+    p.push_back(static_cast<int>(p.size()));
+    return p.back();
+  }
+  int find(int a) {
+    while (p[a] != a) a = p[a] = p[p[a]];
+    return a;
+  }
+  void unite(int a, int b) { p[find(a)] = find(b); }
+};
+
+/// Sampled free test of a configuration (double arithmetic: no claims).
+class FreeChecker {
+ public:
+  FreeChecker(const NurbsCurve& robot, const std::vector<NurbsCurve>& obstacles, int per_piece)
+      : robot_(robot), obstacles_(obstacles) {
+    robot_poly_ = sample(robot, per_piece);
+    for (const auto& o : obstacles) obstacle_poly_.push_back(sample(o, per_piece));
+    robot_period_ = (robot.domain_hi() - robot.domain_lo()).to_double();
+    for (const auto& o : obstacles) {
+      closed_area_.push_back(o.closed() ? o.signed_area() : 0.0);
+      obstacle_period_.push_back((o.domain_hi() - o.domain_lo()).to_double());
+    }
+  }
+
+  /// False when the robot at the sample penetrates an obstacle: the curves cross away from the
+  /// claimed contacts, a contact violates the curvature condition, or one solid contains the other.
+  bool free(const GraphSample& g, std::string* why = nullptr) const {
+    const double c = std::cos(g.q[2]), s = std::sin(g.q[2]);
+    std::vector<Pt> rp(robot_poly_.size());
+    for (std::size_t i = 0; i < rp.size(); ++i) {
+      const auto& p = robot_poly_[i];
+      rp[i] = {c * p.x - s * p.y + g.q[0], s * p.x + c * p.y + g.q[1], p.t};
+    }
+    // Local curvature condition at each contact: kappa_robot(u) + kappa_obstacle(v) >= 0.
+    for (const auto& ct : g.contacts) {
+      const double kr = robot_.curvature(ct.u);
+      const double ko = obstacles_[static_cast<std::size_t>(ct.obstacle)].curvature(ct.v);
+      if (kr + ko < -1e-9 * (std::abs(kr) + std::abs(ko) + 1)) {
+        if (why) *why = "curvature condition fails at a contact";
+        return false;
+      }
+    }
+    // Crossings away from the contacts.
+    const double rwin = window_ * robot_period_;
+    for (std::size_t k = 0; k < obstacle_poly_.size(); ++k) {
+      const auto& op = obstacle_poly_[k];
+      const double owin = window_ * obstacle_period_[k];
+      for (std::size_t i = 0; i + 1 < rp.size(); ++i) {
+        const Pt& a = rp[i];
+        const Pt& b = rp[i + 1];
+        const double xmin = std::min(a.x, b.x), xmax = std::max(a.x, b.x), ymin = std::min(a.y, b.y),
+                     ymax = std::max(a.y, b.y);
+        for (std::size_t j = 0; j + 1 < op.size(); ++j) {
+          const Pt& p = op[j];
+          const Pt& q = op[j + 1];
+          if (std::max(p.x, q.x) < xmin || std::min(p.x, q.x) > xmax || std::max(p.y, q.y) < ymin ||
+              std::min(p.y, q.y) > ymax)
+            continue;
+          if (!segments_cross(a, b, p, q)) continue;
+          bool near_contact = false;
+          for (const auto& ct : g.contacts)
+            if (ct.obstacle == static_cast<int>(k) && near(a.t, b.t, ct.u, rwin, robot_period_, true) &&
+                near(p.t, q.t, ct.v, owin, obstacle_period_[k], obstacles_[k].closed()))
+              near_contact = true;
+          if (!near_contact) {
+            if (why) *why = "the robot crosses obstacle " + std::to_string(k);
+            return false;
+          }
+        }
+      }
+    }
+    // Containment (closed obstacles): the robot inside a solid blob, outside a wall, or a blob inside the robot.
+    for (std::size_t k = 0; k < obstacle_poly_.size(); ++k) {
+      if (!obstacles_[k].closed()) continue;
+      const Pt probe = far_point(rp, g, static_cast<int>(k), true);
+      const int w = winding(obstacle_poly_[k], probe);
+      if ((closed_area_[k] > 0 && w != 0) || (closed_area_[k] < 0 && w == 0)) {
+        if (why) *why = "the robot lies in the solid of obstacle " + std::to_string(k);
+        return false;
+      }
+      if (closed_area_[k] > 0) {
+        const Pt oprobe = far_point(obstacle_poly_[k], g, static_cast<int>(k), false);
+        if (winding(rp, oprobe) != 0) {
+          if (why) *why = "obstacle " + std::to_string(k) + " lies inside the robot";
+          return false;
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  struct Pt {
+    double x, y, t;
+  };
+  static std::vector<Pt> sample(const NurbsCurve& c, int per_piece) {
+    std::vector<Pt> out;
+    const auto pieces = c.bezier_pieces();
+    for (std::size_t i = 0; i < pieces.size(); ++i) {
+      const double a = pieces[i].u0.to_double(), b = pieces[i].u1.to_double();
+      for (int j = 0; j <= per_piece; ++j) {
+        if (j == 0 && i > 0) continue;
+        const double t = a + (b - a) * j / per_piece;
+        const Vec2 p = c.evaluate(t);
+        out.push_back({p[0], p[1], t});
+      }
+    }
+    return out;
+  }
+  static double orient(const Pt& a, const Pt& b, const Pt& c) {
+    return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+  }
+  static bool segments_cross(const Pt& a, const Pt& b, const Pt& p, const Pt& q) {
+    const double d1 = orient(a, b, p), d2 = orient(a, b, q), d3 = orient(p, q, a), d4 = orient(p, q, b);
+    return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+  }
+  /// The parameter segment [t0, t1] comes within `win` of t (modulo the period when periodic).
+  static bool near(double t0, double t1, double t, double win, double period, bool periodic) {
+    auto dist = [&](double a) {
+      double d = std::abs(a - t);
+      if (periodic) d = std::min(d, std::abs(period - d));
+      return d;
+    };
+    if (std::min(t0, t1) <= t && t <= std::max(t0, t1)) return true;
+    return dist(t0) <= win || dist(t1) <= win;
+  }
+  static int winding(const std::vector<Pt>& poly, const Pt& p) {
+    int w = 0;
+    for (std::size_t i = 0; i + 1 < poly.size(); ++i) {
+      const Pt& a = poly[i];
+      const Pt& b = poly[i + 1];
+      if (a.y <= p.y) {
+        if (b.y > p.y && orient(a, b, p) > 0) ++w;
+      } else if (b.y <= p.y && orient(a, b, p) < 0) {
+        --w;
+      }
+    }
+    return w;
+  }
+  /// A polyline vertex away from every contact with obstacle k (robot side or obstacle side).
+  Pt far_point(const std::vector<Pt>& poly, const GraphSample& g, int k, bool robot_side) const {
+    double best = -1;
+    Pt out = poly.front();
+    for (std::size_t i = 0; i < poly.size(); i += std::max<std::size_t>(1, poly.size() / 64)) {
+      double d = 1e300;
+      for (const auto& ct : g.contacts) {
+        if (!robot_side && ct.obstacle != k) continue;
+        const double period = robot_side ? robot_period_ : obstacle_period_[static_cast<std::size_t>(k)];
+        double e = std::abs(poly[i].t - (robot_side ? ct.u : ct.v));
+        e = std::min(e, std::abs(period - e));
+        d = std::min(d, e);
+      }
+      if (d > best) best = d, out = poly[i];
+    }
+    return out;
+  }
+
+  const NurbsCurve& robot_;
+  const std::vector<NurbsCurve>& obstacles_;
+  std::vector<Pt> robot_poly_;
+  std::vector<std::vector<Pt>> obstacle_poly_;
+  std::vector<double> closed_area_, obstacle_period_;
+  double robot_period_ = 1;
+  double window_ = 0.02;  ///< parameter window around a contact (fraction of the period)
+};
+
+double distance(const GraphSample& a, const GraphSample& b, double wt) {
+  const double dx = a.q[0] - b.q[0], dy = a.q[1] - b.q[1], dt = wrap_angle(a.q[2] - b.q[2]);
+  return std::sqrt(dx * dx + dy * dy + wt * wt * dt * dt);
+}
+
+/// Same contacts as unordered pairs, parameters equal up to tol (modulo the periods of closed curves).
+bool same_contacts(const GraphSample& a, const GraphSample& b, double tol, double robot_period,
+                   const std::vector<double>& obstacle_period, const std::vector<bool>& obstacle_closed) {
+  if (a.contacts.size() != b.contacts.size()) return false;
+  auto close = [&](double x, double y, double period, bool periodic) {
+    double d = std::abs(x - y);
+    if (periodic) d = std::min(d, std::abs(period - d));
+    return d <= tol * std::max(1.0, period);
+  };
+  auto match = [&](const GraphContact& p, const GraphContact& q) {
+    const auto k = static_cast<std::size_t>(p.obstacle);
+    return p.obstacle == q.obstacle && close(p.u, q.u, robot_period, true) &&
+           close(p.v, q.v, obstacle_period[k], obstacle_closed[k]);
+  };
+  std::vector<int> perm(a.contacts.size());
+  std::iota(perm.begin(), perm.end(), 0);
+  do {
+    bool ok = true;
+    for (std::size_t i = 0; i < perm.size() && ok; ++i) ok = match(a.contacts[i], b.contacts[static_cast<std::size_t>(perm[i])]);
+    if (ok) return true;
+  } while (std::next_permutation(perm.begin(), perm.end()));
+  return false;
+}
+
+}  // namespace
+
+RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCurve>& obstacles,
+                             const RigidGraphOptions& options) {
+  if (!(options.diagonal_margin > 0 && options.diagonal_margin < 0.5))
+    throw DomainError("rigid graph: the diagonal margin must lie in (0, 1/2) (a fraction of the robot's domain)");
+  if (!(options.theta_weight >= 0)) throw DomainError("rigid graph: the theta weight must be >= 0");
+  if (options.free_check_samples < 4 || options.free_check_samples > 4096)
+    throw DomainError("rigid graph: free_check_samples must lie in [4, 4096]");
+  const auto t_start = Clock::now();
+  RigidGraph g;
+  RigidGraphStats& st = g.stats;
+  const RigidTwoContactBuilder builder(robot, obstacles);
+  const Rational cell = Rational(options.diagonal_margin) * builder.robot_period();
+  RigidTwoContactBuilder::PruneStats ps;
+  std::vector<TwoContactTuple> tuples;
+  for (const auto& t : builder.candidate_tuples(&ps))
+    for (auto& s : builder.diagonal_cover(t, cell)) tuples.push_back(std::move(s));
+  st.tuples_total = ps.total;
+  st.tuples_pruned = ps.pruned_distance + ps.pruned_angle;
+  const double robot_period = builder.robot_period().to_double();
+  std::vector<double> obstacle_period;
+  std::vector<bool> obstacle_closed;
+  std::vector<std::array<double, 2>> obstacle_domain;
+  for (const auto& o : obstacles) {
+    obstacle_period.push_back((o.domain_hi() - o.domain_lo()).to_double());
+    obstacle_closed.push_back(o.closed());
+    obstacle_domain.push_back({o.domain_lo().to_double(), o.domain_hi().to_double()});
+  }
+  double scale = 0;
+  for (const auto& o : obstacles) {
+    const auto bb = o.bounding_box();
+    scale = std::max({scale, std::abs(bb[0]), std::abs(bb[1]), std::abs(bb[2]), std::abs(bb[3])});
+  }
+  const auto rbb = robot.bounding_box();
+  scale = std::max({scale, std::abs(rbb[0]), std::abs(rbb[1]), std::abs(rbb[2]), std::abs(rbb[3]), 1.0});
+
+  std::vector<Piece> pieces;
+  std::vector<Node> nodes;
+  UnionFind uf;
+  std::size_t unsolved = 0;
+  std::size_t degenerate = 0;
+  std::size_t budget_tuples = 0;
+  double last_progress = -1;
+
+  auto to_sample = [&](const TwoContactTuple& t, const std::vector<double>& x) {
+    GraphSample s;
+    const RigidConfiguration q = builder.configuration(t, x);
+    s.q = {q.x, q.y, q.theta, options.t_star};
+    s.contacts = {{x[kU1], t.obstacle_1.curve, x[kV1]}, {x[kU2], t.obstacle_2.curve, x[kV2]}};
+    return s;
+  };
+
+  for (std::size_t ti = 0; ti < tuples.size(); ++ti) {
+    const TwoContactTuple& t = tuples[ti];
+    const double elapsed = since(t_start);
+    if ((options.time_limit_seconds > 0 && elapsed > options.time_limit_seconds) || st.boxes >= options.max_boxes) {
+      unsolved = tuples.size() - ti;
+      break;
+    }
+    if (options.progress && elapsed - last_progress > 0.5) {
+      last_progress = elapsed;
+      std::fprintf(stderr, "\r[graph] stage solve: tuple %zu/%zu, boxes %zu, %.1f s   ", ti + 1, tuples.size(),
+                   st.boxes, elapsed);
+    }
+    const auto tb = Clock::now();
+    const PolySystem<Rational> exact = builder.build(t);
+    const PolySystem<Interval> sys = exact.cast<Interval>();
+    st.seconds_build += since(tb);
+    CurveSolverOptions so = options.solver;
+    so.progress = false;
+    so.keep_certificate = false;
+    so.stop_on_degenerate = true;  // a degenerate tuple is reported as such, as a whole
+    so.max_boxes = std::min({so.max_boxes, options.tuple_max_boxes, options.max_boxes - st.boxes});
+    auto cap = [&so](double t) { so.time_limit_seconds = so.time_limit_seconds > 0 ? std::min(so.time_limit_seconds, t) : t; };
+    if (options.tuple_time_limit_seconds > 0) cap(options.tuple_time_limit_seconds);
+    if (options.time_limit_seconds > 0) cap(std::max(0.01, options.time_limit_seconds - since(t_start)));
+    const auto ts = Clock::now();
+    const CurveSolveResult r = solve_curve(sys, so);
+    st.seconds_solve += since(ts);
+    ++st.tuples_solved;
+    st.boxes += r.stats.boxes;
+    st.solver_edges += r.edges.size();
+    st.total_length += r.stats.length;
+    st.certified_length += r.stats.certified_length;
+    if (r.status == CurveStatus::Degenerate) {
+      ++degenerate;
+      g.notes.push_back("tuple " + to_string(t) + ": the solution set is 2-dimensional in " +
+                        std::to_string(r.degenerate_regions.size()) +
+                        " region(s) (a rotationally symmetric contact, the paper's Fig. 3): not a curve");
+    } else if (r.status == CurveStatus::Budget) {
+      ++budget_tuples;
+      g.notes.push_back("tuple " + to_string(t) + ": stopped by a budget; what is listed is true but incomplete");
+    }
+    // Nodes: one per solver vertex.
+    std::vector<int> node_of(r.vertices.size());
+    for (std::size_t vi = 0; vi < r.vertices.size(); ++vi) {
+      const CurveVertex& cv = r.vertices[vi];
+      Node nd;
+      nd.reason = cv.reason;
+      nd.certified_point = cv.certified;
+      std::vector<double> x = cv.point;
+      if (x.size() != 5) {
+        x.clear();
+        for (const auto& b : cv.box) x.push_back(0.5 * (b[0] + b[1]));
+      }
+      nd.at = to_sample(t, x);
+      switch (cv.kind) {
+        case CurveVertexKind::DomainBoundary: {
+          // Which face: an obstacle end of an open curve is a true end; every other face is shared.
+          nd.kind = GraphVertexKind::Unresolved;
+          nd.stitchable = true;
+          const int vk[2] = {kV1, kV2};
+          const int ok[2] = {t.obstacle_1.curve, t.obstacle_2.curve};
+          for (int c = 0; c < 2; ++c) {
+            const auto& dom = obstacle_domain[static_cast<std::size_t>(ok[c])];
+            const double v = x[static_cast<std::size_t>(vk[c])];
+            const double tol = 1e-9 * (std::abs(dom[1] - dom[0]) + 1);
+            if (!obstacle_closed[static_cast<std::size_t>(ok[c])] &&
+                (std::abs(v - dom[0]) <= tol || std::abs(v - dom[1]) <= tol)) {
+              nd.kind = GraphVertexKind::ObstacleEnd;
+              nd.stitchable = false;
+              nd.reason = "contact " + std::to_string(c + 1) + " reaches an end of obstacle " + std::to_string(ok[c]);
+            }
+          }
+          break;
+        }
+        case CurveVertexKind::ConditionBoundary:
+          // dot(R S', D') = 0 together with the tangency: a zero tangent (the curves are regular).
+          nd.kind = GraphVertexKind::Unresolved;
+          nd.reason = "an anti-parallel side-condition vanishes on the curve (degenerate tangent): " + cv.reason;
+          break;
+        case CurveVertexKind::Singular: nd.kind = GraphVertexKind::Singular; break;
+        case CurveVertexKind::Unresolved:
+        case CurveVertexKind::Isolated: nd.kind = GraphVertexKind::Unresolved; break;
+        case CurveVertexKind::Budget: nd.kind = GraphVertexKind::Budget; break;
+        case CurveVertexKind::Degenerate: nd.kind = GraphVertexKind::Degenerate; break;
+        case CurveVertexKind::LoopPoint: nd.kind = GraphVertexKind::Loop; break;
+      }
+      node_of[vi] = uf.add();
+      nodes.push_back(std::move(nd));
+    }
+    for (const CurveEdge& ce : r.edges) {
+      Piece p;
+      for (const auto& x : ce.samples) p.samples.push_back(to_sample(t, x));
+      if (p.samples.empty()) continue;
+      p.topology_certified = ce.certified;
+      p.closed = ce.closed;
+      p.reason = ce.reason;
+      p.node[0] = node_of[static_cast<std::size_t>(ce.from)];
+      p.node[1] = node_of[static_cast<std::size_t>(ce.to)];
+      const int id = static_cast<int>(pieces.size());
+      nodes[static_cast<std::size_t>(p.node[0])].ends.push_back({id, 0});
+      nodes[static_cast<std::size_t>(p.node[1])].ends.push_back({id, 1});
+      pieces.push_back(std::move(p));
+    }
+    // Degenerate regions / budget / isolated vertices without edges are still reported.
+  }
+  if (options.progress) std::fprintf(stderr, "\n");
+  st.tuples_degenerate = degenerate;
+  if (budget_tuples > 0) g.status = "budget";
+  if (unsolved > 0) {
+    g.status = "budget";
+    g.notes.push_back(std::to_string(unsolved) + " of " + std::to_string(tuples.size()) +
+                      " piece tuples were not solved (time limit or box budget): the graph is partial");
+  }
+
+  // Stitch: pair stitchable nodes at the same configuration with the same contacts.
+  const auto ta = Clock::now();
+  const double tol = 1e-7;
+  std::vector<int> stitch;
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    if (nodes[i].stitchable && !nodes[i].ends.empty()) stitch.push_back(static_cast<int>(i));
+  std::sort(stitch.begin(), stitch.end(), [&](int a, int b) { return nodes[a].at.q[0] < nodes[b].at.q[0]; });
+  std::vector<bool> matched(nodes.size(), false);
+  for (std::size_t a = 0; a < stitch.size(); ++a) {
+    const int i = stitch[a];
+    if (matched[i]) continue;
+    int best = -1;
+    double best_d = tol * scale;
+    for (std::size_t b = a + 1; b < stitch.size(); ++b) {
+      const int j = stitch[b];
+      if (nodes[j].at.q[0] - nodes[i].at.q[0] > tol * scale) break;
+      if (matched[j]) continue;
+      const double d = distance(nodes[i].at, nodes[j].at, scale);
+      if (d <= best_d && same_contacts(nodes[i].at, nodes[j].at, 1e-7, robot_period, obstacle_period, obstacle_closed))
+        best = j, best_d = d;
+    }
+    if (best >= 0) {
+      matched[i] = matched[best] = true;
+      uf.unite(i, best);
+    }
+  }
+  // Merged nodes: a pass-through node joins exactly two piece ends.
+  std::map<int, std::vector<std::pair<int, int>>> ends_of;  // root -> ends
+  std::map<int, int> rep;                                    // root -> a member node
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const int r = uf.find(static_cast<int>(i));
+    auto& e = ends_of[r];
+    e.insert(e.end(), nodes[i].ends.begin(), nodes[i].ends.end());
+    if (!rep.count(r) || (nodes[i].stitchable && !matched[i])) rep[r] = static_cast<int>(i);
+  }
+  auto pass_through = [&](int root) {
+    const int m = rep[root];
+    const Node& nd = nodes[static_cast<std::size_t>(m)];
+    if (ends_of[root].size() != 2) return false;
+    if (nd.kind == GraphVertexKind::Loop) return true;
+    return nd.stitchable && matched[static_cast<std::size_t>(m)];
+  };
+  const double diagonal_band = 2 * cell.to_double() * (1 + 1e-9) + 1e-12 * robot_period;
+  std::map<int, int> vertex_of_root;
+  auto vertex_for = [&](int root) {
+    auto it = vertex_of_root.find(root);
+    if (it != vertex_of_root.end()) return it->second;
+    const Node& nd = nodes[static_cast<std::size_t>(rep[root])];
+    GraphVertex v;
+    v.id = static_cast<int>(g.vertices.size());
+    v.kind = nd.kind;
+    v.at = nd.at;
+    v.reason = nd.reason;
+    if (nd.stitchable && !matched[static_cast<std::size_t>(rep[root])]) {
+      // No neighbour: the face borders the unanalysed diagonal band, or nothing continues it.
+      double sep = std::abs(nd.at.contacts[0].u - nd.at.contacts[1].u);
+      sep = std::min(sep, std::abs(robot_period - sep));
+      if (nd.at.contacts[0].obstacle == nd.at.contacts[1].obstacle && sep <= diagonal_band) {
+        v.kind = GraphVertexKind::DiagonalMargin;
+        v.reason = "the two robot contacts come within the diagonal band (|u2 - u1| < 2 h, h = " +
+                   std::to_string(options.diagonal_margin) +
+                   " of the robot's domain); the curve continues towards a curvature contact, not analysed";
+      } else {
+        v.kind = GraphVertexKind::Unresolved;
+        v.reason = "a curve reaches a piece or chart boundary and no continuation was found in the neighbouring tuple";
+      }
+    }
+    v.certified = false;
+    g.vertices.push_back(v);
+    vertex_of_root[root] = v.id;
+    return v.id;
+  };
+  // Walk chains between non-pass-through nodes, then the remaining cycles.
+  std::vector<bool> used(pieces.size(), false);
+  struct Chain {
+    std::vector<GraphSample> samples;
+    int from = -1, to = -1;
+    bool closed = false, certified = true;
+    std::string reason;
+  };
+  std::vector<Chain> chains;
+  auto append = [&](Chain& ch, int piece, int side) {
+    const Piece& p = pieces[static_cast<std::size_t>(piece)];
+    ch.certified = ch.certified && p.topology_certified;
+    if (!p.topology_certified && ch.reason.empty()) ch.reason = p.reason;
+    std::vector<GraphSample> s = p.samples;
+    if (side == 1) std::reverse(s.begin(), s.end());
+    std::size_t first = 0;
+    if (!ch.samples.empty() && distance(ch.samples.back(), s.front(), scale) <= tol * scale) first = 1;
+    ch.samples.insert(ch.samples.end(), s.begin() + static_cast<std::ptrdiff_t>(std::min(first, s.size())), s.end());
+  };
+  auto walk = [&](int start_root, int piece, int side, Chain& ch) {
+    // Enter `piece` at end `side`; leave through the other end; continue while pass-through.
+    int root = start_root;
+    while (true) {
+      used[static_cast<std::size_t>(piece)] = true;
+      append(ch, piece, side);
+      const int other = pieces[static_cast<std::size_t>(piece)].node[1 - side];
+      root = uf.find(other);
+      if (!pass_through(root)) return root;
+      // The other end at this node.
+      const auto& e = ends_of[root];
+      std::pair<int, int> next{-1, -1};
+      for (const auto& x : e)
+        if (!(x.first == piece && x.second == 1 - side)) next = x;
+      if (next.first < 0 || used[static_cast<std::size_t>(next.first)]) return root;
+      piece = next.first;
+      side = next.second;
+      if (root == start_root) return root;
+    }
+  };
+  for (auto& [root, ends] : ends_of) {
+    if (pass_through(root)) continue;
+    for (const auto& [piece, side] : ends) {
+      if (used[static_cast<std::size_t>(piece)]) continue;
+      Chain ch;
+      const int end_root = walk(root, piece, side, ch);
+      ch.from = vertex_for(root);
+      ch.to = vertex_for(end_root);
+      chains.push_back(std::move(ch));
+    }
+  }
+  for (std::size_t p = 0; p < pieces.size(); ++p) {
+    if (used[p]) continue;
+    const int root = uf.find(pieces[p].node[0]);
+    Chain ch;
+    walk(root, static_cast<int>(p), 0, ch);
+    ch.closed = true;
+    // A loop vertex at its first sample.
+    GraphVertex v;
+    v.id = static_cast<int>(g.vertices.size());
+    v.kind = GraphVertexKind::Loop;
+    v.at = ch.samples.front();
+    v.reason = "an arbitrary point of a closed 2-contact loop";
+    g.vertices.push_back(v);
+    ch.from = ch.to = v.id;
+    chains.push_back(std::move(ch));
+  }
+  // Vertices without edges (degenerate regions, isolated boxes, budget boxes) are reported too.
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const int r = uf.find(static_cast<int>(i));
+    if (ends_of[r].empty() && nodes[i].kind != GraphVertexKind::Loop) vertex_for(r);
+  }
+  st.seconds_assemble = since(ta);
+
+  // Free parts (sampled).
+  const auto tf = Clock::now();
+  const FreeChecker checker(robot, obstacles, options.free_check_samples);
+  for (Chain& ch : chains) {
+    std::vector<char> ok(ch.samples.size());
+    std::vector<std::string> why(ch.samples.size());
+    for (std::size_t i = 0; i < ch.samples.size(); ++i) ok[i] = checker.free(ch.samples[i], &why[i]) ? 1 : 0;
+    // Runs of free samples become edges.
+    std::size_t i = 0;
+    const std::size_t n = ch.samples.size();
+    const bool all_free = std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
+    while (i < n) {
+      if (!ok[i]) {
+        ++i;
+        continue;
+      }
+      std::size_t j = i;
+      while (j + 1 < n && ok[j + 1]) ++j;
+      GraphEdge e;
+      e.id = static_cast<int>(g.edges.size());
+      e.samples.assign(ch.samples.begin() + static_cast<std::ptrdiff_t>(i),
+                       ch.samples.begin() + static_cast<std::ptrdiff_t>(j + 1));
+      e.topology_certified = ch.certified && g.status != "budget";
+      e.closed = ch.closed && all_free;
+      auto penetration_vertex = [&](std::size_t at, std::size_t bad) {
+        GraphVertex v;
+        v.id = static_cast<int>(g.vertices.size());
+        v.kind = GraphVertexKind::Penetration;
+        v.at = ch.samples[at];
+        v.reason = "the free part ends here (to the sampling step): next sample: " + why[bad];
+        g.vertices.push_back(v);
+        return v.id;
+      };
+      e.from = i == 0 ? ch.from : penetration_vertex(i, i - 1);
+      e.to = j + 1 == n ? ch.to : penetration_vertex(j, j + 1);
+      if (e.closed) e.to = e.from;
+      e.reason = ch.certified ? "the free status is decided by sampling (no certified penetration check yet)"
+                              : "topology not certified: " + ch.reason;
+      for (std::size_t k = 1; k < e.samples.size(); ++k)
+        e.length += distance(e.samples[k - 1], e.samples[k], options.theta_weight);
+      if (e.samples.size() >= 2 || e.closed) g.edges.push_back(std::move(e));
+      i = j + 1;
+    }
+  }
+  st.seconds_free = since(tf);
+  // Drop vertices no edge uses unless they report something (degenerate, budget, unresolved).
+  {
+    std::vector<int> uses(g.vertices.size(), 0);
+    for (const auto& e : g.edges) ++uses[static_cast<std::size_t>(e.from)], ++uses[static_cast<std::size_t>(e.to)];
+    std::vector<int> remap(g.vertices.size(), -1);
+    std::vector<GraphVertex> kept;
+    for (std::size_t i = 0; i < g.vertices.size(); ++i) {
+      const auto k = g.vertices[i].kind;
+      const bool report = k == GraphVertexKind::Degenerate || k == GraphVertexKind::Budget ||
+                          k == GraphVertexKind::Unresolved || k == GraphVertexKind::Singular;
+      if (uses[i] == 0 && !report) continue;
+      remap[i] = static_cast<int>(kept.size());
+      kept.push_back(g.vertices[i]);
+      kept.back().id = remap[i];
+    }
+    for (auto& e : g.edges) e.from = remap[static_cast<std::size_t>(e.from)], e.to = remap[static_cast<std::size_t>(e.to)];
+    g.vertices = std::move(kept);
+  }
+  if (degenerate > 0 && g.status == "complete") g.status = "degenerate";
+  if (g.status == "complete") {
+    for (const auto& v : g.vertices)
+      if (v.kind == GraphVertexKind::Budget) g.status = "budget";
+  }
+  return g;
+}
+
+}  // namespace kc

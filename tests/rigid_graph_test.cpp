@@ -1,0 +1,208 @@
+// The rigid 2-contact builder (contact/) and the rigid 2-contact graph (graph/) on scenes with a
+// closed-form answer.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "kcontact/contact/rigid_two_contact.hpp"
+#include "kcontact/graph/rigid_graph.hpp"
+#include "kcontact/kernel/error.hpp"
+
+namespace kc {
+namespace {
+
+Rational q(long p, long d = 1) { return Rational(p) / Rational(d); }
+
+/// The ellipse (x / a)^2 + (y / b)^2 = 1 as an exact rational quadratic NURBS, counter-clockwise:
+/// four arcs of the unit circle with half-angles alpha (cos 3/5) and beta (cos 4/5), alpha + beta
+/// = pi / 2, rational joints and weights, knot spans sin(half-angle) so that |C'| = 2 everywhere
+/// (C^1 at every knot and at the seam), scaled by (a, b).
+NurbsCurve ellipse(const Rational& a, const Rational& b) {
+  const std::vector<std::array<Rational, 2>> unit = {
+      {q(1), q(0)},   {q(1), q(4, 3)},  {q(-7, 25), q(24, 25)}, {q(-1), q(3, 4)}, {q(-1), q(0)},
+      {q(-1), q(-4, 3)}, {q(7, 25), q(-24, 25)}, {q(1), q(-3, 4)}, {q(1), q(0)}};
+  std::vector<RPoint> pts;
+  for (const auto& p : unit) pts.push_back({a * p[0], b * p[1]});
+  std::vector<Rational> w = {q(1), q(3, 5), q(1), q(4, 5), q(1), q(3, 5), q(1), q(4, 5), q(1)};
+  std::vector<Rational> k = {q(0), q(0), q(0), q(4, 5), q(4, 5), q(7, 5), q(7, 5), q(11, 5), q(11, 5),
+                             q(14, 5), q(14, 5), q(14, 5)};
+  return NurbsCurve(2, k, pts, w, true);
+}
+
+/// A straight segment from p to q as a degree-2 NURBS (solid on its left).
+NurbsCurve segment(const RPoint& p, const RPoint& r) {
+  const RPoint m = {(p[0] + r[0]) / Rational(2), (p[1] + r[1]) / Rational(2)};
+  return NurbsCurve(2, {q(0), q(0), q(0), q(1), q(1), q(1)}, {p, m, r}, {}, false);
+}
+
+/// Lines y = -d/2 (solid below, running right to left) and y = d/2 (solid above), x in [-L, L].
+std::vector<NurbsCurve> parallel_lines(const Rational& d, const Rational& L) {
+  const Rational h = d / Rational(2);
+  return {segment({L, -h}, {-L, -h}), segment({-L, h}, {L, h})};
+}
+
+TEST(RigidTwoContact, EllipseCurveIsValid) {
+  const NurbsCurve e = ellipse(q(2), q(1));
+  EXPECT_TRUE(e.validate(2).empty());
+  EXPECT_NEAR(e.signed_area(), 2 * std::numbers::pi, 1e-12);
+  for (double u : {0.1, 0.9, 1.6, 2.5}) {
+    const Vec2 p = e.evaluate(u);
+    EXPECT_NEAR(p[0] * p[0] / 4 + p[1] * p[1], 1.0, 1e-14) << "u = " << u;
+  }
+}
+
+TEST(RigidTwoContact, EveryCandidateSystemIsWellFormed) {
+  const RigidTwoContactBuilder b(ellipse(q(1), q(1)), parallel_lines(q(2), q(4)));
+  const auto tuples = b.candidate_tuples();
+  ASSERT_FALSE(tuples.empty());
+  for (const auto& t : tuples)
+    for (const auto& s : b.diagonal_cover(t, q(1, 32) * b.robot_period())) {
+      const auto sys = b.build(s);
+      EXPECT_EQ(sys.equations.size(), 4u);
+      EXPECT_EQ(sys.conditions.size(), 2u);
+      EXPECT_EQ(sys.num_unknowns(), 5);
+    }
+}
+
+TEST(RigidTwoContact, SystemVanishesAtAnExactTwoContact) {
+  // The unit circle between the vertical lines x = 1 and x = -1 at theta = 0 (s = 0, chart 0)
+  // touches them at its exact joints (1, 0) (u = 0) and (-1, 0) (u = 7/5). Line 0: x = 1, solid right, running down; line 1: x = -1, running up.
+  std::vector<NurbsCurve> lines = {segment({q(1), q(4)}, {q(1), q(-4)}), segment({q(-1), q(-4)}, {q(-1), q(4)})};
+  const RigidTwoContactBuilder b(ellipse(q(1), q(1)), lines);
+  // u = 0 is the start of piece 0; u = 7/5 the start of piece 2. v = 1/2 on both lines (y = 0).
+  const TwoContactTuple t{0, {0, 0}, 2, {1, 0}, 0, {}, {}};
+  const auto sys = b.build(t);
+  const std::vector<Rational> x = {q(0), q(1, 2), q(7, 5), q(1, 2), q(0)};
+  for (const auto& e : sys.equations) EXPECT_TRUE(e.evaluate(x).is_zero());
+  for (const auto& c : sys.conditions) EXPECT_GT(c.poly.evaluate(x).to_double() * c.sign, 0.0);  // anti-parallel
+  // Off the solution, the chord equations do not vanish.
+  std::vector<Rational> y = x;
+  y[kS] = q(1, 10);
+  EXPECT_FALSE(sys.equations[0].evaluate(y).is_zero() && sys.equations[1].evaluate(y).is_zero());
+  const RigidConfigurationExact c = b.configuration_exact(t, x);
+  EXPECT_TRUE(c.x.is_zero());
+  EXPECT_TRUE(c.y.is_zero());
+  EXPECT_EQ(c.cos_theta, q(1));
+}
+
+TEST(RigidTwoContact, DiagonalCoverAvoidsTheDiagonalAndCoversTheRest) {
+  const RigidTwoContactBuilder b(ellipse(q(2), q(1)), parallel_lines(q(3), q(10)));
+  const Rational h = q(1, 10);
+  for (int p1 = 0; p1 < 4; ++p1)
+    for (int p2 = p1; p2 < 4; ++p2) {
+      const TwoContactTuple t{p1, {0, 0}, p2, {0, 0}, 0, {}, {}};
+      const bool touches = b.touches_diagonal(t);
+      EXPECT_EQ(touches, p1 == p2 || p2 == p1 + 1 || (p1 == 0 && p2 == 3)) << p1 << " " << p2;
+      if (touches) {
+        EXPECT_THROW((void)b.build(t), DomainError);
+      }
+      const auto cover = b.diagonal_cover(t, h);
+      for (const auto& s : cover) EXPECT_FALSE(b.touches_diagonal(s));
+      // Grid points of the two pieces at circular distance >= 2 h (u1 < u2 for the same piece) are covered.
+      const auto& r1 = b.robot_piece(p1);
+      const auto& r2 = b.robot_piece(p2);
+      const double P = b.robot_period().to_double();
+      for (int i = 0; i <= 20; ++i)
+        for (int j = 0; j <= 20; ++j) {
+          const double u1 = r1.u0.to_double() + (r1.u1 - r1.u0).to_double() * i / 20;
+          const double u2 = r2.u0.to_double() + (r2.u1 - r2.u0).to_double() * j / 20;
+          double d = std::abs(u2 - u1);
+          d = std::min(d, P - d);
+          if (d < 2 * h.to_double() + 1e-12 || (p1 == p2 && u2 <= u1)) continue;
+          bool in = false;
+          for (const auto& s : cover) {
+            const double a0 = s.u1_span.empty() ? r1.u0.to_double() : s.u1_span[0].to_double();
+            const double a1 = s.u1_span.empty() ? r1.u1.to_double() : s.u1_span[1].to_double();
+            const double b0 = s.u2_span.empty() ? r2.u0.to_double() : s.u2_span[0].to_double();
+            const double b1 = s.u2_span.empty() ? r2.u1.to_double() : s.u2_span[1].to_double();
+            const double e = 1e-12;
+            in = in || (u1 >= a0 - e && u1 <= a1 + e && u2 >= b0 - e && u2 <= b1 + e);
+          }
+          EXPECT_TRUE(in) << "pieces " << p1 << " " << p2 << ": (" << u1 << ", " << u2 << ") not covered";
+        }
+    }
+  // Different obstacle curves: no diagonal.
+  EXPECT_FALSE(b.touches_diagonal({0, {0, 0}, 0, {1, 0}, 0, {}, {}}));
+}
+
+TEST(RigidTwoContact, PruningKeepsTheTuplesThatHaveSolutions) {
+  // The ellipse between lines: the solutions use one contact per line; those tuples must survive.
+  const RigidTwoContactBuilder b(ellipse(q(2), q(1)), parallel_lines(q(3), q(10)));
+  RigidTwoContactBuilder::PruneStats ps;
+  const auto tuples = b.candidate_tuples(&ps);
+  EXPECT_EQ(ps.total, 2u * 8 * 9 / 2);  // 8 contacts (4 robot pieces x 2 lines), unordered pairs, 2 charts
+  EXPECT_GT(ps.pruned_distance + ps.pruned_angle, 0u);
+  bool cross_lines = false;
+  for (const auto& t : tuples) cross_lines = cross_lines || t.obstacle_1.curve != t.obstacle_2.curve;
+  EXPECT_TRUE(cross_lines);
+}
+
+TEST(RigidGraph, EllipseBetweenParallelLinesMatchesTheClosedForm) {
+  // a = 2, b = 1, gap d = 3: 4 (a^2 sin^2 theta + b^2 cos^2 theta) = d^2 gives sin^2 theta = 5/12;
+  // the centre stays on y = 0 and x is free until a contact reaches a segment end.
+  const double a = 2, bb = 1, d = 3;
+  const NurbsCurve robot = ellipse(q(2), q(1));
+  const auto lines = parallel_lines(q(3), q(10));
+  RigidGraphOptions opt;
+  const RigidGraph g = build_rigid_graph(robot, lines, opt);
+  EXPECT_EQ(g.status, "complete");
+  const double t0 = std::asin(std::sqrt((d * d / 4 - bb * bb) / (a * a - bb * bb)));
+  const double thetas[4] = {t0, std::numbers::pi - t0, -t0, -(std::numbers::pi - t0)};
+  ASSERT_EQ(g.edges.size(), 4u);
+  std::vector<int> seen(4, 0);
+  for (const auto& e : g.edges) {
+    ASSERT_GE(e.samples.size(), 2u);
+    EXPECT_TRUE(e.topology_certified) << e.reason;
+    EXPECT_FALSE(e.certified);  // the free status is sampled
+    int which = -1;
+    for (int k = 0; k < 4; ++k)
+      if (std::abs(std::remainder(e.samples.front().q[2] - thetas[k], 2 * std::numbers::pi)) < 1e-9) which = k;
+    ASSERT_GE(which, 0) << "theta " << e.samples.front().q[2];
+    ++seen[which];
+    double xmin = 1e9, xmax = -1e9;
+    for (const auto& s : e.samples) {
+      EXPECT_NEAR(s.q[1], 0.0, 1e-10);
+      EXPECT_NEAR(std::remainder(s.q[2] - thetas[which], 2 * std::numbers::pi), 0.0, 1e-10);
+      xmin = std::min(xmin, s.q[0]), xmax = std::max(xmax, s.q[0]);
+      // Both contacts: the robot point placed by q equals the obstacle point.
+      ASSERT_EQ(s.contacts.size(), 2u);
+      for (const auto& c : s.contacts) {
+        const Vec2 p = robot.evaluate(c.u);
+        const Vec2 o = lines[static_cast<std::size_t>(c.obstacle)].evaluate(c.v);
+        const double ct = std::cos(s.q[2]), st = std::sin(s.q[2]);
+        EXPECT_NEAR(ct * p[0] - st * p[1] + s.q[0], o[0], 1e-10);
+        EXPECT_NEAR(st * p[0] + ct * p[1] + s.q[1], o[1], 1e-10);
+      }
+      EXPECT_NE(s.contacts[0].obstacle, s.contacts[1].obstacle);
+    }
+    EXPECT_GT(xmax - xmin, 15.0);  // the segments are 20 long; the contacts are < 2.5 apart in x
+    EXPECT_EQ(g.vertices[static_cast<std::size_t>(e.from)].kind, GraphVertexKind::ObstacleEnd);
+    EXPECT_EQ(g.vertices[static_cast<std::size_t>(e.to)].kind, GraphVertexKind::ObstacleEnd);
+  }
+  EXPECT_EQ(seen, std::vector<int>({1, 1, 1, 1}));
+}
+
+TEST(RigidGraph, CircleBetweenParallelLinesIsDegenerate) {
+  // The paper's Fig. 3: the unit circle between y = -1 and y = 1 can roll and slide.
+  RigidGraphOptions opt;
+  opt.time_limit_seconds = 120;
+  const RigidGraph g = build_rigid_graph(ellipse(q(1), q(1)), parallel_lines(q(2), q(4)), opt);
+  EXPECT_EQ(g.status, "degenerate");
+  EXPECT_GT(g.stats.tuples_degenerate, 0u);
+  bool noted = false;
+  for (const auto& n : g.notes) noted = noted || n.find("2-dimensional") != std::string::npos;
+  EXPECT_TRUE(noted);
+}
+
+TEST(RigidGraph, RejectsBadOptions) {
+  RigidGraphOptions opt;
+  opt.diagonal_margin = 0;
+  EXPECT_THROW((void)build_rigid_graph(ellipse(q(2), q(1)), parallel_lines(q(3), q(10)), opt), DomainError);
+  EXPECT_THROW((void)build_rigid_graph(ellipse(q(2), q(1)).reversed(), parallel_lines(q(3), q(10))), DomainError);
+}
+
+}  // namespace
+}  // namespace kc
