@@ -2,4 +2,5 @@
 add_library(kcontact_graph src/rigid_graph.cpp)
 add_library(kcontact::graph ALIAS kcontact_graph)
 target_include_directories(kcontact_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(kcontact_graph PUBLIC kcontact::contact kcontact::solver kcontact::bezier)
+find_package(Threads REQUIRED)
+target_link_libraries(kcontact_graph PUBLIC kcontact::contact kcontact::solver kcontact::bezier PRIVATE Threads::Threads Eigen3::Eigen)

@@ -745,6 +745,11 @@ TEST(CurveSolver, EmbeddedTwistedCubicAndTwoLoops) {
 }
 
 TEST(CurveSolver, ParallelLinesAreReportedDegenerate) {
+#ifdef KCONTACT_SANITIZED
+  // The full search takes minutes under ASan/UBSan; StopOnDegenerateEndsAtTheFirstSheetRegion
+  // covers the degenerate path there, and the Release run keeps this one.
+  GTEST_SKIP() << "Release-only (too slow under the sanitizers)";
+#endif
   // Paper Fig. 3: the solution set is a 2-dimensional sheet. The solver must stop with status
   // Degenerate (not a budget stop, not a hang), with regions that meet the sheet, and claim no
   // arc or point of it as certified.

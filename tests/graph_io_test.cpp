@@ -219,7 +219,7 @@ TEST(GraphIo, SvgHasThreePanelsAndOnePathPerEdge) {
     EXPECT_EQ(count(p, "class=\"edge topology-uncertified\""), 1u);
     EXPECT_EQ(count(p, "class=\"vertex "), g.vertices.size());
     EXPECT_NE(p.find("class=\"vertex penetration\""), std::string::npos);
-    EXPECT_NE(p.find("penetration: 3-contact-like"), std::string::npos);  // legend
+    EXPECT_NE(p.find("penetration: the free part ends"), std::string::npos);  // legend
     EXPECT_NE(p.find("stroke-dasharray"), std::string::npos);
   }
   // The open edge crosses theta = +-pi between its first two samples: two pieces in (x, theta).

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -140,15 +141,35 @@ TEST(RigidTwoContact, PruningKeepsTheTuplesThatHaveSolutions) {
   EXPECT_TRUE(cross_lines);
 }
 
-TEST(RigidGraph, EllipseBetweenParallelLinesMatchesTheClosedForm) {
-  // a = 2, b = 1, gap d = 3: 4 (a^2 sin^2 theta + b^2 cos^2 theta) = d^2 gives sin^2 theta = 5/12;
-  // the centre stays on y = 0 and x is free until a contact reaches a segment end.
+/// Every contact of the sample touches: the robot point placed by q equals the obstacle point.
+void expect_touches(const NurbsCurve& robot, const std::vector<NurbsCurve>& obstacles, const GraphSample& s) {
+  const double c = std::cos(s.q[2]), sn = std::sin(s.q[2]);
+  for (const auto& ct : s.contacts) {
+    const Vec2 p = robot.evaluate(ct.u);
+    const Vec2 o = obstacles[static_cast<std::size_t>(ct.obstacle)].evaluate(ct.v);
+    EXPECT_NEAR(c * p[0] - sn * p[1] + s.q[0], o[0], 1e-10);
+    EXPECT_NEAR(sn * p[0] + c * p[1] + s.q[1], o[1], 1e-10);
+  }
+}
+
+/// The curve moved rigidly: p -> R p + t with cos = c, sin = s (c^2 + s^2 = 1, exact).
+NurbsCurve moved(const NurbsCurve& k, const Rational& c, const Rational& s, const RPoint& t) {
+  std::vector<RPoint> pts;
+  for (const auto& p : k.points()) pts.push_back({c * p[0] - s * p[1] + t[0], s * p[0] + c * p[1] + t[1]});
+  return NurbsCurve(k.degree(), k.knots(), pts, k.weights(), k.closed());
+}
+
+std::map<GraphVertexKind, int> kinds(const RigidGraph& g) {
+  std::map<GraphVertexKind, int> m;
+  for (const auto& v : g.vertices) ++m[v.kind];
+  return m;
+}
+
+/// The ellipse-between-lines answer, in the frame moved by (alpha, t): every sample's centre,
+/// moved back, lies on y = 0 and its theta - alpha is one of the four closed-form angles; the
+/// edges cover the four angles once each.
+void expect_ellipse_lines(const RigidGraph& g, double alpha, double tx, double ty) {
   const double a = 2, bb = 1, d = 3;
-  const NurbsCurve robot = ellipse(q(2), q(1));
-  const auto lines = parallel_lines(q(3), q(10));
-  RigidGraphOptions opt;
-  const RigidGraph g = build_rigid_graph(robot, lines, opt);
-  EXPECT_EQ(g.status, "complete");
   const double t0 = std::asin(std::sqrt((d * d / 4 - bb * bb) / (a * a - bb * bb)));
   const double thetas[4] = {t0, std::numbers::pi - t0, -t0, -(std::numbers::pi - t0)};
   ASSERT_EQ(g.edges.size(), 4u);
@@ -156,36 +177,138 @@ TEST(RigidGraph, EllipseBetweenParallelLinesMatchesTheClosedForm) {
   for (const auto& e : g.edges) {
     ASSERT_GE(e.samples.size(), 2u);
     EXPECT_TRUE(e.topology_certified) << e.reason;
-    EXPECT_FALSE(e.certified);  // the free status is sampled
     int which = -1;
     for (int k = 0; k < 4; ++k)
-      if (std::abs(std::remainder(e.samples.front().q[2] - thetas[k], 2 * std::numbers::pi)) < 1e-9) which = k;
+      if (std::abs(std::remainder(e.samples.front().q[2] - alpha - thetas[k], 2 * std::numbers::pi)) < 1e-9) which = k;
     ASSERT_GE(which, 0) << "theta " << e.samples.front().q[2];
     ++seen[which];
     double xmin = 1e9, xmax = -1e9;
     for (const auto& s : e.samples) {
-      EXPECT_NEAR(s.q[1], 0.0, 1e-10);
-      EXPECT_NEAR(std::remainder(s.q[2] - thetas[which], 2 * std::numbers::pi), 0.0, 1e-10);
-      xmin = std::min(xmin, s.q[0]), xmax = std::max(xmax, s.q[0]);
-      // Both contacts: the robot point placed by q equals the obstacle point.
-      ASSERT_EQ(s.contacts.size(), 2u);
-      for (const auto& c : s.contacts) {
-        const Vec2 p = robot.evaluate(c.u);
-        const Vec2 o = lines[static_cast<std::size_t>(c.obstacle)].evaluate(c.v);
-        const double ct = std::cos(s.q[2]), st = std::sin(s.q[2]);
-        EXPECT_NEAR(ct * p[0] - st * p[1] + s.q[0], o[0], 1e-10);
-        EXPECT_NEAR(st * p[0] + ct * p[1] + s.q[1], o[1], 1e-10);
-      }
-      EXPECT_NE(s.contacts[0].obstacle, s.contacts[1].obstacle);
+      const double x = s.q[0] - tx, y = s.q[1] - ty;
+      const double bx = std::cos(alpha) * x + std::sin(alpha) * y, by = -std::sin(alpha) * x + std::cos(alpha) * y;
+      EXPECT_NEAR(by, 0.0, 1e-10);
+      EXPECT_NEAR(std::remainder(s.q[2] - alpha - thetas[which], 2 * std::numbers::pi), 0.0, 1e-10);
+      xmin = std::min(xmin, bx), xmax = std::max(xmax, bx);
     }
-    EXPECT_GT(xmax - xmin, 15.0);  // the segments are 20 long; the contacts are < 2.5 apart in x
-    EXPECT_EQ(g.vertices[static_cast<std::size_t>(e.from)].kind, GraphVertexKind::ObstacleEnd);
-    EXPECT_EQ(g.vertices[static_cast<std::size_t>(e.to)].kind, GraphVertexKind::ObstacleEnd);
+    EXPECT_GT(xmax - xmin, 15.0);
   }
   EXPECT_EQ(seen, std::vector<int>({1, 1, 1, 1}));
 }
 
+TEST(RigidGraph, EllipseBetweenParallelLinesMatchesTheClosedForm) {
+  // a = 2, b = 1, gap d = 3: 4 (a^2 sin^2 theta + b^2 cos^2 theta) = d^2 gives sin^2 theta = 5/12;
+  // the centre stays on y = 0 and x is free until a contact reaches a segment end.
+  const NurbsCurve robot = ellipse(q(2), q(1));
+  const auto lines = parallel_lines(q(3), q(10));
+  const RigidGraph g = build_rigid_graph(robot, lines);
+  EXPECT_EQ(g.status, "complete");
+  expect_ellipse_lines(g, 0, 0, 0);
+  for (const auto& e : g.edges) {
+    EXPECT_FALSE(e.certified);  // the free status is sampled
+    for (const auto& s : e.samples) {
+      // Both contacts: the robot point placed by q equals the obstacle point.
+      ASSERT_EQ(s.contacts.size(), 2u);
+      expect_touches(robot, lines, s);
+      EXPECT_NE(s.contacts[0].obstacle, s.contacts[1].obstacle);
+    }
+    EXPECT_EQ(g.vertices[static_cast<std::size_t>(e.from)].kind, GraphVertexKind::ObstacleEnd);
+    EXPECT_EQ(g.vertices[static_cast<std::size_t>(e.to)].kind, GraphVertexKind::ObstacleEnd);
+  }
+}
+
+TEST(RigidGraph, InvariantUnderRigidMotionOfTheScene) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
+#endif
+  // Move the obstacles rigidly by alpha (cos 3/5, sin 4/5) and a translation: the robot's own
+  // frame stays, so the graph is the same one moved (x, y) -> R (x, y) + t, theta -> theta + alpha
+  // (the curves now meet the charts' boundaries elsewhere).
+  const Rational c = q(3, 5), s = q(4, 5);
+  const RPoint t = {q(1, 3), q(-2, 7)};
+  std::vector<NurbsCurve> lines;
+  for (const auto& l : parallel_lines(q(3), q(10))) lines.push_back(moved(l, c, s, t));
+  const RigidGraph base = build_rigid_graph(ellipse(q(2), q(1)), parallel_lines(q(3), q(10)));
+  const RigidGraph g = build_rigid_graph(ellipse(q(2), q(1)), lines);
+  EXPECT_EQ(g.status, "complete");
+  expect_ellipse_lines(g, std::atan2(0.8, 0.6), t[0].to_double(), t[1].to_double());
+  EXPECT_EQ(kinds(g), kinds(base));
+}
+
+TEST(RigidGraph, InvariantUnderKnotInsertion) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
+#endif
+  // Knots inserted into the obstacles (each line becomes two pieces, so every edge crosses a
+  // piece boundary and must be stitched) and into the robot: the same graph.
+  std::vector<NurbsCurve> lines;
+  for (const auto& l : parallel_lines(q(3), q(10))) lines.push_back(l.insert_knot(q(3, 10), 2));
+  const NurbsCurve robot = ellipse(q(2), q(1)).insert_knot(q(1, 3), 2);
+  ASSERT_EQ(lines[0].bezier_pieces().size(), 2u);
+  ASSERT_EQ(robot.bezier_pieces().size(), 5u);
+  const RigidGraph base = build_rigid_graph(ellipse(q(2), q(1)), parallel_lines(q(3), q(10)));
+  const RigidGraph g = build_rigid_graph(robot, lines);
+  EXPECT_EQ(g.status, "complete");
+  expect_ellipse_lines(g, 0, 0, 0);
+  EXPECT_EQ(kinds(g), kinds(base));
+}
+
+TEST(RigidGraph, EverySampleTouchesTwiceAndIsFree) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
+#endif
+  // The ellipse between the lines with a small disc (radius 1/4, centre (0, -5/4)) sitting on the
+  // lower line: sliding curves now end where the ellipse would hit the disc, and new curves touch
+  // the disc. Independent check of every edge sample: both claimed contacts touch (1e-10), the
+  // robot stays in the strip |y| <= 3/2, and no dense robot point lies inside the disc (nor a disc
+  // point inside the robot), away from the contacts.
+  const NurbsCurve robot = ellipse(q(2), q(1));
+  auto obstacles = parallel_lines(q(3), q(10));
+  obstacles.push_back(moved(ellipse(q(1, 4), q(1, 4)), q(1), q(0), {q(0), q(-5, 4)}));
+  RigidGraphOptions opt;
+  opt.threads = 2;
+  const RigidGraph g = build_rigid_graph(robot, obstacles, opt);
+  EXPECT_NE(g.status, "degenerate");
+  ASSERT_GE(g.edges.size(), 4u);
+  // The disc cuts sliding motions: where a free part ends, a proved 3-contact root (every one of
+  // its three contacts touching) or, failing that, a sampled penetration vertex.
+  int three = 0, ends = 0;
+  for (const auto& v : g.vertices) {
+    ends += v.kind == GraphVertexKind::Penetration || v.kind == GraphVertexKind::ThreeContact;
+    if (v.kind != GraphVertexKind::ThreeContact) continue;
+    ++three;
+    ASSERT_EQ(v.at.contacts.size(), 3u);
+    expect_touches(robot, obstacles, v.at);
+  }
+  EXPECT_GT(ends, 0) << "the disc must cut some sliding motions";
+  EXPECT_GT(three, 0) << "some free part must end at a proved 3-contact configuration";
+  std::vector<Vec2> dense;
+  const double lo = robot.domain_lo().to_double(), hi = robot.domain_hi().to_double();
+  constexpr int kDense = 4000;
+  for (int i = 0; i < kDense; ++i) dense.push_back(robot.evaluate(lo + (hi - lo) * i / kDense));
+  std::size_t checked = 0;
+  for (const auto& e : g.edges)
+    for (const auto& s : e.samples) {
+      ++checked;
+      expect_touches(robot, obstacles, s);
+      const double c = std::cos(s.q[2]), sn = std::sin(s.q[2]);
+      for (const auto& p : dense) {
+        const double x = c * p[0] - sn * p[1] + s.q[0], y = sn * p[0] + c * p[1] + s.q[1];
+        ASSERT_LE(std::abs(y), 1.5 + 1e-9) << "edge " << e.id << " leaves the strip";
+        // Inside the disc by more than the contact tolerance.
+        ASSERT_GT(std::hypot(x, y + 1.25), 0.25 - 1e-6) << "edge " << e.id << ": the robot enters the disc at x = " << s.q[0];
+      }
+      // The disc's centre is never inside the robot (the robot would swallow it).
+      const double dx = -s.q[0], dy = -1.25 - s.q[1];
+      const double lx = c * dx + sn * dy, ly = -sn * dx + c * dy;  // in the robot's frame
+      ASSERT_GT(lx * lx / 4 + ly * ly, 1.0) << "edge " << e.id << " swallows the disc";
+    }
+  EXPECT_GT(checked, 100u);
+}
+
 TEST(RigidGraph, CircleBetweenParallelLinesIsDegenerate) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
+#endif
   // The paper's Fig. 3: the unit circle between y = -1 and y = 1 can roll and slide.
   RigidGraphOptions opt;
   opt.time_limit_seconds = 120;

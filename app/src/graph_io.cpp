@@ -91,6 +91,7 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
                    {"solved", s.tuples_solved},
                    {"degenerate", s.tuples_degenerate}};
   out["solver_edges"] = s.solver_edges;
+  out["three_contacts_proved"] = s.three_contacts;
   out["vertices"] = g.vertices.size();
   std::map<std::string, std::size_t> by_kind;
   for (const GraphVertex& v : g.vertices) ++by_kind[to_string(v.kind)];
@@ -200,7 +201,8 @@ struct MarkerStyle {
 MarkerStyle marker_of(GraphVertexKind k) {
   switch (k) {
     case GraphVertexKind::ObstacleEnd: return {"a contact reaches an end of an open obstacle", "#555555", 's', true, 4};
-    case GraphVertexKind::Penetration: return {"3-contact-like: the free part ends (penetration elsewhere)", "#d62728", 't', true, 6.5};
+    case GraphVertexKind::ThreeContact: return {"3-contact: a third contact ends the free part (root proved)", "#d62728", 't', true, 7};
+    case GraphVertexKind::Penetration: return {"the free part ends (penetration, located to the sampling step)", "#ff9896", 't', true, 6};
     case GraphVertexKind::DiagonalMargin: return {"the contacts come within the diagonal margin (not analysed)", "#ff7f0e", 'd', true, 5};
     case GraphVertexKind::Singular: return {"possible singular point (uncertified)", "#9467bd", 'c', false, 5};
     case GraphVertexKind::Unresolved: return {"a small box the solver could not decide", "#000000", 'x', false, 5};
@@ -212,7 +214,7 @@ MarkerStyle marker_of(GraphVertexKind k) {
 }
 
 constexpr GraphVertexKind kAllKinds[] = {
-    GraphVertexKind::Penetration, GraphVertexKind::ObstacleEnd, GraphVertexKind::DiagonalMargin,
+    GraphVertexKind::ThreeContact, GraphVertexKind::Penetration, GraphVertexKind::ObstacleEnd, GraphVertexKind::DiagonalMargin,
     GraphVertexKind::Singular,    GraphVertexKind::Unresolved,  GraphVertexKind::Budget,
     GraphVertexKind::Degenerate,  GraphVertexKind::Loop};
 

@@ -356,49 +356,7 @@ PolySystem<Rational> RigidTwoContactBuilder::build(const TwoContactTuple& t) con
     throw DomainError("rigid 2-contact " + to_string(t) +
                       ": the box meets the 2-dimensional diagonal family u1 = u2, v1 = v2 (F1 = 0); cover it with "
                       "diagonal_cover (DESIGN.md section 3)");
-  const RationalBezierPiece& rp1 = robot_piece(t.robot_piece_1);
-  const RationalBezierPiece& rp2 = robot_piece(t.robot_piece_2);
-  const RationalBezierPiece& op1 = obstacle_piece(t.obstacle_1);
-  const RationalBezierPiece& op2 = obstacle_piece(t.obstacle_2);
-
-  PolySystem<Rational> sys;
-  sys.names = {"u1", "v1", "u2", "v2", "s"};
-  sys.box = {{rp1.u0, rp1.u1}, {op1.u0, op1.u1}, {rp2.u0, rp2.u1}, {op2.u0, op2.u1}, {Rational(-1), Rational(1)}};
-
-  const PiecePolys s1 = piece_polys(rp1, kU1);
-  const PiecePolys s2 = piece_polys(rp2, kU2);
-  const PiecePolys d1 = piece_polys(op1, kV1);
-  const PiecePolys d2 = piece_polys(op2, kV2);
-  const auto rot = rotation_polys<Rational>(t.chart, kS);
-  const RPoly& c = rot[0];
-  const RPoly& sn = rot[1];
-  const RPoly& w = rot[2];
-
-  // Chord, times w W1 W2 Wk Wl:
-  //   (W2 [R S1 numerator] - W1 [R S2 numerator]) Wk Wl - w W1 W2 (Xk Wl - Xl Wk).
-  const RPoly r1x = c * s1.x - sn * s1.y, r1y = sn * s1.x + c * s1.y;
-  const RPoly r2x = c * s2.x - sn * s2.y, r2y = sn * s2.x + c * s2.y;
-  const RPoly w12 = times_weight(times_weight(w, s1), s2);
-  auto chord = [&](const RPoly& a1, const RPoly& a2, const RPoly& o1, const RPoly& o2) {
-    const RPoly robot_part = times_weight(times_weight(times_weight(a1, s2) - times_weight(a2, s1), d1), d2);
-    const RPoly obstacle_part = w12 * (times_weight(o1, d2) - times_weight(o2, d1));
-    return (robot_part - obstacle_part).without_constant_axes();
-  };
-  sys.equations.push_back(chord(r1x, r2x, d1.x, d2.x));
-  sys.equations.push_back(chord(r1y, r2y, d1.y, d2.y));
-
-  // Tangency and the anti-parallel side-condition per contact: R S' against D'.
-  auto contact = [&](const PiecePolys& s, const PiecePolys& d) {
-    const RPoly tx = c * s.dx - sn * s.dy, ty = sn * s.dx + c * s.dy;
-    return std::pair<RPoly, RPoly>{(tx * d.dy - ty * d.dx).without_constant_axes(),
-                                   (tx * d.dx + ty * d.dy).without_constant_axes()};
-  };
-  const auto c1 = contact(s1, d1);
-  const auto c2 = contact(s2, d2);
-  sys.equations.push_back(c1.first);
-  sys.equations.push_back(c2.first);
-  sys.conditions.push_back({c1.second, -1});
-  sys.conditions.push_back({c2.second, -1});
+  PolySystem<Rational> sys = build_rigid({{t.robot_piece_1, t.obstacle_1}, {t.robot_piece_2, t.obstacle_2}}, t.chart);
   // A diagonal cover's sub-box: the same polynomials on the robot parameters' sub-ranges.
   if (!t.u1_span.empty() || !t.u2_span.empty()) {
     const auto a1 = span(t, 1), a2 = span(t, 2);
@@ -407,11 +365,66 @@ PolySystem<Rational> RigidTwoContactBuilder::build(const TwoContactTuple& t) con
     for (auto& e : sys.equations) e = e.restrict_to_box(sys.box);
     for (auto& c : sys.conditions) c.poly = c.poly.restrict_to_box(sys.box);
   }
-  static const char* const kEquationNames[] = {"E_x (chord)", "E_y (chord)", "F_1 (tangency)", "F_2 (tangency)"};
-  for (std::size_t k = 0; k < sys.equations.size(); ++k)
-    if (sys.equations[k].sign() == Sign3::Zero)
-      throw DomainError("rigid 2-contact " + to_string(t) + ": equation " + kEquationNames[k] +
-                        " vanishes identically (a degenerate piece)");
+  check_system(sys);
+  return sys;
+}
+
+PolySystem<Rational> RigidTwoContactBuilder::build_rigid(const std::vector<RigidContactRef>& contacts, int chart) const {
+  const int k = static_cast<int>(contacts.size());
+  if (k < 2) throw DomainError("rigid contact system: at least two contacts are needed");
+  if (chart != 0 && chart != 1) throw DomainError("rigid contact system: the chart must be 0 or 1");
+  PolySystem<Rational> sys;
+  std::vector<PiecePolys> sp, dp;
+  for (int i = 0; i < k; ++i) {
+    const RationalBezierPiece& rp = robot_piece(contacts[static_cast<std::size_t>(i)].robot_piece);
+    const RationalBezierPiece& op = obstacle_piece(contacts[static_cast<std::size_t>(i)].obstacle);
+    sys.names.push_back("u" + std::to_string(i + 1));
+    sys.names.push_back("v" + std::to_string(i + 1));
+    sys.box.push_back({rp.u0, rp.u1});
+    sys.box.push_back({op.u0, op.u1});
+    sp.push_back(piece_polys(rp, 2 * i));
+    dp.push_back(piece_polys(op, 2 * i + 1));
+  }
+  const int s_var = 2 * k;
+  sys.names.push_back("s");
+  sys.box.push_back({Rational(-1), Rational(1)});
+  const auto rot = rotation_polys<Rational>(chart, s_var);
+  const RPoly& c = rot[0];
+  const RPoly& sn = rot[1];
+  const RPoly& w = rot[2];
+  // Chord between contacts 1 and i, times w W1 Wi Wk Wl:
+  //   (Wi [R S1 numerator] - W1 [R Si numerator]) Wk Wl - w W1 Wi (Xk Wl - Xl Wk).
+  const PiecePolys& s1 = sp[0];
+  const PiecePolys& d1 = dp[0];
+  const RPoly r1x = c * s1.x - sn * s1.y, r1y = sn * s1.x + c * s1.y;
+  std::vector<std::string> what;
+  for (int i = 1; i < k; ++i) {
+    const PiecePolys& si = sp[static_cast<std::size_t>(i)];
+    const PiecePolys& di = dp[static_cast<std::size_t>(i)];
+    const RPoly rix = c * si.x - sn * si.y, riy = sn * si.x + c * si.y;
+    const RPoly w1i = times_weight(times_weight(w, s1), si);
+    auto chord = [&](const RPoly& a1, const RPoly& ai, const RPoly& o1, const RPoly& oi) {
+      const RPoly robot_part = times_weight(times_weight(times_weight(a1, si) - times_weight(ai, s1), d1), di);
+      const RPoly obstacle_part = w1i * (times_weight(o1, di) - times_weight(oi, d1));
+      return (robot_part - obstacle_part).without_constant_axes();
+    };
+    sys.equations.push_back(chord(r1x, rix, d1.x, di.x));
+    sys.equations.push_back(chord(r1y, riy, d1.y, di.y));
+    what.push_back("chord x (contacts 1, " + std::to_string(i + 1) + ")");
+    what.push_back("chord y (contacts 1, " + std::to_string(i + 1) + ")");
+  }
+  // Tangency and the anti-parallel side-condition per contact: R S' against D'.
+  for (int i = 0; i < k; ++i) {
+    const PiecePolys& si = sp[static_cast<std::size_t>(i)];
+    const PiecePolys& di = dp[static_cast<std::size_t>(i)];
+    const RPoly tx = c * si.dx - sn * si.dy, ty = sn * si.dx + c * si.dy;
+    sys.equations.push_back((tx * di.dy - ty * di.dx).without_constant_axes());
+    sys.conditions.push_back({(tx * di.dx + ty * di.dy).without_constant_axes(), -1});
+    what.push_back("tangency F_" + std::to_string(i + 1));
+  }
+  for (std::size_t e = 0; e < sys.equations.size(); ++e)
+    if (sys.equations[e].sign() == Sign3::Zero)
+      throw DomainError("rigid contact system: equation " + what[e] + " vanishes identically (a degenerate piece)");
   check_system(sys);
   return sys;
 }

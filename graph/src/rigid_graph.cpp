@@ -1,6 +1,10 @@
 #include "kcontact/graph/rigid_graph.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -8,6 +12,7 @@
 #include <map>
 #include <numbers>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,11 +21,15 @@
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "kcontact/kernel/error.hpp"
 #include "kcontact/kernel/interval.hpp"
+#include "kcontact/solver/zero_dim_solver.hpp"
+
+#include <Eigen/Dense>
 
 namespace kc {
 
 const char* to_string(GraphVertexKind k) {
   switch (k) {
+    case GraphVertexKind::ThreeContact: return "3-contact";
     case GraphVertexKind::ObstacleEnd: return "obstacle-end";
     case GraphVertexKind::Penetration: return "penetration";
     case GraphVertexKind::DiagonalMargin: return "diagonal-margin";
@@ -98,7 +107,13 @@ class FreeChecker {
 
   /// False when the robot at the sample penetrates an obstacle: the curves cross away from the
   /// claimed contacts, a contact violates the curvature condition, or one solid contains the other.
-  bool free(const GraphSample& g, std::string* why = nullptr) const {
+  /// Where a crossing was found: robot and obstacle parameters (segment midpoints) and obstacle.
+  struct Hit {
+    bool crossing = false;
+    double u = 0, v = 0;
+    int obstacle = -1;
+  };
+  bool free(const GraphSample& g, std::string* why = nullptr, Hit* hit = nullptr) const {
     const double c = std::cos(g.q[2]), s = std::sin(g.q[2]);
     std::vector<Pt> rp(robot_poly_.size());
     for (std::size_t i = 0; i < rp.size(); ++i) {
@@ -138,6 +153,7 @@ class FreeChecker {
               near_contact = true;
           if (!near_contact) {
             if (why) *why = "the robot crosses obstacle " + std::to_string(k);
+            if (hit) *hit = {true, 0.5 * (a.t + b.t), 0.5 * (p.t + q.t), static_cast<int>(k)};
             return false;
           }
         }
@@ -320,33 +336,86 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     return s;
   };
 
+  // Solve the tuples on worker threads (each solve is independent; the kernels keep their
+  // rounding mode and caches per thread). Results are assembled below in tuple order, so the
+  // graph does not depend on the thread count (only on which tuples a budget left unsolved).
+  struct Solved {
+    bool done = false;
+    CurveSolveResult r;
+    double build_s = 0, solve_s = 0;
+  };
+  std::vector<Solved> solved(tuples.size());
+  std::atomic<std::size_t> next{0}, boxes_used{0}, finished{0};
+  std::atomic<bool> stop{false};
+  std::mutex progress_mutex;
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned threads = std::max(1u, std::min<unsigned>(options.threads > 0 ? options.threads : hw,
+                                                           static_cast<unsigned>(std::max<std::size_t>(1, tuples.size()))));
+  std::exception_ptr failure;
+  auto worker = [&]() {
+    try {
+      while (!stop.load()) {
+        const std::size_t ti = next.fetch_add(1);
+        if (ti >= tuples.size()) return;
+        const double elapsed = since(t_start);
+        const std::size_t used = boxes_used.load();
+        if ((options.time_limit_seconds > 0 && elapsed > options.time_limit_seconds) || used >= options.max_boxes) {
+          stop = true;
+          return;
+        }
+        if (options.progress) {
+          std::lock_guard<std::mutex> lock(progress_mutex);
+          if (elapsed - last_progress > 0.5) {
+            last_progress = elapsed;
+            std::fprintf(stderr, "\r[graph] stage solve: tuple %zu/%zu, boxes %zu, %.1f s   ", finished.load(),
+                         tuples.size(), used, elapsed);
+          }
+        }
+        const TwoContactTuple& t = tuples[ti];
+        Solved& out = solved[ti];
+        const auto tb = Clock::now();
+        const PolySystem<Interval> sys = builder.build(t).cast<Interval>();
+        out.build_s = since(tb);
+        CurveSolverOptions so = options.solver;
+        so.progress = false;
+        so.keep_certificate = false;
+        so.stop_on_degenerate = true;  // a degenerate tuple is reported as such, as a whole
+        // Each thread may take its share of what is left of the box budget.
+        const std::size_t left = options.max_boxes - std::min(options.max_boxes, used);
+        so.max_boxes = std::max<std::size_t>(1, std::min({so.max_boxes, options.tuple_max_boxes, left / threads + 1}));
+        auto cap = [&so](double x) { so.time_limit_seconds = so.time_limit_seconds > 0 ? std::min(so.time_limit_seconds, x) : x; };
+        if (options.tuple_time_limit_seconds > 0) cap(options.tuple_time_limit_seconds);
+        if (options.time_limit_seconds > 0) cap(std::max(0.01, options.time_limit_seconds - since(t_start)));
+        const auto ts = Clock::now();
+        out.r = solve_curve(sys, so);
+        out.solve_s = since(ts);
+        out.done = true;
+        boxes_used += out.r.stats.boxes;
+        ++finished;
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      if (!failure) failure = std::current_exception();
+      stop = true;
+    }
+  };
+  const auto pool_start = Clock::now();
+  {
+    std::vector<std::jthread> pool;
+    for (unsigned k = 1; k < threads; ++k) pool.emplace_back(worker);
+    worker();
+  }
+  if (failure) std::rethrow_exception(failure);
+  st.seconds_solve = since(pool_start);
+
   for (std::size_t ti = 0; ti < tuples.size(); ++ti) {
     const TwoContactTuple& t = tuples[ti];
-    const double elapsed = since(t_start);
-    if ((options.time_limit_seconds > 0 && elapsed > options.time_limit_seconds) || st.boxes >= options.max_boxes) {
-      unsolved = tuples.size() - ti;
-      break;
+    if (!solved[ti].done) {
+      ++unsolved;
+      continue;
     }
-    if (options.progress && elapsed - last_progress > 0.5) {
-      last_progress = elapsed;
-      std::fprintf(stderr, "\r[graph] stage solve: tuple %zu/%zu, boxes %zu, %.1f s   ", ti + 1, tuples.size(),
-                   st.boxes, elapsed);
-    }
-    const auto tb = Clock::now();
-    const PolySystem<Rational> exact = builder.build(t);
-    const PolySystem<Interval> sys = exact.cast<Interval>();
-    st.seconds_build += since(tb);
-    CurveSolverOptions so = options.solver;
-    so.progress = false;
-    so.keep_certificate = false;
-    so.stop_on_degenerate = true;  // a degenerate tuple is reported as such, as a whole
-    so.max_boxes = std::min({so.max_boxes, options.tuple_max_boxes, options.max_boxes - st.boxes});
-    auto cap = [&so](double t) { so.time_limit_seconds = so.time_limit_seconds > 0 ? std::min(so.time_limit_seconds, t) : t; };
-    if (options.tuple_time_limit_seconds > 0) cap(options.tuple_time_limit_seconds);
-    if (options.time_limit_seconds > 0) cap(std::max(0.01, options.time_limit_seconds - since(t_start)));
-    const auto ts = Clock::now();
-    const CurveSolveResult r = solve_curve(sys, so);
-    st.seconds_solve += since(ts);
+    const CurveSolveResult& r = solved[ti].r;
+    st.seconds_build += solved[ti].build_s;
     ++st.tuples_solved;
     st.boxes += r.stats.boxes;
     st.solver_edges += r.edges.size();
@@ -579,13 +648,139 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
   }
   st.seconds_assemble = since(ta);
 
+  // The 3-contact configuration near a free / penetrating pair of samples: Newton on the rigid
+  // 7 x 7 system (contacts 1, 2 of the samples and the third at the crossing), started between
+  // the two samples, then the zero-dimensional solver on a small box around the Newton point
+  // (half-width 1e-6 of each unknown's piece domain: small enough to be one root, wide enough
+  // for the Krawczyk test in double intervals) must prove exactly one root. Returns the
+  // configuration with its three contacts.
+  auto piece_of = [](const std::vector<RationalBezierPiece>& ps, double u) {
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      if (u >= ps[i].u0.to_double() && u <= ps[i].u1.to_double()) return static_cast<int>(i);
+    return -1;
+  };
+  const std::vector<RationalBezierPiece> robot_pieces = robot.bezier_pieces();
+  std::vector<std::vector<RationalBezierPiece>> obstacle_pieces;
+  for (const auto& o : obstacles) obstacle_pieces.push_back(o.bezier_pieces());
+  auto refine_three = [&](const GraphSample& a, const GraphSample& b, const FreeChecker::Hit& hit,
+                          std::string* how) -> std::optional<GraphSample> {
+    const ChartPoint cpa = theta_to_chart(a.q[2]), cpb = theta_to_chart(b.q[2]);
+    const int chart = cpa.chart;
+    std::vector<double> x0;
+    std::vector<RigidTwoContactBuilder::RigidContactRef> refs;
+    const GraphContact third{hit.u, hit.obstacle, hit.v};
+    for (int c = 0; c < 3; ++c) {
+      const GraphContact& ca = c < 2 ? a.contacts[static_cast<std::size_t>(c)] : third;
+      const GraphContact& cb = c < 2 ? b.contacts[static_cast<std::size_t>(c)] : third;
+      // Midpoints, unless a seam lies between the samples.
+      const double u = std::abs(ca.u - cb.u) < 0.25 * robot_period ? 0.5 * (ca.u + cb.u) : ca.u;
+      const double v = std::abs(ca.v - cb.v) < 0.25 * obstacle_period[static_cast<std::size_t>(ca.obstacle)]
+                           ? 0.5 * (ca.v + cb.v) : ca.v;
+      const int rp = piece_of(robot_pieces, u);
+      const int op = piece_of(obstacle_pieces[static_cast<std::size_t>(ca.obstacle)], v);
+      if (rp < 0 || op < 0) {
+        *how = "a contact parameter outside its curve";
+        return std::nullopt;
+      }
+      refs.push_back({rp, {ca.obstacle, op}});
+      x0.push_back(u);
+      x0.push_back(v);
+    }
+    x0.push_back(cpb.chart == chart ? 0.5 * (cpa.s + cpb.s) : cpa.s);
+    PolySystem<Rational> sys;
+    try {
+      sys = builder.build_rigid(refs, chart);
+    } catch (const DomainError& e) {
+      *how = e.what();
+      return std::nullopt;
+    }
+    const PolySystem<double> ds = sys.cast<double>();
+    const int n = 7;
+    std::vector<std::vector<BernsteinPoly<double>>> jac(n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) jac[static_cast<std::size_t>(i)].push_back(ds.equations[static_cast<std::size_t>(i)].derivative(j));
+    std::vector<double> x = x0, scale_eq(n, 1.0);
+    for (int i = 0; i < n; ++i) {
+      double m = 0;
+      for (double c : ds.equations[static_cast<std::size_t>(i)].coefficients()) m = std::max(m, std::abs(c));
+      scale_eq[static_cast<std::size_t>(i)] = m > 0 ? m : 1.0;
+    }
+    double res = 1;
+    double last_step = 0;
+    for (int it = 0; it < 40; ++it) {
+      Eigen::VectorXd f(n);
+      Eigen::MatrixXd J(n, n);
+      for (int i = 0; i < n; ++i) {
+        f(i) = ds.equations[static_cast<std::size_t>(i)].evaluate(x) / scale_eq[static_cast<std::size_t>(i)];
+        for (int j = 0; j < n; ++j)
+          J(i, j) = jac[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)].evaluate(x) / scale_eq[static_cast<std::size_t>(i)];
+      }
+      res = f.cwiseAbs().maxCoeff();
+      if (res < 1e-15) break;
+      const Eigen::VectorXd dx = J.fullPivLu().solve(f);
+      if (!dx.allFinite()) break;
+      // Damped: at most a tenth of each unknown's domain per step.
+      double t = 1;
+      for (int j = 0; j < n; ++j) {
+        const double w = (sys.box[static_cast<std::size_t>(j)].second - sys.box[static_cast<std::size_t>(j)].first).to_double();
+        if (std::abs(dx(j)) * t > 0.1 * w) t = 0.1 * w / std::abs(dx(j));
+      }
+      last_step = 0;
+      for (int j = 0; j < n; ++j) {
+        x[static_cast<std::size_t>(j)] -= t * dx(j);
+        last_step = std::max(last_step, std::abs(t * dx(j)));
+      }
+    }
+    if (!(res < 1e-10)) {
+      *how = "Newton on the 3-contact system did not converge";
+      return std::nullopt;
+    }
+    // A tiny box around x inside the pieces; exactly one proved root in it.
+    PolySystem<Rational> small = sys;
+    for (int j = 0; j < n; ++j) {
+      auto& bj = small.box[static_cast<std::size_t>(j)];
+      const double w = (bj.second - bj.first).to_double();
+      const double h = std::max({1e-6 * w, 10 * last_step, 1e-14});
+      const Rational lo = std::max(bj.first, Rational(x[static_cast<std::size_t>(j)] - h));
+      const Rational hi = std::min(bj.second, Rational(x[static_cast<std::size_t>(j)] + h));
+      if (!(lo < hi)) {
+        *how = "the 3-contact point lies outside the pieces";
+        return std::nullopt;
+      }
+      bj = {lo, hi};
+    }
+    for (auto& e : small.equations) e = e.restrict_to_box(small.box);
+    for (auto& c : small.conditions) c.poly = c.poly.restrict_to_box(small.box);
+    small.exact_equations.reset();
+    SolverOptions zo;
+    zo.max_boxes = 400;
+    zo.tolerance = 1e-300;
+    const SolveResult zr = solve_zero_dim(small.cast<Interval>(), zo);
+    if (zr.roots.size() != 1 || zr.roots[0].status != RootStatus::CertifiedUnique) {
+      *how = std::to_string(zr.roots.size()) + " root box(es) near the Newton point, not one proved root" +
+             (zr.roots.empty() ? std::string() : " (" + zr.roots[0].reason + ")");
+      return std::nullopt;
+    }
+    const std::vector<double>& r = zr.roots[0].value;
+    GraphSample out;
+    const TwoContactTuple t12{refs[0].robot_piece, refs[0].obstacle, refs[1].robot_piece, refs[1].obstacle, chart, {}, {}};
+    const RigidConfiguration q = builder.configuration(t12, {r[0], r[1], r[2], r[3], r[6]});
+    out.q = {q.x, q.y, q.theta, options.t_star};
+    for (int c = 0; c < 3; ++c)
+      out.contacts.push_back({r[static_cast<std::size_t>(2 * c)], refs[static_cast<std::size_t>(c)].obstacle.curve,
+                              r[static_cast<std::size_t>(2 * c + 1)]});
+    *how = "3-contact root proved unique (Krawczyk) in a box of half-width 1e-6 of its pieces' domains";
+    return out;
+  };
+
   // Free parts (sampled).
   const auto tf = Clock::now();
   const FreeChecker checker(robot, obstacles, options.free_check_samples);
   for (Chain& ch : chains) {
     std::vector<char> ok(ch.samples.size());
     std::vector<std::string> why(ch.samples.size());
-    for (std::size_t i = 0; i < ch.samples.size(); ++i) ok[i] = checker.free(ch.samples[i], &why[i]) ? 1 : 0;
+    std::vector<FreeChecker::Hit> hits(ch.samples.size());
+    for (std::size_t i = 0; i < ch.samples.size(); ++i) ok[i] = checker.free(ch.samples[i], &why[i], &hits[i]) ? 1 : 0;
     // Runs of free samples become edges.
     std::size_t i = 0;
     const std::size_t n = ch.samples.size();
@@ -603,17 +798,38 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
                        ch.samples.begin() + static_cast<std::ptrdiff_t>(j + 1));
       e.topology_certified = ch.certified && g.status != "budget";
       e.closed = ch.closed && all_free;
-      auto penetration_vertex = [&](std::size_t at, std::size_t bad) {
+      // Where the free part ends: the 3-contact configuration between the last free sample and
+      // the first penetrating one, when a crossing with a third piece is the cause and its root
+      // can be proved; else a penetration vertex at the last free sample.
+      auto end_vertex = [&](std::size_t at, std::size_t bad, bool at_end) {
         GraphVertex v;
         v.id = static_cast<int>(g.vertices.size());
+        if (hits[bad].crossing) {
+          std::string how;
+          if (auto three = refine_three(ch.samples[at], ch.samples[bad], hits[bad], &how)) {
+            v.kind = GraphVertexKind::ThreeContact;
+            v.at = *three;
+            v.reason = how + "; free status sampled";
+            GraphSample on_curve = *three;
+            on_curve.contacts.resize(2);
+            if (at_end)
+              e.samples.push_back(on_curve);
+            else
+              e.samples.insert(e.samples.begin(), on_curve);
+            ++st.three_contacts;
+            g.vertices.push_back(v);
+            return v.id;
+          }
+          v.reason = "no 3-contact root proved (" + how + "): ";
+        }
         v.kind = GraphVertexKind::Penetration;
         v.at = ch.samples[at];
-        v.reason = "the free part ends here (to the sampling step): next sample: " + why[bad];
+        v.reason += "the free part ends here (to the sampling step): next sample: " + why[bad];
         g.vertices.push_back(v);
         return v.id;
       };
-      e.from = i == 0 ? ch.from : penetration_vertex(i, i - 1);
-      e.to = j + 1 == n ? ch.to : penetration_vertex(j, j + 1);
+      e.from = i == 0 ? ch.from : end_vertex(i, i - 1, false);
+      e.to = j + 1 == n ? ch.to : end_vertex(j, j + 1, true);
       if (e.closed) e.to = e.from;
       e.reason = ch.certified ? "the free status is decided by sampling (no certified penetration check yet)"
                               : "topology not certified: " + ch.reason;
@@ -624,6 +840,23 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     }
   }
   st.seconds_free = since(tf);
+  // One vertex per 3-contact configuration: the (up to three) curves it ends are joined there.
+  {
+    std::vector<int> same(g.vertices.size());
+    std::iota(same.begin(), same.end(), 0);
+    for (std::size_t a = 0; a < g.vertices.size(); ++a) {
+      if (g.vertices[a].kind != GraphVertexKind::ThreeContact || same[a] != static_cast<int>(a)) continue;
+      for (std::size_t b = a + 1; b < g.vertices.size(); ++b)
+        if (g.vertices[b].kind == GraphVertexKind::ThreeContact && same[b] == static_cast<int>(b) &&
+            distance(g.vertices[a].at, g.vertices[b].at, scale) <= 1e-8 * scale &&
+            same_contacts(g.vertices[a].at, g.vertices[b].at, 1e-8, robot_period, obstacle_period, obstacle_closed))
+          same[b] = static_cast<int>(a);
+    }
+    for (auto& e : g.edges) {
+      e.from = same[static_cast<std::size_t>(e.from)];
+      e.to = same[static_cast<std::size_t>(e.to)];
+    }
+  }
   // Drop vertices no edge uses unless they report something (degenerate, budget, unresolved).
   {
     std::vector<int> uses(g.vertices.size(), 0);

@@ -129,6 +129,17 @@ class RigidTwoContactBuilder {
   /// a tuple that touches the diagonal (use diagonal_cover).
   PolySystem<Rational> build(const TwoContactTuple& t) const;
 
+  /// The rigid K-contact system (eqs. (7), K = contacts.size() >= 2) on whole pieces: unknowns
+  /// u1 v1 u2 v2 ... uK vK s (u_i at index 2(i-1), v_i at 2(i-1)+1, s at 2K); equations chord x
+  /// and chord y between contact 1 and contact i for i = 2..K, then F_1 .. F_K; conditions
+  /// dot_i < 0. K = 3 gives the 7 x 7 system of the 3-contact configurations. No diagonal check:
+  /// the caller keeps the contacts apart. Throws DomainError on a bad chart or piece.
+  struct RigidContactRef {
+    int robot_piece = 0;
+    ObstaclePieceRef obstacle;
+  };
+  PolySystem<Rational> build_rigid(const std::vector<RigidContactRef>& contacts, int chart) const;
+
   /// The configuration of a solution point x = (u1, v1, u2, v2, s): theta from s and the chart,
   /// (x, y) = D_k(v1) - R(theta) S(u1) (contact 1 exact by construction). Throws DomainError on
   /// a bad tuple (as build, except that diagonal tuples are accepted) or x.size() != 5.

@@ -36,9 +36,12 @@ struct GraphSample {
 };
 
 enum class GraphVertexKind {
+  ThreeContact,    ///< a 3-contact configuration ending a free part: a root of the rigid 7 x 7
+                   ///< system proved unique in a tiny box (Krawczyk), joining up to three curves
   ObstacleEnd,     ///< a contact reaches an end point of an open obstacle curve
-  Penetration,     ///< the free part ends: elsewhere the robot penetrates an obstacle (a 3-contact
-                   ///< configuration, located to the sampling step; not solved as a 7x7 system yet)
+  Penetration,     ///< the free part ends: elsewhere the robot penetrates an obstacle, located to
+                   ///< the sampling step (where no 3-contact root could be proved, or a curvature
+                   ///< or containment change)
   DiagonalMargin,  ///< the two contacts come within the diagonal margin of each other on the robot
                    ///< (the curve continues towards a curvature contact; not analysed)
   Singular,        ///< a possible singular point of the solution curve (uncertified small box)
@@ -87,6 +90,9 @@ struct RigidGraphOptions {
   double theta_weight = 1.0;      ///< metric weight of theta in edge lengths
   int free_check_samples = 64;    ///< robot / obstacle polyline samples per Bezier piece
   bool progress = false;          ///< progress line on stderr
+  /// Worker threads solving tuples (0: one per hardware thread). The graph is assembled in tuple
+  /// order, so it is the same for every thread count unless a budget stops the build.
+  unsigned threads = 0;
 };
 
 struct RigidGraphStats {
@@ -96,6 +102,9 @@ struct RigidGraphStats {
   std::size_t tuples_degenerate = 0;
   std::size_t boxes = 0;
   std::size_t solver_edges = 0;
+  std::size_t three_contacts = 0;    ///< free-part ends located as proved 3-contact roots
+  /// Wall time of the solve stage (all threads); build = constructing the systems, summed over
+  /// the threads (it runs inside the solve stage).
   double seconds_build = 0, seconds_solve = 0, seconds_assemble = 0, seconds_free = 0;
   double certified_length = 0;       ///< summed solver edge lengths with certified topology
   double total_length = 0;
