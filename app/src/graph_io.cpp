@@ -89,6 +89,7 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
   out["tuples"] = {{"total", s.tuples_total},
                    {"pruned", s.tuples_pruned},
                    {"solved", s.tuples_solved},
+                   {"proved_empty", s.tuples_proved_empty},
                    {"degenerate", s.tuples_degenerate}};
   out["solver_edges"] = s.solver_edges;
   out["three_contacts_proved"] = s.three_contacts;

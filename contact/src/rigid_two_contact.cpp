@@ -200,6 +200,9 @@ RigidTwoContactBuilder::RigidTwoContactBuilder(NurbsCurve robot, std::vector<Nur
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
     check_curve(obstacles_[k], "obstacles[" + std::to_string(k) + "]");
     obstacle_pieces_.push_back(obstacles_[k].bezier_pieces());
+    const NurbsCurve& o = obstacles_[k];
+    obstacle_wraps_.push_back(o.closed() ||
+                              o.evaluate_as<Rational>(o.domain_lo()) == o.evaluate_as<Rational>(o.domain_hi()));
   }
 }
 
@@ -252,7 +255,11 @@ bool RigidTwoContactBuilder::touches_diagonal(const TwoContactTuple& t) const {
     }
     return false;
   };
-  if (!meets(o1.u0, o1.u1, o2.u0, o2.u1, oc.domain_hi() - oc.domain_lo(), oc.closed())) return false;
+  // An open curve whose two ends coincide (a loop with a corner) wraps like a closed one: there
+  // D(v1) = D(v2) with v1, v2 at opposite ends.
+  if (!meets(o1.u0, o1.u1, o2.u0, o2.u1, oc.domain_hi() - oc.domain_lo(),
+             obstacle_wraps_[static_cast<std::size_t>(t.obstacle_1.curve)]))
+    return false;
   const auto a = span(t, 1), b = span(t, 2);
   return meets(a[0], a[1], b[0], b[1], robot_period(), true);
 }

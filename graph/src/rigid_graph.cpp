@@ -254,6 +254,63 @@ class FreeChecker {
   double window_ = 0.02;  ///< parameter window around a contact (fraction of the period)
 };
 
+/// True when subdivision with range tests alone proves that the system has no solution: every
+/// box, within max_boxes, is excluded by an equation whose Bernstein coefficients all have one
+/// strict sign (certified with interval coefficients) or by a side-condition certainly violated.
+/// A cheap filter before the curve solver (most piece tuples that survive pruning are empty);
+/// false means only "not proved empty this way".
+bool proved_empty(const PolySystem<Interval>& sys, std::size_t max_boxes) {
+  struct Box {
+    std::vector<std::pair<Rational, Rational>> box;
+    std::vector<BernsteinPoly<Interval>> eqs, conds;
+  };
+  std::vector<Box> stack;
+  stack.push_back({sys.box, sys.equations, {}});
+  for (const auto& c : sys.conditions) stack.back().conds.push_back(c.poly);
+  std::vector<double> width;
+  for (const auto& b : sys.box) width.push_back((b.second - b.first).to_double());
+  std::size_t count = 0;
+  while (!stack.empty()) {
+    Box b = std::move(stack.back());
+    stack.pop_back();
+    if (++count > max_boxes) return false;
+    bool excluded = false;
+    for (const auto& e : b.eqs) {
+      const Sign3 sg = e.sign();
+      if (sg == Sign3::Positive || sg == Sign3::Negative) excluded = true;
+    }
+    for (std::size_t k = 0; k < b.conds.size() && !excluded; ++k) {
+      const Sign3 sg = b.conds[k].sign();
+      const int want = sys.conditions[k].sign;
+      if (sg == Sign3::Zero || (want > 0 && sg == Sign3::Negative) || (want < 0 && sg == Sign3::Positive)) excluded = true;
+    }
+    if (excluded) continue;
+    int var = 0;
+    double best = -1;
+    for (std::size_t j = 0; j < b.box.size(); ++j) {
+      const double rel = (b.box[j].second - b.box[j].first).to_double() / width[j];
+      if (rel > best) best = rel, var = static_cast<int>(j);
+    }
+    const Rational mid = (b.box[static_cast<std::size_t>(var)].first + b.box[static_cast<std::size_t>(var)].second) / Rational(2);
+    Box lo = b, hi = std::move(b);
+    lo.box[static_cast<std::size_t>(var)].second = mid;
+    hi.box[static_cast<std::size_t>(var)].first = mid;
+    auto split = [&](std::vector<BernsteinPoly<Interval>>& l, std::vector<BernsteinPoly<Interval>>& h) {
+      for (std::size_t k = 0; k < l.size(); ++k) {
+        if (!l[k].depends_on(var)) continue;
+        auto [a, c] = l[k].subdivide(var, mid);
+        l[k] = std::move(a);
+        h[k] = std::move(c);
+      }
+    };
+    split(lo.eqs, hi.eqs);
+    split(lo.conds, hi.conds);
+    stack.push_back(std::move(lo));
+    stack.push_back(std::move(hi));
+  }
+  return true;
+}
+
 double distance(const GraphSample& a, const GraphSample& b, double wt) {
   const double dx = a.q[0] - b.q[0], dy = a.q[1] - b.q[1], dt = wrap_angle(a.q[2] - b.q[2]);
   return std::sqrt(dx * dx + dy * dy + wt * wt * dt * dt);
@@ -341,6 +398,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
   // graph does not depend on the thread count (only on which tuples a budget left unsolved).
   struct Solved {
     bool done = false;
+    bool empty = false;  ///< proved empty by proved_empty (no curve solve)
     CurveSolveResult r;
     double build_s = 0, solve_s = 0;
   };
@@ -376,6 +434,13 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
         const auto tb = Clock::now();
         const PolySystem<Interval> sys = builder.build(t).cast<Interval>();
         out.build_s = since(tb);
+        if (options.quick_exclusion_boxes > 0 && proved_empty(sys, options.quick_exclusion_boxes)) {
+          out.done = true;
+          out.empty = true;
+          out.solve_s = since(tb) - out.build_s;
+          ++finished;
+          continue;
+        }
         CurveSolverOptions so = options.solver;
         so.progress = false;
         so.keep_certificate = false;
@@ -414,9 +479,13 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
       ++unsolved;
       continue;
     }
-    const CurveSolveResult& r = solved[ti].r;
     st.seconds_build += solved[ti].build_s;
     ++st.tuples_solved;
+    if (solved[ti].empty) {
+      ++st.tuples_proved_empty;
+      continue;
+    }
+    const CurveSolveResult& r = solved[ti].r;
     st.boxes += r.stats.boxes;
     st.solver_edges += r.edges.size();
     st.total_length += r.stats.length;
@@ -796,7 +865,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
       e.id = static_cast<int>(g.edges.size());
       e.samples.assign(ch.samples.begin() + static_cast<std::ptrdiff_t>(i),
                        ch.samples.begin() + static_cast<std::ptrdiff_t>(j + 1));
-      e.topology_certified = ch.certified && g.status != "budget";
+      e.topology_certified = ch.certified;
       e.closed = ch.closed && all_free;
       // Where the free part ends: the 3-contact configuration between the last free sample and
       // the first penetrating one, when a crossing with a third piece is the cause and its root

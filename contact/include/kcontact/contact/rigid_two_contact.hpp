@@ -23,7 +23,7 @@
 //
 // The diagonal: when the two contacts can use the same robot piece (or two adjacent ones, also
 // across the seam of the closed robot curve) and the same or adjacent obstacle pieces of one
-// curve, the tuple's box meets the 2-dimensional family u1 = u2, v1 = v2, F_1 = 0, on which no
+// curve (an open curve whose ends coincide counts as wrapping around), the tuple's box meets the 2-dimensional family u1 = u2, v1 = v2, F_1 = 0, on which no
 // subdivision test can pass (its faces meet it too). Such a tuple is covered by sub-boxes that
 // keep the robot contacts apart (diagonal_cover): the robot's domain is cut into cells of width
 // <= h (each piece into equal cells), and the sub-boxes are the pairs of cells (c1, c2) that are
@@ -153,6 +153,7 @@ class RigidTwoContactBuilder {
   std::vector<NurbsCurve> obstacles_;
   std::vector<RationalBezierPiece> robot_pieces_;
   std::vector<std::vector<RationalBezierPiece>> obstacle_pieces_;
+  std::vector<bool> obstacle_wraps_;  ///< closed, or open with coinciding ends
 };
 
 }  // namespace kc

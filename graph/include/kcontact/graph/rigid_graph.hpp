@@ -93,12 +93,16 @@ struct RigidGraphOptions {
   /// Worker threads solving tuples (0: one per hardware thread). The graph is assembled in tuple
   /// order, so it is the same for every thread count unless a budget stops the build.
   unsigned threads = 0;
+  /// Before the curve solver, try to prove a tuple empty by range exclusion alone within this
+  /// many boxes (0: off).
+  std::size_t quick_exclusion_boxes = 256;
 };
 
 struct RigidGraphStats {
   std::size_t tuples_total = 0;      ///< piece tuples x charts enumerated
   std::size_t tuples_pruned = 0;     ///< discarded before solving (bounding discs, tangent cones)
-  std::size_t tuples_solved = 0;
+  std::size_t tuples_solved = 0;        ///< tuples examined (including those proved empty)
+  std::size_t tuples_proved_empty = 0;  ///< by range exclusion alone, before the curve solver
   std::size_t tuples_degenerate = 0;
   std::size_t boxes = 0;
   std::size_t solver_edges = 0;
