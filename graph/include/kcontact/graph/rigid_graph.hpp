@@ -10,7 +10,10 @@
 // - the free / in-collision classification of an edge is decided by sampling (the robot and the
 //   obstacles are sampled densely at every edge sample); an edge is therefore reported with
 //   certified = false and free_status "sampled" until the certified penetration check exists.
-//   The topology flag stays available as topology_certified.
+//   The topology flag stays available as topology_certified;
+// - a 3-contact vertex (where a free part ends because a third piece crosses) is a root of the
+//   rigid 7 x 7 system proved unique in a tiny box; that it is the first penetration along the
+//   edge, and free, rests on the sampling (proofs/rigid_two_contact.md).
 #include <array>
 #include <cstddef>
 #include <functional>
