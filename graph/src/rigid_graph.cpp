@@ -756,49 +756,89 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
       x0.push_back(v);
     }
     x0.push_back(cpb.chart == chart ? 0.5 * (cpa.s + cpb.s) : cpa.s);
+    // Newton may leave the pieces it started on (a third contact near a knot, a chart
+    // boundary): then the pieces and chart are chosen again at the Newton point, once.
+    int chart_now = chart;
     PolySystem<Rational> sys;
-    try {
-      sys = builder.build_rigid(refs, chart);
-    } catch (const DomainError& e) {
-      *how = e.what();
-      return std::nullopt;
-    }
-    const PolySystem<double> ds = sys.cast<double>();
+    std::vector<double> x;
+    double res = 1, last_step = 0;
     const int n = 7;
-    std::vector<std::vector<BernsteinPoly<double>>> jac(n);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) jac[static_cast<std::size_t>(i)].push_back(ds.equations[static_cast<std::size_t>(i)].derivative(j));
-    std::vector<double> x = x0, scale_eq(n, 1.0);
-    for (int i = 0; i < n; ++i) {
-      double m = 0;
-      for (double c : ds.equations[static_cast<std::size_t>(i)].coefficients()) m = std::max(m, std::abs(c));
-      scale_eq[static_cast<std::size_t>(i)] = m > 0 ? m : 1.0;
-    }
-    double res = 1;
-    double last_step = 0;
-    for (int it = 0; it < 40; ++it) {
-      Eigen::VectorXd f(n);
-      Eigen::MatrixXd J(n, n);
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      try {
+        sys = builder.build_rigid(refs, chart_now);
+      } catch (const DomainError& e) {
+        *how = e.what();
+        return std::nullopt;
+      }
+      const PolySystem<double> ds = sys.cast<double>();
+      std::vector<std::vector<BernsteinPoly<double>>> jac(n);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) jac[static_cast<std::size_t>(i)].push_back(ds.equations[static_cast<std::size_t>(i)].derivative(j));
+      x = x0;
+      std::vector<double> scale_eq(n, 1.0);
       for (int i = 0; i < n; ++i) {
-        f(i) = ds.equations[static_cast<std::size_t>(i)].evaluate(x) / scale_eq[static_cast<std::size_t>(i)];
-        for (int j = 0; j < n; ++j)
-          J(i, j) = jac[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)].evaluate(x) / scale_eq[static_cast<std::size_t>(i)];
+        double m = 0;
+        for (double c : ds.equations[static_cast<std::size_t>(i)].coefficients()) m = std::max(m, std::abs(c));
+        scale_eq[static_cast<std::size_t>(i)] = m > 0 ? m : 1.0;
       }
-      res = f.cwiseAbs().maxCoeff();
-      if (res < 1e-15) break;
-      const Eigen::VectorXd dx = J.fullPivLu().solve(f);
-      if (!dx.allFinite()) break;
-      // Damped: at most a tenth of each unknown's domain per step.
-      double t = 1;
-      for (int j = 0; j < n; ++j) {
-        const double w = (sys.box[static_cast<std::size_t>(j)].second - sys.box[static_cast<std::size_t>(j)].first).to_double();
-        if (std::abs(dx(j)) * t > 0.1 * w) t = 0.1 * w / std::abs(dx(j));
-      }
+      res = 1;
       last_step = 0;
-      for (int j = 0; j < n; ++j) {
-        x[static_cast<std::size_t>(j)] -= t * dx(j);
-        last_step = std::max(last_step, std::abs(t * dx(j)));
+      for (int it = 0; it < 40; ++it) {
+        Eigen::VectorXd f(n);
+        Eigen::MatrixXd J(n, n);
+        for (int i = 0; i < n; ++i) {
+          f(i) = ds.equations[static_cast<std::size_t>(i)].evaluate(x) / scale_eq[static_cast<std::size_t>(i)];
+          for (int j = 0; j < n; ++j)
+            J(i, j) = jac[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)].evaluate(x) / scale_eq[static_cast<std::size_t>(i)];
+        }
+        res = f.cwiseAbs().maxCoeff();
+        if (res < 1e-15) break;
+        const Eigen::VectorXd dx = J.fullPivLu().solve(f);
+        if (!dx.allFinite()) break;
+        // Damped: at most a tenth of each unknown's domain per step.
+        double t = 1;
+        for (int j = 0; j < n; ++j) {
+          const double w = (sys.box[static_cast<std::size_t>(j)].second - sys.box[static_cast<std::size_t>(j)].first).to_double();
+          if (std::abs(dx(j)) * t > 0.1 * w) t = 0.1 * w / std::abs(dx(j));
+        }
+        last_step = 0;
+        for (int j = 0; j < n; ++j) {
+          x[static_cast<std::size_t>(j)] -= t * dx(j);
+          last_step = std::max(last_step, std::abs(t * dx(j)));
+        }
       }
+      if (!(res < 1e-10) || attempt == 1) break;
+      // Inside the pieces and the chart? Else choose them again at x and repeat.
+      bool inside = std::abs(x[6]) <= 1;
+      for (int j = 0; j < 6 && inside; ++j)
+        inside = Rational(x[static_cast<std::size_t>(j)]) >= sys.box[static_cast<std::size_t>(j)].first &&
+                 Rational(x[static_cast<std::size_t>(j)]) <= sys.box[static_cast<std::size_t>(j)].second;
+      if (inside) break;
+      if (std::abs(x[6]) > 1) {  // the other chart: tan((phi -+ pi) / 2) = -1 / s
+        chart_now = 1 - chart_now;
+        x[6] = -1 / x[6];
+      }
+      for (int c = 0; c < 3; ++c) {
+        const int k = refs[static_cast<std::size_t>(c)].obstacle.curve;
+        // Closed curves: back into the domain modulo the period.
+        auto wrap = [](double t, double lo, double period) {
+          const double r = std::fmod(t - lo, period);
+          return lo + (r < 0 ? r + period : r);
+        };
+        double& u = x[static_cast<std::size_t>(2 * c)];
+        double& v = x[static_cast<std::size_t>(2 * c + 1)];
+        u = wrap(u, robot.domain_lo().to_double(), robot_period);
+        if (obstacle_closed[static_cast<std::size_t>(k)])
+          v = wrap(v, obstacle_domain[static_cast<std::size_t>(k)][0], obstacle_period[static_cast<std::size_t>(k)]);
+        const int rp = piece_of(robot_pieces, u);
+        const int op = piece_of(obstacle_pieces[static_cast<std::size_t>(k)], v);
+        if (rp < 0 || op < 0) {
+          *how = "Newton left the curves' domains";
+          return std::nullopt;
+        }
+        refs[static_cast<std::size_t>(c)] = {rp, {k, op}};
+      }
+      x0 = x;
     }
     if (!(res < 1e-10)) {
       *how = "Newton on the 3-contact system did not converge";
@@ -832,7 +872,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     }
     const std::vector<double>& r = zr.roots[0].value;
     GraphSample out;
-    const TwoContactTuple t12{refs[0].robot_piece, refs[0].obstacle, refs[1].robot_piece, refs[1].obstacle, chart, {}, {}};
+    const TwoContactTuple t12{refs[0].robot_piece, refs[0].obstacle, refs[1].robot_piece, refs[1].obstacle, chart_now, {}, {}};
     const RigidConfiguration q = builder.configuration(t12, {r[0], r[1], r[2], r[3], r[6]});
     out.q = {q.x, q.y, q.theta, options.t_star};
     for (int c = 0; c < 3; ++c)
