@@ -360,6 +360,10 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     for (auto& s : builder.diagonal_cover(t, cell)) tuples.push_back(std::move(s));
   st.tuples_total = ps.total;
   st.tuples_pruned = ps.pruned_distance + ps.pruned_angle;
+  if (st.tuples_pruned > 0)
+    g.notes.push_back(std::to_string(st.tuples_pruned) + " of " + std::to_string(st.tuples_total) +
+                      " piece tuples were discarded by the pruning tests (chord lengths, rotation windows), which are "
+                      "evaluated in double with slack and are not certified yet (proofs/rigid_two_contact.md)");
   const double robot_period = builder.robot_period().to_double();
   std::vector<double> obstacle_period;
   std::vector<bool> obstacle_closed;
