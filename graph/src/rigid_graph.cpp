@@ -54,17 +54,11 @@ double wrap_angle(double a) {
   return a;
 }
 
-/// One end of a solver edge and what lies beyond it.
-struct End {
-  int node = -1;  ///< union-find node (one per solver vertex, merged across stitched faces)
-};
-
 /// A solver edge mapped to configurations.
 struct Piece {
   std::vector<GraphSample> samples;
   int node[2] = {-1, -1};
   bool topology_certified = false;
-  bool closed = false;
   std::string reason;
 };
 
@@ -73,7 +67,6 @@ struct Node {
   GraphSample at;
   GraphVertexKind kind = GraphVertexKind::Unresolved;
   bool stitchable = false;  ///< on a face shared with a neighbouring tuple / chart
-  bool certified_point = false;
   std::string reason;
   std::vector<std::pair<int, int>> ends;  ///< (piece, side)
 };
@@ -404,7 +397,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     bool done = false;
     bool empty = false;  ///< proved empty by proved_empty (no curve solve)
     CurveSolveResult r;
-    double build_s = 0, solve_s = 0;
+    double build_s = 0;
   };
   std::vector<Solved> solved(tuples.size());
   std::atomic<std::size_t> next{0}, boxes_used{0}, finished{0};
@@ -441,7 +434,6 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
         if (options.quick_exclusion_boxes > 0 && proved_empty(sys, options.quick_exclusion_boxes)) {
           out.done = true;
           out.empty = true;
-          out.solve_s = since(tb) - out.build_s;
           ++finished;
           continue;
         }
@@ -455,9 +447,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
         auto cap = [&so](double x) { so.time_limit_seconds = so.time_limit_seconds > 0 ? std::min(so.time_limit_seconds, x) : x; };
         if (options.tuple_time_limit_seconds > 0) cap(options.tuple_time_limit_seconds);
         if (options.time_limit_seconds > 0) cap(std::max(0.01, options.time_limit_seconds - since(t_start)));
-        const auto ts = Clock::now();
         out.r = solve_curve(sys, so);
-        out.solve_s = since(ts);
         out.done = true;
         boxes_used += out.r.stats.boxes;
         ++finished;
@@ -509,7 +499,6 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
       const CurveVertex& cv = r.vertices[vi];
       Node nd;
       nd.reason = cv.reason;
-      nd.certified_point = cv.certified;
       std::vector<double> x = cv.point;
       if (x.size() != 5) {
         x.clear();
@@ -556,7 +545,6 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
       for (const auto& x : ce.samples) p.samples.push_back(to_sample(t, x));
       if (p.samples.empty()) continue;
       p.topology_certified = ce.certified;
-      p.closed = ce.closed;
       p.reason = ce.reason;
       p.node[0] = node_of[static_cast<std::size_t>(ce.from)];
       p.node[1] = node_of[static_cast<std::size_t>(ce.to)];

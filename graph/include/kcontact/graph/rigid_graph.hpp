@@ -89,7 +89,7 @@ struct RigidGraphOptions {
   /// and the build goes on with the next one.
   std::size_t tuple_max_boxes = 20'000;
   double tuple_time_limit_seconds = 10;
-  double diagonal_margin = 1.0 / 32;  ///< fraction of the robot's parameter domain
+  double diagonal_margin = 1.0 / 32;  ///< cell width h of the diagonal cover, fraction of the robot's domain
   double theta_weight = 1.0;      ///< metric weight of theta in edge lengths
   int free_check_samples = 64;    ///< robot / obstacle polyline samples per Bezier piece
   bool progress = false;          ///< progress line on stderr
