@@ -65,6 +65,8 @@ if(KCONTACT_CGAL_TESTS)
 endif()
 kcontact_test(rigid_graph_tests rigid_graph_test.cpp)
 target_link_libraries(rigid_graph_tests PRIVATE kcontact::graph)
+kcontact_test(implicit_graph_tests implicit_graph_test.cpp)
+target_link_libraries(implicit_graph_tests PRIVATE kcontact::graph)
 kcontact_test(system_io_tests system_io_test.cpp)
 target_link_libraries(system_io_tests PRIVATE nlohmann_json::nlohmann_json)
 
@@ -115,26 +117,22 @@ if(TARGET kcontact)
     "$<TARGET_FILE:kcontact> graph no-such-scene.json --rigid -o graph_missing 2>err_graph_missing.txt; rc=$?; cat err_graph_missing.txt; test $rc -eq 1 && grep -q 'no-such-scene.json' err_graph_missing.txt")
   add_test(NAME cli.graph_bad_scene COMMAND sh -c
     "$<TARGET_FILE:kcontact> graph ${bad}/kink.json --rigid -o graph_bad 2>err_graph_bad.txt; rc=$?; cat err_graph_bad.txt; test $rc -eq 1 && grep -q 'kink.json: obstacles\\[0\\].knots\\[3\\]: kink' err_graph_bad.txt")
-  add_test(NAME cli.graph_implicit_not_yet COMMAND sh -c
-    "$<TARGET_FILE:kcontact> graph ${good}/small_implicit.json --rigid -o graph_implicit 2>err_graph_implicit.txt; rc=$?; cat err_graph_implicit.txt; test $rc -eq 1 && grep -q 'rigid graph of implicit robots is not implemented yet' err_graph_implicit.txt")
+  add_test(NAME cli.graph_implicit COMMAND sh -c
+    "rm -rf graph_implicit && $<TARGET_FILE:kcontact> graph ${good}/small_implicit.json --rigid --time-limit 4 -o graph_implicit && grep -qE '\"status\": \"(complete|budget|degenerate)\"' graph_implicit/graph.json && grep -q '<svg' graph_implicit/graph.svg")
   add_test(NAME cli.graph_unwritable_dir COMMAND sh -c
     "rm -rf graph_file && echo x > graph_file; $<TARGET_FILE:kcontact> graph ${good}/small.json --rigid -o graph_file/out 2>err_graph_unwritable.txt; rc=$?; cat err_graph_unwritable.txt; test $rc -eq 1 && grep -q 'kcontact: cannot write graph_file/out/graph.json' err_graph_unwritable.txt")
   set_tests_properties(cli.graph_needs_rigid cli.graph_needs_output cli.graph_missing_scene cli.graph_bad_scene
-    cli.graph_implicit_not_yet cli.graph_unwritable_dir PROPERTIES
+    cli.graph_implicit cli.graph_unwritable_dir PROPERTIES
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} LABELS "${KCONTACT_TEST_LABEL};cli")
   # The golden ellipse-between-lines scene end to end: complete, the four closed-form lines.
   add_test(NAME cli.graph_ellipse_lines COMMAND sh -c
     "rm -rf graph_ellipse && $<TARGET_FILE:kcontact> graph ${CMAKE_CURRENT_SOURCE_DIR}/data/scenes/ellipse-between-lines.json --rigid -o graph_ellipse && grep -q '\"format\": \"kcontact-graph/1\"' graph_ellipse/graph.json && grep -q '\"status\": \"complete\"' graph_ellipse/graph.json && test $(grep -c '\"kind\": \"2-contact\"' graph_ellipse/graph.json) -eq 4 && grep -q 'kcontact-stats/1' graph_ellipse/stats.json && grep -q '<svg' graph_ellipse/graph.svg")
   set_tests_properties(cli.graph_ellipse_lines PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
     LABELS "${KCONTACT_TEST_LABEL};cli")
-  # Every shipped scene with a parametric robot: the command runs within a short budget and
-  # writes its three files (a partial graph is marked "budget"); implicit robots are refused.
+  # Every shipped scene: the command runs within a short budget and writes its three files (a
+  # partial graph is marked "budget").
   foreach(scene ${KCONTACT_SHIPPED_SCENES})
     get_filename_component(stem ${scene} NAME_WE)
-    file(READ ${scene} scene_text)
-    if(scene_text MATCHES "\"kind\": \"implicit-")
-      continue()
-    endif()
     add_test(NAME cli.graph.${stem} COMMAND sh -c
       "rm -rf graph_${stem} && $<TARGET_FILE:kcontact> graph ${scene} --rigid --time-limit 4 -o graph_${stem} && ls graph_${stem}/*.json graph_${stem}/*.svg && grep -qE '\"status\": \"(complete|budget|degenerate)\"' graph_${stem}/*graph*.json")
     set_tests_properties(cli.graph.${stem} PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}

@@ -24,7 +24,7 @@ using kc::GraphVertexKind;
 const std::string kData = KCONTACT_TEST_DATA;
 
 kc::GraphSample sample(double x, double y, double theta, double u1, double v1, double u2, double v2) {
-  return {{x, y, theta, 0.0}, {{u1, 0, v1}, {u2, 0, v2}}};
+  return {{x, y, theta, 0.0}, {{u1, 0, v1}, {u2, 0, v2}}, {}};
 }
 
 /// Three vertices, an open edge whose theta crosses +-pi, and a closed loop with uncertified topology.
@@ -312,16 +312,38 @@ TEST(GraphCommand, BadSceneIsExitOneWithItsLine) {
   EXPECT_NE(err.find("no-such-scene.json"), std::string::npos) << err;
 }
 
-TEST(GraphCommand, ImplicitRobotIsNotImplementedYet) {
+TEST(GraphCommand, ImplicitRobotGraphIsWritten) {
   kc::GraphCommandOptions o;
   o.rigid = true;
   o.scene_path = kData + "/good/small_implicit.json";
   o.output_dir = scratch("implicit").string();
+  o.graph.time_limit_seconds = 4;
   std::string out, err;
-  EXPECT_EQ(run(o, out, err), 1);
-  EXPECT_NE(err.find("small_implicit.json: robot.kind: rigid graph of implicit robots is not implemented yet"),
-            std::string::npos)
-      << err;
+  ASSERT_EQ(run(o, out, err), 0) << err;
+  EXPECT_NE(out.find("implicit-blend robot"), std::string::npos) << out;
+  std::ifstream f(std::filesystem::path(o.output_dir) / "graph.json");
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j.at("format"), "kcontact-graph/1");
+  const std::string status = j.at("status");
+  EXPECT_TRUE(status == "complete" || status == "budget" || status == "degenerate") << status;
+}
+
+TEST(GraphJson, ImplicitContactsCarryRobotPoints) {
+  // An implicit robot has no u: each contact is [[X, Y], obstacle, v].
+  kc::RigidGraph g = small_graph();
+  g.implicit_robot = true;
+  for (auto& e : g.edges)
+    for (auto& s : e.samples) s.robot_points = {{0.25, -0.5}, {-0.75, 0.125}};
+  const auto j = nlohmann::json::parse(kc::graph_to_json(g, "scene.json", 0.5));
+  const auto& c = j.at("edges").at(0).at("samples").at(0).at("contacts");
+  ASSERT_EQ(c.size(), 2u);
+  ASSERT_TRUE(c[0][0].is_array());
+  EXPECT_EQ(c[0][0][0], 0.25);
+  EXPECT_EQ(c[0][0][1], -0.5);
+  EXPECT_EQ(c[1][0][0], -0.75);
+  EXPECT_EQ(c[1][1], 0);
+  // Vertices without robot points keep the parametric form.
+  EXPECT_TRUE(j.at("vertices").at(0).at("contacts").at(0).at(0).is_number());
 }
 
 TEST(GraphCommand, UnwritableDirectory) {

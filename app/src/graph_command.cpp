@@ -109,11 +109,7 @@ int run_graph_command(const GraphCommandOptions& opt, std::ostream& out, std::os
     return 1;
   }
   const Robot& robot = scene.robot;
-  if (robot.kind == RobotKind::ImplicitBlend || robot.kind == RobotKind::ImplicitVolume) {
-    err << opt.scene_path << ": robot.kind: rigid graph of implicit robots is not implemented yet (" << to_string(robot.kind)
-        << ")\n";
-    return 1;
-  }
+  const bool implicit = robot.kind == RobotKind::ImplicitBlend || robot.kind == RobotKind::ImplicitVolume;
 
   // One slice keeps the plain names; several get an index (README, "kcontact graph").
   const std::filesystem::path dir(opt.output_dir);
@@ -152,8 +148,12 @@ int run_graph_command(const GraphCommandOptions& opt, std::ostream& out, std::os
     const auto t0 = std::chrono::steady_clock::now();
     try {
       // The robot is the exact curve at the slice as written (a "1/3" stays 1/3).
-      const NurbsCurve curve = robot_curve_at(robot, t_star_exact_at(robot, i));
-      g = build_rigid_graph(curve, scene.obstacles, options);
+      if (implicit) {
+        g = build_rigid_graph(implicit_slice_exact(robot, t_star_exact_at(robot, i)), scene.obstacles, options);
+      } else {
+        const NurbsCurve curve = robot_curve_at(robot, t_star_exact_at(robot, i));
+        g = build_rigid_graph(curve, scene.obstacles, options);
+      }
     } catch (const DomainError& e) {
       err << opt.scene_path << ": " << e.what() << "\n";
       if (i == 0 && !existed) std::filesystem::remove(paths[0].graph, ec);

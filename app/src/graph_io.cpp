@@ -26,9 +26,17 @@ std::string dump(const ojson& j, bool pretty) {
 
 ojson q_json(const std::array<double, 4>& q) { return ojson::array({q[0], q[1], q[2], q[3]}); }
 
-ojson contacts_json(const std::vector<GraphContact>& contacts) {
+/// [[u, obstacle, v], ...]; for an implicit robot (no u) [[[X, Y], obstacle, v], ...] with the
+/// contact's robot point in the robot's frame.
+ojson contacts_json(const GraphSample& s) {
   ojson a = ojson::array();
-  for (const auto& c : contacts) a.push_back(ojson::array({c.u, c.obstacle, c.v}));
+  for (std::size_t i = 0; i < s.contacts.size(); ++i) {
+    const GraphContact& c = s.contacts[i];
+    if (i < s.robot_points.size())
+      a.push_back(ojson::array({ojson::array({s.robot_points[i][0], s.robot_points[i][1]}), c.obstacle, c.v}));
+    else
+      a.push_back(ojson::array({c.u, c.obstacle, c.v}));
+  }
   return a;
 }
 
@@ -45,7 +53,7 @@ std::string graph_to_json(const RigidGraph& g, const std::string& scene, std::op
     vertices.push_back({{"id", v.id},
                         {"kind", to_string(v.kind)},
                         {"q", q_json(v.at.q)},
-                        {"contacts", contacts_json(v.at.contacts)},
+                        {"contacts", contacts_json(v.at)},
                         {"certified", v.certified},
                         {"reason", v.reason}});
   }
@@ -53,7 +61,7 @@ std::string graph_to_json(const RigidGraph& g, const std::string& scene, std::op
   ojson edges = ojson::array();
   for (const GraphEdge& e : g.edges) {
     ojson samples = ojson::array();
-    for (const GraphSample& s : e.samples) samples.push_back({{"q", q_json(s.q)}, {"contacts", contacts_json(s.contacts)}});
+    for (const GraphSample& s : e.samples) samples.push_back({{"q", q_json(s.q)}, {"contacts", contacts_json(s)}});
     edges.push_back({{"id", e.id},
                      {"from", e.from},
                      {"to", e.to},

@@ -111,6 +111,23 @@ std::vector<SliceTerm> implicit_slice(const Robot& robot, double t) {
   return out;
 }
 
+ImplicitRobotSlice implicit_slice_exact(const Robot& robot, const Rational& t) {
+  std::map<std::pair<int, int>, Rational> c;
+  if (robot.kind == RobotKind::ImplicitBlend) {
+    for (std::size_t p = 0; p < robot.polys.size() && p < 2; ++p)
+      for (const auto& m : robot.polys[p].terms) c[{m.i, m.j}] += m.c * (p == 0 ? Rational(1) - t : t);
+  } else if (robot.kind == RobotKind::ImplicitVolume) {
+    for (const auto& m : robot.poly.terms) c[{m.i, m.j}] += m.c * ipow(t, m.k);
+  } else {
+    throw DomainError("implicit_slice_exact: not an implicit robot");
+  }
+  ImplicitRobotSlice out;
+  for (const auto& [e, v] : c)
+    if (!v.is_zero()) out.terms.push_back({e.first, e.second, v});
+  out.box = robot.box;
+  return out;
+}
+
 std::vector<double> implicit_slice_grid(const std::vector<SliceTerm>& slice, const std::array<double, 4>& box, int n) {
   const auto m = static_cast<std::size_t>(std::max(n, 1)) + 1;
   int max_i = 0, max_j = 0;

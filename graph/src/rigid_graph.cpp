@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <array>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "kcontact/bezier/rotation.hpp"
+#include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "kcontact/kernel/error.hpp"
 #include "kcontact/kernel/interval.hpp"
@@ -84,6 +86,13 @@ struct UnionFind {
   void unite(int a, int b) { p[find(a)] = find(b); }
 };
 
+/// Where a sampled free test found a crossing: robot and obstacle parameters and obstacle.
+struct FreeHit {
+  bool crossing = false;
+  double u = 0, v = 0;
+  int obstacle = -1;
+};
+
 /// Sampled free test of a configuration (double arithmetic: no claims).
 class FreeChecker {
  public:
@@ -101,12 +110,7 @@ class FreeChecker {
   /// False when the robot at the sample penetrates an obstacle: the curves cross away from the
   /// claimed contacts, a contact violates the curvature condition, or one solid contains the other.
   /// Where a crossing was found: robot and obstacle parameters (segment midpoints) and obstacle.
-  struct Hit {
-    bool crossing = false;
-    double u = 0, v = 0;
-    int obstacle = -1;
-  };
-  bool free(const GraphSample& g, std::string* why = nullptr, Hit* hit = nullptr) const {
+  bool free(const GraphSample& g, std::string* why = nullptr, FreeHit* hit = nullptr) const {
     const double c = std::cos(g.q[2]), s = std::sin(g.q[2]);
     std::vector<Pt> rp(robot_poly_.size());
     for (std::size_t i = 0; i < rp.size(); ++i) {
@@ -309,9 +313,12 @@ double distance(const GraphSample& a, const GraphSample& b, double wt) {
   return std::sqrt(dx * dx + dy * dy + wt * wt * dt * dt);
 }
 
-/// Same contacts as unordered pairs, parameters equal up to tol (modulo the periods of closed curves).
+/// Same contacts as unordered pairs, parameters equal up to tol (modulo the periods of closed curves);
+/// robot parameters only when compare_u (an implicit robot has none: equal obstacle points at
+/// one configuration are equal robot points).
 bool same_contacts(const GraphSample& a, const GraphSample& b, double tol, double robot_period,
-                   const std::vector<double>& obstacle_period, const std::vector<bool>& obstacle_closed) {
+                   const std::vector<double>& obstacle_period, const std::vector<bool>& obstacle_closed,
+                   bool compare_u) {
   if (a.contacts.size() != b.contacts.size()) return false;
   auto close = [&](double x, double y, double period, bool periodic) {
     double d = std::abs(x - y);
@@ -320,7 +327,7 @@ bool same_contacts(const GraphSample& a, const GraphSample& b, double tol, doubl
   };
   auto match = [&](const GraphContact& p, const GraphContact& q) {
     const auto k = static_cast<std::size_t>(p.obstacle);
-    return p.obstacle == q.obstacle && close(p.u, q.u, robot_period, true) &&
+    return p.obstacle == q.obstacle && (!compare_u || close(p.u, q.u, robot_period, true)) &&
            close(p.v, q.v, obstacle_period[k], obstacle_closed[k]);
   };
   std::vector<int> perm(a.contacts.size());
@@ -333,47 +340,309 @@ bool same_contacts(const GraphSample& a, const GraphSample& b, double tol, doubl
   return false;
 }
 
-}  // namespace
+/// Damped Newton on a square exact system from x (evaluated in double, each equation scaled by
+/// its largest coefficient). Returns the last scaled residual; *last_step the last step's size.
+double newton(const PolySystem<Rational>& sys, std::vector<double>& x, double* last_step) {
+  const int n = sys.num_unknowns();
+  const PolySystem<double> ds = sys.cast<double>();
+  std::vector<std::vector<BernsteinPoly<double>>> jac(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) jac[static_cast<std::size_t>(i)].push_back(ds.equations[static_cast<std::size_t>(i)].derivative(j));
+  std::vector<double> scale_eq(static_cast<std::size_t>(n), 1.0);
+  for (int i = 0; i < n; ++i) {
+    double m = 0;
+    for (double c : ds.equations[static_cast<std::size_t>(i)].coefficients()) m = std::max(m, std::abs(c));
+    scale_eq[static_cast<std::size_t>(i)] = m > 0 ? m : 1.0;
+  }
+  double res = 1;
+  *last_step = 0;
+  for (int it = 0; it < 40; ++it) {
+    Eigen::VectorXd f(n);
+    Eigen::MatrixXd J(n, n);
+    for (int i = 0; i < n; ++i) {
+      f(i) = ds.equations[static_cast<std::size_t>(i)].evaluate(x) / scale_eq[static_cast<std::size_t>(i)];
+      for (int j = 0; j < n; ++j)
+        J(i, j) = jac[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)].evaluate(x) / scale_eq[static_cast<std::size_t>(i)];
+    }
+    res = f.cwiseAbs().maxCoeff();
+    if (res < 1e-15) break;
+    const Eigen::VectorXd dx = J.fullPivLu().solve(f);
+    if (!dx.allFinite()) break;
+    // Damped: at most a tenth of each unknown's domain per step.
+    double t = 1;
+    for (int j = 0; j < n; ++j) {
+      const double w = (sys.box[static_cast<std::size_t>(j)].second - sys.box[static_cast<std::size_t>(j)].first).to_double();
+      if (std::abs(dx(j)) * t > 0.1 * w) t = 0.1 * w / std::abs(dx(j));
+    }
+    *last_step = 0;
+    for (int j = 0; j < n; ++j) {
+      x[static_cast<std::size_t>(j)] -= t * dx(j);
+      *last_step = std::max(*last_step, std::abs(t * dx(j)));
+    }
+  }
+  return res;
+}
 
-RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCurve>& obstacles,
-                             const RigidGraphOptions& options) {
+/// True when x lies in the system's box.
+bool inside_box(const PolySystem<Rational>& sys, const std::vector<double>& x) {
+  for (std::size_t j = 0; j < x.size(); ++j)
+    if (!std::isfinite(x[j]) || Rational(x[j]) < sys.box[j].first || Rational(x[j]) > sys.box[j].second) return false;
+  return true;
+}
+
+/// Exactly one root of the square system proved unique (Krawczyk, zero-dimensional solver) in a
+/// tiny box around the Newton point x: half-width 1e-6 of each unknown's domain (at least ten
+/// times the last Newton step), clipped to the system's box. The root, or nullopt with the reason.
+std::optional<std::vector<double>> prove_single_root(const PolySystem<Rational>& sys, const std::vector<double>& x,
+                                                     double last_step, std::string* how) {
+  PolySystem<Rational> small = sys;
+  for (std::size_t j = 0; j < small.box.size(); ++j) {
+    auto& bj = small.box[j];
+    const double w = (bj.second - bj.first).to_double();
+    const double h = std::max({1e-6 * w, 10 * last_step, 1e-14});
+    const Rational lo = std::max(bj.first, Rational(x[j] - h));
+    const Rational hi = std::min(bj.second, Rational(x[j] + h));
+    if (!(lo < hi)) {
+      *how = "the 3-contact point lies outside the pieces";
+      return std::nullopt;
+    }
+    bj = {lo, hi};
+  }
+  for (auto& e : small.equations) e = e.restrict_to_box(small.box);
+  for (auto& c : small.conditions) c.poly = c.poly.restrict_to_box(small.box);
+  small.exact_equations.reset();
+  SolverOptions zo;
+  zo.max_boxes = 400;
+  zo.tolerance = 1e-300;
+  const SolveResult zr = solve_zero_dim(small.cast<Interval>(), zo);
+  if (zr.roots.size() != 1 || zr.roots[0].status != RootStatus::CertifiedUnique) {
+    *how = std::to_string(zr.roots.size()) + " root box(es) near the Newton point, not one proved root" +
+           (zr.roots.empty() ? std::string() : " (" + zr.roots[0].reason + ")");
+    return std::nullopt;
+  }
+  return zr.roots[0].value;
+}
+
+/// The 3-contact root near x0: Newton on build()'s system; when the Newton point leaves the
+/// system's box, reselect(x) chooses the pieces and chart again (false with *how: give up) and
+/// Newton runs once more from there; then exactly one root proved (prove_single_root).
+std::optional<std::vector<double>> newton_then_prove(const std::function<PolySystem<Rational>()>& build,
+                                                     std::vector<double> x0,
+                                                     const std::function<bool(std::vector<double>&, std::string*)>& reselect,
+                                                     std::string* how) {
+  PolySystem<Rational> sys;
+  std::vector<double> x;
+  double res = 1, last_step = 0;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    try {
+      sys = build();
+    } catch (const DomainError& e) {
+      *how = e.what();
+      return std::nullopt;
+    }
+    x = x0;
+    res = newton(sys, x, &last_step);
+    if (!(res < 1e-10) || attempt == 1 || inside_box(sys, x)) break;
+    if (!reselect(x, how)) return std::nullopt;
+    x0 = x;
+  }
+  if (!(res < 1e-10)) {
+    *how = "Newton on the 3-contact system did not converge";
+    return std::nullopt;
+  }
+  return prove_single_root(sys, x, last_step, how);
+}
+
+/// Periods, closedness, domains and Bezier pieces of the obstacle curves.
+struct ObstacleDomains {
+  std::vector<double> period;
+  std::vector<bool> closed;
+  std::vector<std::array<double, 2>> domain;
+  std::vector<std::vector<RationalBezierPiece>> pieces;
+  explicit ObstacleDomains(const std::vector<NurbsCurve>& obstacles) {
+    for (const auto& o : obstacles) {
+      period.push_back((o.domain_hi() - o.domain_lo()).to_double());
+      closed.push_back(o.closed());
+      domain.push_back({o.domain_lo().to_double(), o.domain_hi().to_double()});
+      pieces.push_back(o.bezier_pieces());
+    }
+  }
+};
+
+double wrap_to(double t, double lo, double period) {
+  const double r = std::fmod(t - lo, period);
+  return lo + (r < 0 ? r + period : r);
+}
+
+int piece_of(const std::vector<RationalBezierPiece>& ps, double u) {
+  for (std::size_t i = 0; i < ps.size(); ++i)
+    if (u >= ps[i].u0.to_double() && u <= ps[i].u1.to_double()) return static_cast<int>(i);
+  return -1;
+}
+
+/// Sampled free test of an implicit robot's configuration (double arithmetic: no claims): an
+/// obstacle point away from the contacts inside the robot (F < 0 in the robot's frame), a
+/// contact violating the curvature condition, or a robot interior point inside an obstacle's
+/// solid (which also catches containment).
+class ImplicitFreeChecker {
+ public:
+  ImplicitFreeChecker(const ImplicitRobotSlice& robot, const std::vector<NurbsCurve>& obstacles, int per_piece)
+      : robot_(robot), obstacles_(obstacles) {
+    for (const auto& o : obstacles) {
+      std::vector<std::array<double, 3>> pts;
+      const auto pieces = o.bezier_pieces();
+      for (std::size_t i = 0; i < pieces.size(); ++i) {
+        const double a = pieces[i].u0.to_double(), b = pieces[i].u1.to_double();
+        for (int j = 0; j <= per_piece; ++j) {
+          if (j == 0 && i > 0) continue;
+          const double t = a + (b - a) * j / per_piece;
+          const Vec2 p = o.evaluate(t);
+          pts.push_back({p[0], p[1], t});
+        }
+      }
+      poly_.push_back(std::move(pts));
+      period_.push_back((o.domain_hi() - o.domain_lo()).to_double());
+      area_.push_back(o.closed() ? o.signed_area() : 0.0);
+    }
+    const std::array<double, 4> b{robot.box[0].to_double(), robot.box[1].to_double(), robot.box[2].to_double(),
+                                  robot.box[3].to_double()};
+    box_ = b;
+    const double m = std::max({std::abs(b[0]), std::abs(b[1]), std::abs(b[2]), std::abs(b[3]), 1e-300});
+    for (const auto& t : robot.terms) fscale_ += std::abs(t.c.to_double()) * std::pow(m, t.i + t.j);
+    // Interior points at least 1% of the box size inside the robot (so that a touching
+    // configuration does not count them as overlaps through the polylines' chord error).
+    const int n = 48;
+    const double delta = 0.01 * std::max(b[2] - b[0], b[3] - b[1]);
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= n; ++j) {
+        const double x = b[0] + (b[2] - b[0]) * i / n, y = b[1] + (b[3] - b[1]) * j / n;
+        const auto f = robot.jet(x, y);
+        const double g = std::hypot(f[1], f[2]);
+        if (f[0] < 0 && (g == 0 || -f[0] / g > delta)) interior_.push_back({x, y});
+      }
+  }
+
+  bool free(const GraphSample& g, std::string* why, FreeHit* hit) const {
+    RigidConfiguration q;
+    q.x = g.q[0], q.y = g.q[1], q.theta = g.q[2];
+    for (const auto& ct : g.contacts) {
+      const auto& o = obstacles_[static_cast<std::size_t>(ct.obstacle)];
+      const Vec2 d = o.evaluate(ct.v);
+      const auto p = ImplicitContactBuilder::robot_point(q, {d[0], d[1]});
+      const double kr = robot_.curvature(p[0], p[1]), ko = o.curvature(ct.v);
+      if (kr + ko < -1e-9 * (std::abs(kr) + std::abs(ko) + 1)) {
+        if (why) *why = "curvature condition fails at a contact";
+        return false;
+      }
+    }
+    double deepest = 0;
+    for (std::size_t k = 0; k < poly_.size(); ++k) {
+      const double win = window_ * period_[k];
+      for (const auto& pt : poly_[k]) {
+        bool near = false;
+        for (const auto& ct : g.contacts) {
+          if (ct.obstacle != static_cast<int>(k)) continue;
+          double d = std::abs(pt[2] - ct.v);
+          if (obstacles_[k].closed()) d = std::min(d, std::abs(period_[k] - d));
+          if (d <= win) near = true;
+        }
+        if (near) continue;
+        const auto p = ImplicitContactBuilder::robot_point(q, {pt[0], pt[1]});
+        if (p[0] < box_[0] || p[0] > box_[2] || p[1] < box_[1] || p[1] > box_[3]) continue;
+        const double f = robot_.value(p[0], p[1]);
+        if (f < -1e-9 * fscale_ && f < deepest) {
+          deepest = f;
+          if (why) *why = "obstacle " + std::to_string(k) + " enters the robot";
+          if (hit) *hit = {true, 0, pt[2], static_cast<int>(k)};
+        }
+      }
+    }
+    if (deepest < 0) return false;
+    const double c = std::cos(g.q[2]), s = std::sin(g.q[2]);
+    for (std::size_t k = 0; k < poly_.size(); ++k) {
+      if (!obstacles_[k].closed()) continue;
+      for (const auto& ip : interior_) {
+        const double wx = c * ip[0] - s * ip[1] + g.q[0], wy = s * ip[0] + c * ip[1] + g.q[1];
+        const int w = winding(poly_[k], wx, wy);
+        if ((area_[k] > 0 && w != 0) || (area_[k] < 0 && w == 0)) {
+          if (why) *why = "the robot overlaps the solid of obstacle " + std::to_string(k);
+          return false;
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  static int winding(const std::vector<std::array<double, 3>>& poly, double x, double y) {
+    int w = 0;
+    for (std::size_t i = 0; i + 1 < poly.size(); ++i) {
+      const auto& a = poly[i];
+      const auto& b = poly[i + 1];
+      const double o = (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]);
+      if (a[1] <= y) {
+        if (b[1] > y && o > 0) ++w;
+      } else if (b[1] <= y && o < 0) {
+        --w;
+      }
+    }
+    return w;
+  }
+  const ImplicitRobotSlice& robot_;
+  const std::vector<NurbsCurve>& obstacles_;
+  std::vector<std::vector<std::array<double, 3>>> poly_;
+  std::vector<double> period_, area_;
+  std::array<double, 4> box_{};
+  std::vector<std::array<double, 2>> interior_;
+  double fscale_ = 0;
+  double window_ = 0.02;  ///< obstacle parameter window around a contact (fraction of the period)
+};
+
+/// What the assembly needs from a robot model: the tuples' systems and names, the map from a
+/// solution point to a configuration with its contacts, the sampled free test, the 3-contact
+/// refinement, and the diagonal band test.
+struct Model {
+  std::size_t tuples = 0;
+  std::function<PolySystem<Rational>(std::size_t)> build;
+  std::function<std::string(std::size_t)> name;
+  std::function<GraphSample(std::size_t, const std::vector<double>&)> sample;
+  std::function<bool(const GraphSample&, std::string*, FreeHit*)> free;
+  std::function<std::optional<GraphSample>(const GraphSample&, const GraphSample&, const FreeHit&, std::string*)> refine_three;
+  std::function<bool(const GraphSample&)> in_band;
+  std::string band_reason;
+  bool compare_u = true;    ///< contacts carry robot parameters
+  double robot_period = 1;  ///< of the robot parameter (compare_u)
+  double scale = 1;         ///< coordinate scale of the scene (tolerances)
+};
+
+void check_options(const RigidGraphOptions& options) {
   if (!(options.diagonal_margin > 0 && options.diagonal_margin < 0.5))
     throw DomainError("rigid graph: the diagonal margin must lie in (0, 1/2) (a fraction of the robot's domain)");
   if (!(options.theta_weight >= 0)) throw DomainError("rigid graph: the theta weight must be >= 0");
   if (options.free_check_samples < 4 || options.free_check_samples > 4096)
     throw DomainError("rigid graph: free_check_samples must lie in [4, 4096]");
-  const auto t_start = Clock::now();
-  RigidGraph g;
-  RigidGraphStats& st = g.stats;
-  const RigidTwoContactBuilder builder(robot, obstacles);
-  const Rational cell = Rational(options.diagonal_margin) * builder.robot_period();
-  RigidTwoContactBuilder::PruneStats ps;
-  std::vector<TwoContactTuple> tuples;
-  for (const auto& t : builder.candidate_tuples(&ps))
-    for (auto& s : builder.diagonal_cover(t, cell)) tuples.push_back(std::move(s));
-  st.tuples_total = ps.total;
-  st.tuples_pruned = ps.pruned_distance + ps.pruned_angle;
-  if (st.tuples_pruned > 0)
-    g.notes.push_back(std::to_string(st.tuples_pruned) + " of " + std::to_string(st.tuples_total) +
-                      " piece tuples were discarded by the pruning tests (chord lengths, rotation windows), which are "
-                      "evaluated in double with slack and are not certified yet (proofs/rigid_two_contact.md)");
-  const double robot_period = builder.robot_period().to_double();
-  std::vector<double> obstacle_period;
-  std::vector<bool> obstacle_closed;
-  std::vector<std::array<double, 2>> obstacle_domain;
-  for (const auto& o : obstacles) {
-    obstacle_period.push_back((o.domain_hi() - o.domain_lo()).to_double());
-    obstacle_closed.push_back(o.closed());
-    obstacle_domain.push_back({o.domain_lo().to_double(), o.domain_hi().to_double()});
-  }
-  double scale = 0;
+}
+
+double scene_scale(const std::vector<NurbsCurve>& obstacles, const std::array<double, 4>& robot_box) {
+  double scale = 1.0;
   for (const auto& o : obstacles) {
     const auto bb = o.bounding_box();
     scale = std::max({scale, std::abs(bb[0]), std::abs(bb[1]), std::abs(bb[2]), std::abs(bb[3])});
   }
-  const auto rbb = robot.bounding_box();
-  scale = std::max({scale, std::abs(rbb[0]), std::abs(rbb[1]), std::abs(rbb[2]), std::abs(rbb[3]), 1.0});
+  return std::max({scale, std::abs(robot_box[0]), std::abs(robot_box[1]), std::abs(robot_box[2]), std::abs(robot_box[3])});
+}
 
+/// Solves the model's tuples, stitches, trims to the free parts (the graph's stats and notes
+/// from the enumeration are in g already).
+RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, const RigidGraphOptions& options,
+                    Clock::time_point t_start, RigidGraph g) {
+  RigidGraphStats& st = g.stats;
+  const double robot_period = m.robot_period;
+  const double scale = m.scale;
+  const ObstacleDomains od(obstacles);
+  const std::vector<double>& obstacle_period = od.period;
+  const std::vector<bool>& obstacle_closed = od.closed;
+  const std::vector<std::array<double, 2>>& obstacle_domain = od.domain;
   std::vector<Piece> pieces;
   std::vector<Node> nodes;
   UnionFind uf;
@@ -381,14 +650,6 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
   std::size_t degenerate = 0;
   std::size_t budget_tuples = 0;
   double last_progress = -1;
-
-  auto to_sample = [&](const TwoContactTuple& t, const std::vector<double>& x) {
-    GraphSample s;
-    const RigidConfiguration q = builder.configuration(t, x);
-    s.q = {q.x, q.y, q.theta, options.t_star};
-    s.contacts = {{x[kU1], t.obstacle_1.curve, x[kV1]}, {x[kU2], t.obstacle_2.curve, x[kV2]}};
-    return s;
-  };
 
   // Solve the tuples on worker threads (each solve is independent; the kernels keep their
   // rounding mode and caches per thread). Results are assembled below in tuple order, so the
@@ -399,19 +660,19 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     CurveSolveResult r;
     double build_s = 0;
   };
-  std::vector<Solved> solved(tuples.size());
+  std::vector<Solved> solved(m.tuples);
   std::atomic<std::size_t> next{0}, boxes_used{0}, finished{0};
   std::atomic<bool> stop{false};
   std::mutex progress_mutex;
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
   const unsigned threads = std::max(1u, std::min<unsigned>(options.threads > 0 ? options.threads : hw,
-                                                           static_cast<unsigned>(std::max<std::size_t>(1, tuples.size()))));
+                                                           static_cast<unsigned>(std::max<std::size_t>(1, m.tuples))));
   std::exception_ptr failure;
   auto worker = [&]() {
     try {
       while (!stop.load()) {
         const std::size_t ti = next.fetch_add(1);
-        if (ti >= tuples.size()) return;
+        if (ti >= m.tuples) return;
         const double elapsed = since(t_start);
         const std::size_t used = boxes_used.load();
         if ((options.time_limit_seconds > 0 && elapsed > options.time_limit_seconds) || used >= options.max_boxes) {
@@ -423,13 +684,12 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
           if (elapsed - last_progress > 0.5) {
             last_progress = elapsed;
             std::fprintf(stderr, "\r[graph] stage solve: tuple %zu/%zu, boxes %zu, %.1f s   ", finished.load(),
-                         tuples.size(), used, elapsed);
+                         m.tuples, used, elapsed);
           }
         }
-        const TwoContactTuple& t = tuples[ti];
         Solved& out = solved[ti];
         const auto tb = Clock::now();
-        const PolySystem<Interval> sys = builder.build(t).cast<Interval>();
+        const PolySystem<Interval> sys = m.build(ti).cast<Interval>();
         out.build_s = since(tb);
         if (options.quick_exclusion_boxes > 0 && proved_empty(sys, options.quick_exclusion_boxes)) {
           out.done = true;
@@ -467,8 +727,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
   if (failure) std::rethrow_exception(failure);
   st.seconds_solve = since(pool_start);
 
-  for (std::size_t ti = 0; ti < tuples.size(); ++ti) {
-    const TwoContactTuple& t = tuples[ti];
+  for (std::size_t ti = 0; ti < m.tuples; ++ti) {
     if (!solved[ti].done) {
       ++unsolved;
       continue;
@@ -486,12 +745,12 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     st.certified_length += r.stats.certified_length;
     if (r.status == CurveStatus::Degenerate) {
       ++degenerate;
-      g.notes.push_back("tuple " + to_string(t) + ": the solution set is 2-dimensional in " +
+      g.notes.push_back("tuple " + m.name(ti) + ": the solution set is 2-dimensional in " +
                         std::to_string(r.degenerate_regions.size()) +
                         " region(s) (a rotationally symmetric contact, the paper's Fig. 3): not a curve");
     } else if (r.status == CurveStatus::Budget) {
       ++budget_tuples;
-      g.notes.push_back("tuple " + to_string(t) + ": stopped by a budget; what is listed is true but incomplete");
+      g.notes.push_back("tuple " + m.name(ti) + ": stopped by a budget; what is listed is true but incomplete");
     }
     // Nodes: one per solver vertex.
     std::vector<int> node_of(r.vertices.size());
@@ -500,27 +759,26 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
       Node nd;
       nd.reason = cv.reason;
       std::vector<double> x = cv.point;
-      if (x.size() != 5) {
+      if (x.size() != cv.box.size()) {
         x.clear();
         for (const auto& b : cv.box) x.push_back(0.5 * (b[0] + b[1]));
       }
-      nd.at = to_sample(t, x);
+      nd.at = m.sample(ti, x);
       switch (cv.kind) {
         case CurveVertexKind::DomainBoundary: {
           // Which face: an obstacle end of an open curve is a true end; every other face is shared.
           nd.kind = GraphVertexKind::Unresolved;
           nd.stitchable = true;
-          const int vk[2] = {kV1, kV2};
-          const int ok[2] = {t.obstacle_1.curve, t.obstacle_2.curve};
-          for (int c = 0; c < 2; ++c) {
-            const auto& dom = obstacle_domain[static_cast<std::size_t>(ok[c])];
-            const double v = x[static_cast<std::size_t>(vk[c])];
+          for (std::size_t c = 0; c < nd.at.contacts.size(); ++c) {
+            const int ok = nd.at.contacts[c].obstacle;
+            const auto& dom = obstacle_domain[static_cast<std::size_t>(ok)];
+            const double v = nd.at.contacts[c].v;
             const double tol = 1e-9 * (std::abs(dom[1] - dom[0]) + 1);
-            if (!obstacle_closed[static_cast<std::size_t>(ok[c])] &&
+            if (!obstacle_closed[static_cast<std::size_t>(ok)] &&
                 (std::abs(v - dom[0]) <= tol || std::abs(v - dom[1]) <= tol)) {
               nd.kind = GraphVertexKind::ObstacleEnd;
               nd.stitchable = false;
-              nd.reason = "contact " + std::to_string(c + 1) + " reaches an end of obstacle " + std::to_string(ok[c]);
+              nd.reason = "contact " + std::to_string(c + 1) + " reaches an end of obstacle " + std::to_string(ok);
             }
           }
           break;
@@ -542,7 +800,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     }
     for (const CurveEdge& ce : r.edges) {
       Piece p;
-      for (const auto& x : ce.samples) p.samples.push_back(to_sample(t, x));
+      for (const auto& x : ce.samples) p.samples.push_back(m.sample(ti, x));
       if (p.samples.empty()) continue;
       p.topology_certified = ce.certified;
       p.reason = ce.reason;
@@ -560,7 +818,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
   if (budget_tuples > 0) g.status = "budget";
   if (unsolved > 0) {
     g.status = "budget";
-    g.notes.push_back(std::to_string(unsolved) + " of " + std::to_string(tuples.size()) +
+    g.notes.push_back(std::to_string(unsolved) + " of " + std::to_string(m.tuples) +
                       " piece tuples were not solved (time limit or box budget): the graph is partial");
   }
 
@@ -582,7 +840,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
       if (nodes[j].at.q[0] - nodes[i].at.q[0] > tol * scale) break;
       if (matched[j]) continue;
       const double d = distance(nodes[i].at, nodes[j].at, scale);
-      if (d <= best_d && same_contacts(nodes[i].at, nodes[j].at, 1e-7, robot_period, obstacle_period, obstacle_closed))
+      if (d <= best_d && same_contacts(nodes[i].at, nodes[j].at, 1e-7, robot_period, obstacle_period, obstacle_closed, m.compare_u))
         best = j, best_d = d;
     }
     if (best >= 0) {
@@ -606,7 +864,6 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     if (nd.kind == GraphVertexKind::Loop) return true;
     return nd.stitchable && matched[static_cast<std::size_t>(m)];
   };
-  const double diagonal_band = 2 * cell.to_double() * (1 + 1e-9) + 1e-12 * robot_period;
   std::map<int, int> vertex_of_root;
   auto vertex_for = [&](int root) {
     auto it = vertex_of_root.find(root);
@@ -619,13 +876,9 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     v.reason = nd.reason;
     if (nd.stitchable && !matched[static_cast<std::size_t>(rep[root])]) {
       // No neighbour: the face borders the unanalysed diagonal band, or nothing continues it.
-      double sep = std::abs(nd.at.contacts[0].u - nd.at.contacts[1].u);
-      sep = std::min(sep, std::abs(robot_period - sep));
-      if (nd.at.contacts[0].obstacle == nd.at.contacts[1].obstacle && sep <= diagonal_band) {
+      if (m.in_band(nd.at)) {
         v.kind = GraphVertexKind::DiagonalMargin;
-        v.reason = "the two robot contacts come within the diagonal band (|u2 - u1| < 2 h, h = " +
-                   std::to_string(options.diagonal_margin) +
-                   " of the robot's domain); the curve continues towards a curvature contact, not analysed";
+        v.reason = m.band_reason;
       } else {
         v.kind = GraphVertexKind::Unresolved;
         v.reason = "a curve reaches a piece or chart boundary and no continuation was found in the neighbouring tuple";
@@ -709,179 +962,13 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
   }
   st.seconds_assemble = since(ta);
 
-  // The 3-contact configuration near a free / penetrating pair of samples: Newton on the rigid
-  // 7 x 7 system (contacts 1, 2 of the samples and the third at the crossing), started between
-  // the two samples, then the zero-dimensional solver on a small box around the Newton point
-  // (half-width 1e-6 of each unknown's piece domain: small enough to be one root, wide enough
-  // for the Krawczyk test in double intervals) must prove exactly one root. Returns the
-  // configuration with its three contacts.
-  auto piece_of = [](const std::vector<RationalBezierPiece>& ps, double u) {
-    for (std::size_t i = 0; i < ps.size(); ++i)
-      if (u >= ps[i].u0.to_double() && u <= ps[i].u1.to_double()) return static_cast<int>(i);
-    return -1;
-  };
-  const std::vector<RationalBezierPiece> robot_pieces = robot.bezier_pieces();
-  std::vector<std::vector<RationalBezierPiece>> obstacle_pieces;
-  for (const auto& o : obstacles) obstacle_pieces.push_back(o.bezier_pieces());
-  auto refine_three = [&](const GraphSample& a, const GraphSample& b, const FreeChecker::Hit& hit,
-                          std::string* how) -> std::optional<GraphSample> {
-    const ChartPoint cpa = theta_to_chart(a.q[2]), cpb = theta_to_chart(b.q[2]);
-    const int chart = cpa.chart;
-    std::vector<double> x0;
-    std::vector<RigidTwoContactBuilder::RigidContactRef> refs;
-    const GraphContact third{hit.u, hit.obstacle, hit.v};
-    for (int c = 0; c < 3; ++c) {
-      const GraphContact& ca = c < 2 ? a.contacts[static_cast<std::size_t>(c)] : third;
-      const GraphContact& cb = c < 2 ? b.contacts[static_cast<std::size_t>(c)] : third;
-      // Midpoints, unless a seam lies between the samples.
-      const double u = std::abs(ca.u - cb.u) < 0.25 * robot_period ? 0.5 * (ca.u + cb.u) : ca.u;
-      const double v = std::abs(ca.v - cb.v) < 0.25 * obstacle_period[static_cast<std::size_t>(ca.obstacle)]
-                           ? 0.5 * (ca.v + cb.v) : ca.v;
-      const int rp = piece_of(robot_pieces, u);
-      const int op = piece_of(obstacle_pieces[static_cast<std::size_t>(ca.obstacle)], v);
-      if (rp < 0 || op < 0) {
-        *how = "a contact parameter outside its curve";
-        return std::nullopt;
-      }
-      refs.push_back({rp, {ca.obstacle, op}});
-      x0.push_back(u);
-      x0.push_back(v);
-    }
-    x0.push_back(cpb.chart == chart ? 0.5 * (cpa.s + cpb.s) : cpa.s);
-    // Newton may leave the pieces it started on (a third contact near a knot, a chart
-    // boundary): then the pieces and chart are chosen again at the Newton point, once.
-    int chart_now = chart;
-    PolySystem<Rational> sys;
-    std::vector<double> x;
-    double res = 1, last_step = 0;
-    const int n = 7;
-    for (int attempt = 0; attempt < 2; ++attempt) {
-      try {
-        sys = builder.build_rigid(refs, chart_now);
-      } catch (const DomainError& e) {
-        *how = e.what();
-        return std::nullopt;
-      }
-      const PolySystem<double> ds = sys.cast<double>();
-      std::vector<std::vector<BernsteinPoly<double>>> jac(n);
-      for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) jac[static_cast<std::size_t>(i)].push_back(ds.equations[static_cast<std::size_t>(i)].derivative(j));
-      x = x0;
-      std::vector<double> scale_eq(n, 1.0);
-      for (int i = 0; i < n; ++i) {
-        double m = 0;
-        for (double c : ds.equations[static_cast<std::size_t>(i)].coefficients()) m = std::max(m, std::abs(c));
-        scale_eq[static_cast<std::size_t>(i)] = m > 0 ? m : 1.0;
-      }
-      res = 1;
-      last_step = 0;
-      for (int it = 0; it < 40; ++it) {
-        Eigen::VectorXd f(n);
-        Eigen::MatrixXd J(n, n);
-        for (int i = 0; i < n; ++i) {
-          f(i) = ds.equations[static_cast<std::size_t>(i)].evaluate(x) / scale_eq[static_cast<std::size_t>(i)];
-          for (int j = 0; j < n; ++j)
-            J(i, j) = jac[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)].evaluate(x) / scale_eq[static_cast<std::size_t>(i)];
-        }
-        res = f.cwiseAbs().maxCoeff();
-        if (res < 1e-15) break;
-        const Eigen::VectorXd dx = J.fullPivLu().solve(f);
-        if (!dx.allFinite()) break;
-        // Damped: at most a tenth of each unknown's domain per step.
-        double t = 1;
-        for (int j = 0; j < n; ++j) {
-          const double w = (sys.box[static_cast<std::size_t>(j)].second - sys.box[static_cast<std::size_t>(j)].first).to_double();
-          if (std::abs(dx(j)) * t > 0.1 * w) t = 0.1 * w / std::abs(dx(j));
-        }
-        last_step = 0;
-        for (int j = 0; j < n; ++j) {
-          x[static_cast<std::size_t>(j)] -= t * dx(j);
-          last_step = std::max(last_step, std::abs(t * dx(j)));
-        }
-      }
-      if (!(res < 1e-10) || attempt == 1) break;
-      // Inside the pieces and the chart? Else choose them again at x and repeat.
-      bool inside = std::abs(x[6]) <= 1;
-      for (int j = 0; j < 6 && inside; ++j)
-        inside = Rational(x[static_cast<std::size_t>(j)]) >= sys.box[static_cast<std::size_t>(j)].first &&
-                 Rational(x[static_cast<std::size_t>(j)]) <= sys.box[static_cast<std::size_t>(j)].second;
-      if (inside) break;
-      if (std::abs(x[6]) > 1) {  // the other chart: tan((phi -+ pi) / 2) = -1 / s
-        chart_now = 1 - chart_now;
-        x[6] = -1 / x[6];
-      }
-      for (int c = 0; c < 3; ++c) {
-        const int k = refs[static_cast<std::size_t>(c)].obstacle.curve;
-        // Closed curves: back into the domain modulo the period.
-        auto wrap = [](double t, double lo, double period) {
-          const double r = std::fmod(t - lo, period);
-          return lo + (r < 0 ? r + period : r);
-        };
-        double& u = x[static_cast<std::size_t>(2 * c)];
-        double& v = x[static_cast<std::size_t>(2 * c + 1)];
-        u = wrap(u, robot.domain_lo().to_double(), robot_period);
-        if (obstacle_closed[static_cast<std::size_t>(k)])
-          v = wrap(v, obstacle_domain[static_cast<std::size_t>(k)][0], obstacle_period[static_cast<std::size_t>(k)]);
-        const int rp = piece_of(robot_pieces, u);
-        const int op = piece_of(obstacle_pieces[static_cast<std::size_t>(k)], v);
-        if (rp < 0 || op < 0) {
-          *how = "Newton left the curves' domains";
-          return std::nullopt;
-        }
-        refs[static_cast<std::size_t>(c)] = {rp, {k, op}};
-      }
-      x0 = x;
-    }
-    if (!(res < 1e-10)) {
-      *how = "Newton on the 3-contact system did not converge";
-      return std::nullopt;
-    }
-    // A tiny box around x inside the pieces; exactly one proved root in it.
-    PolySystem<Rational> small = sys;
-    for (int j = 0; j < n; ++j) {
-      auto& bj = small.box[static_cast<std::size_t>(j)];
-      const double w = (bj.second - bj.first).to_double();
-      const double h = std::max({1e-6 * w, 10 * last_step, 1e-14});
-      const Rational lo = std::max(bj.first, Rational(x[static_cast<std::size_t>(j)] - h));
-      const Rational hi = std::min(bj.second, Rational(x[static_cast<std::size_t>(j)] + h));
-      if (!(lo < hi)) {
-        *how = "the 3-contact point lies outside the pieces";
-        return std::nullopt;
-      }
-      bj = {lo, hi};
-    }
-    for (auto& e : small.equations) e = e.restrict_to_box(small.box);
-    for (auto& c : small.conditions) c.poly = c.poly.restrict_to_box(small.box);
-    small.exact_equations.reset();
-    SolverOptions zo;
-    zo.max_boxes = 400;
-    zo.tolerance = 1e-300;
-    const SolveResult zr = solve_zero_dim(small.cast<Interval>(), zo);
-    if (zr.roots.size() != 1 || zr.roots[0].status != RootStatus::CertifiedUnique) {
-      *how = std::to_string(zr.roots.size()) + " root box(es) near the Newton point, not one proved root" +
-             (zr.roots.empty() ? std::string() : " (" + zr.roots[0].reason + ")");
-      return std::nullopt;
-    }
-    const std::vector<double>& r = zr.roots[0].value;
-    GraphSample out;
-    const TwoContactTuple t12{refs[0].robot_piece, refs[0].obstacle, refs[1].robot_piece, refs[1].obstacle, chart_now, {}, {}};
-    const RigidConfiguration q = builder.configuration(t12, {r[0], r[1], r[2], r[3], r[6]});
-    out.q = {q.x, q.y, q.theta, options.t_star};
-    for (int c = 0; c < 3; ++c)
-      out.contacts.push_back({r[static_cast<std::size_t>(2 * c)], refs[static_cast<std::size_t>(c)].obstacle.curve,
-                              r[static_cast<std::size_t>(2 * c + 1)]});
-    *how = "3-contact root proved unique (Krawczyk) in a box of half-width 1e-6 of its pieces' domains";
-    return out;
-  };
-
   // Free parts (sampled).
   const auto tf = Clock::now();
-  const FreeChecker checker(robot, obstacles, options.free_check_samples);
   for (Chain& ch : chains) {
     std::vector<char> ok(ch.samples.size());
     std::vector<std::string> why(ch.samples.size());
-    std::vector<FreeChecker::Hit> hits(ch.samples.size());
-    for (std::size_t i = 0; i < ch.samples.size(); ++i) ok[i] = checker.free(ch.samples[i], &why[i], &hits[i]) ? 1 : 0;
+    std::vector<FreeHit> hits(ch.samples.size());
+    for (std::size_t i = 0; i < ch.samples.size(); ++i) ok[i] = m.free(ch.samples[i], &why[i], &hits[i]) ? 1 : 0;
     // Runs of free samples become edges.
     std::size_t i = 0;
     const std::size_t n = ch.samples.size();
@@ -907,12 +994,13 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
         v.id = static_cast<int>(g.vertices.size());
         if (hits[bad].crossing) {
           std::string how;
-          if (auto three = refine_three(ch.samples[at], ch.samples[bad], hits[bad], &how)) {
+          if (auto three = m.refine_three(ch.samples[at], ch.samples[bad], hits[bad], &how)) {
             v.kind = GraphVertexKind::ThreeContact;
             v.at = *three;
             v.reason = how + "; free status sampled";
             GraphSample on_curve = *three;
             on_curve.contacts.resize(2);
+            if (on_curve.robot_points.size() > 2) on_curve.robot_points.resize(2);
             if (at_end)
               e.samples.push_back(on_curve);
             else
@@ -950,7 +1038,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
       for (std::size_t b = a + 1; b < g.vertices.size(); ++b)
         if (g.vertices[b].kind == GraphVertexKind::ThreeContact && same[b] == static_cast<int>(b) &&
             distance(g.vertices[a].at, g.vertices[b].at, scale) <= 1e-8 * scale &&
-            same_contacts(g.vertices[a].at, g.vertices[b].at, 1e-8, robot_period, obstacle_period, obstacle_closed))
+            same_contacts(g.vertices[a].at, g.vertices[b].at, 1e-8, robot_period, obstacle_period, obstacle_closed, m.compare_u))
           same[b] = static_cast<int>(a);
     }
     for (auto& e : g.edges) {
@@ -982,6 +1070,254 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
       if (v.kind == GraphVertexKind::Budget) g.status = "budget";
   }
   return g;
+}
+
+}  // namespace
+
+RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCurve>& obstacles,
+                             const RigidGraphOptions& options) {
+  check_options(options);
+  const auto t_start = Clock::now();
+  RigidGraph g;
+  RigidGraphStats& st = g.stats;
+  const RigidTwoContactBuilder builder(robot, obstacles);
+  const Rational cell = Rational(options.diagonal_margin) * builder.robot_period();
+  RigidTwoContactBuilder::PruneStats ps;
+  std::vector<TwoContactTuple> tuples;
+  for (const auto& t : builder.candidate_tuples(&ps))
+    for (auto& s : builder.diagonal_cover(t, cell)) tuples.push_back(std::move(s));
+  st.tuples_total = ps.total;
+  st.tuples_pruned = ps.pruned_distance + ps.pruned_angle;
+  if (st.tuples_pruned > 0)
+    g.notes.push_back(std::to_string(st.tuples_pruned) + " of " + std::to_string(st.tuples_total) +
+                      " piece tuples were discarded by the pruning tests (chord lengths, rotation windows), which are "
+                      "evaluated in double with slack and are not certified yet (proofs/rigid_two_contact.md)");
+  const double robot_period = builder.robot_period().to_double();
+  const ObstacleDomains od(obstacles);
+  const std::vector<double>& obstacle_period = od.period;
+  const std::vector<bool>& obstacle_closed = od.closed;
+  const std::vector<std::array<double, 2>>& obstacle_domain = od.domain;
+  const std::vector<std::vector<RationalBezierPiece>>& obstacle_pieces = od.pieces;
+  const std::vector<RationalBezierPiece> robot_pieces = robot.bezier_pieces();
+  const FreeChecker checker(robot, obstacles, options.free_check_samples);
+
+  Model m;
+  m.tuples = tuples.size();
+  m.build = [&](std::size_t i) { return builder.build(tuples[i]); };
+  m.name = [&](std::size_t i) { return to_string(tuples[i]); };
+  m.sample = [&](std::size_t i, const std::vector<double>& x) {
+    const TwoContactTuple& t = tuples[i];
+    GraphSample s;
+    const RigidConfiguration q = builder.configuration(t, x);
+    s.q = {q.x, q.y, q.theta, options.t_star};
+    s.contacts = {{x[kU1], t.obstacle_1.curve, x[kV1]}, {x[kU2], t.obstacle_2.curve, x[kV2]}};
+    return s;
+  };
+  m.free = [&](const GraphSample& s, std::string* why, FreeHit* hit) { return checker.free(s, why, hit); };
+  const double diagonal_band = 2 * cell.to_double() * (1 + 1e-9) + 1e-12 * robot_period;
+  m.in_band = [&](const GraphSample& s) {
+    double sep = std::abs(s.contacts[0].u - s.contacts[1].u);
+    sep = std::min(sep, std::abs(robot_period - sep));
+    return s.contacts[0].obstacle == s.contacts[1].obstacle && sep <= diagonal_band;
+  };
+  m.band_reason = "the two robot contacts come within the diagonal band (|u2 - u1| < 2 h, h = " +
+                  std::to_string(options.diagonal_margin) +
+                  " of the robot's domain); the curve continues towards a curvature contact, not analysed";
+  m.compare_u = true;
+  m.robot_period = robot_period;
+  m.scale = scene_scale(obstacles, robot.bounding_box());
+  // The 3-contact configuration near a free / penetrating pair of samples: Newton on the rigid
+  // 7 x 7 system (contacts 1, 2 of the samples and the third at the crossing), started between
+  // the two samples, then exactly one root proved in a tiny box around the Newton point
+  // (prove_single_root). Returns the configuration with its three contacts.
+  m.refine_three = [&](const GraphSample& a, const GraphSample& b, const FreeHit& hit,
+                       std::string* how) -> std::optional<GraphSample> {
+    const ChartPoint cpa = theta_to_chart(a.q[2]), cpb = theta_to_chart(b.q[2]);
+    const int chart = cpa.chart;
+    std::vector<double> x0;
+    std::vector<RigidTwoContactBuilder::RigidContactRef> refs;
+    const GraphContact third{hit.u, hit.obstacle, hit.v};
+    for (int c = 0; c < 3; ++c) {
+      const GraphContact& ca = c < 2 ? a.contacts[static_cast<std::size_t>(c)] : third;
+      const GraphContact& cb = c < 2 ? b.contacts[static_cast<std::size_t>(c)] : third;
+      // Midpoints, unless a seam lies between the samples.
+      const double u = std::abs(ca.u - cb.u) < 0.25 * robot_period ? 0.5 * (ca.u + cb.u) : ca.u;
+      const double v = std::abs(ca.v - cb.v) < 0.25 * obstacle_period[static_cast<std::size_t>(ca.obstacle)]
+                           ? 0.5 * (ca.v + cb.v) : ca.v;
+      const int rp = piece_of(robot_pieces, u);
+      const int op = piece_of(obstacle_pieces[static_cast<std::size_t>(ca.obstacle)], v);
+      if (rp < 0 || op < 0) {
+        *how = "a contact parameter outside its curve";
+        return std::nullopt;
+      }
+      refs.push_back({rp, {ca.obstacle, op}});
+      x0.push_back(u);
+      x0.push_back(v);
+    }
+    x0.push_back(cpb.chart == chart ? 0.5 * (cpa.s + cpb.s) : cpa.s);
+    // Newton may leave the pieces it started on (a third contact near a knot, a chart
+    // boundary): then the pieces and chart are chosen again at the Newton point, once.
+    int chart_now = chart;
+    auto reselect = [&](std::vector<double>& x, std::string* why) {
+      if (std::abs(x[6]) > 1) {  // the other chart: tan((phi -+ pi) / 2) = -1 / s
+        chart_now = 1 - chart_now;
+        x[6] = -1 / x[6];
+      }
+      for (int c = 0; c < 3; ++c) {
+        const int k = refs[static_cast<std::size_t>(c)].obstacle.curve;
+        double& u = x[static_cast<std::size_t>(2 * c)];
+        double& v = x[static_cast<std::size_t>(2 * c + 1)];
+        u = wrap_to(u, robot.domain_lo().to_double(), robot_period);
+        if (obstacle_closed[static_cast<std::size_t>(k)])
+          v = wrap_to(v, obstacle_domain[static_cast<std::size_t>(k)][0], obstacle_period[static_cast<std::size_t>(k)]);
+        const int rp = piece_of(robot_pieces, u);
+        const int op = piece_of(obstacle_pieces[static_cast<std::size_t>(k)], v);
+        if (rp < 0 || op < 0) {
+          *why = "Newton left the curves' domains";
+          return false;
+        }
+        refs[static_cast<std::size_t>(c)] = {rp, {k, op}};
+      }
+      return true;
+    };
+    const auto root = newton_then_prove([&] { return builder.build_rigid(refs, chart_now); }, x0, reselect, how);
+    if (!root) return std::nullopt;
+    const std::vector<double>& r = *root;
+    GraphSample out;
+    const TwoContactTuple t12{refs[0].robot_piece, refs[0].obstacle, refs[1].robot_piece, refs[1].obstacle, chart_now, {}, {}};
+    const RigidConfiguration q = builder.configuration(t12, {r[0], r[1], r[2], r[3], r[6]});
+    out.q = {q.x, q.y, q.theta, options.t_star};
+    for (int c = 0; c < 3; ++c)
+      out.contacts.push_back({r[static_cast<std::size_t>(2 * c)], refs[static_cast<std::size_t>(c)].obstacle.curve,
+                              r[static_cast<std::size_t>(2 * c + 1)]});
+    *how = "3-contact root proved unique (Krawczyk) in a box of half-width 1e-6 of its pieces' domains";
+    return out;
+  };
+  return assemble(m, obstacles, options, t_start, std::move(g));
+}
+
+RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<NurbsCurve>& obstacles,
+                             const RigidGraphOptions& options) {
+  check_options(options);
+  const auto t_start = Clock::now();
+  RigidGraph g;
+  g.implicit_robot = true;
+  RigidGraphStats& st = g.stats;
+  const ImplicitContactBuilder builder(robot, obstacles);
+  const Rational cell(options.diagonal_margin);
+  ImplicitContactBuilder::PruneStats ps;
+  std::vector<ImplicitContactTuple> tuples;
+  for (const auto& t : builder.candidate_pairs(&ps))
+    for (auto& s : builder.diagonal_cover(t, cell)) tuples.push_back(std::move(s));
+  st.tuples_total = ps.total;
+  st.tuples_pruned = ps.pruned_distance;
+  const ObstacleDomains od(obstacles);
+  const std::vector<double>& obstacle_period = od.period;
+  const std::vector<bool>& obstacle_closed = od.closed;
+  const std::vector<std::array<double, 2>>& obstacle_domain = od.domain;
+  const std::vector<std::vector<RationalBezierPiece>>& obstacle_pieces = od.pieces;
+  const ImplicitFreeChecker checker(robot, obstacles, options.free_check_samples);
+  auto fill_points = [&](GraphSample& s) {
+    RigidConfiguration q;
+    q.x = s.q[0], q.y = s.q[1], q.theta = s.q[2];
+    s.robot_points.clear();
+    for (const auto& c : s.contacts) {
+      const Vec2 d = obstacles[static_cast<std::size_t>(c.obstacle)].evaluate(c.v);
+      s.robot_points.push_back(ImplicitContactBuilder::robot_point(q, {d[0], d[1]}));
+    }
+  };
+
+  Model m;
+  m.tuples = tuples.size();
+  m.build = [&](std::size_t i) { return builder.build(tuples[i]); };
+  m.name = [&](std::size_t i) { return to_string(tuples[i]); };
+  m.sample = [&](std::size_t i, const std::vector<double>& x) {
+    const ImplicitContactTuple& t = tuples[i];
+    GraphSample s;
+    const RigidConfiguration q = builder.configuration(t, x);
+    s.q = {q.x, q.y, q.theta, options.t_star};
+    s.contacts = {{0, t.obstacles[0].curve, x[0]}, {0, t.obstacles[1].curve, x[3]}};
+    fill_points(s);
+    return s;
+  };
+  m.free = [&](const GraphSample& s, std::string* why, FreeHit* hit) { return checker.free(s, why, hit); };
+  m.in_band = [&](const GraphSample& s) {
+    if (s.contacts[0].obstacle != s.contacts[1].obstacle) return false;
+    const auto k = static_cast<std::size_t>(s.contacts[0].obstacle);
+    double sep = std::abs(s.contacts[0].v - s.contacts[1].v);
+    if (obstacle_closed[k]) sep = std::min(sep, std::abs(obstacle_period[k] - sep));
+    return sep <= 2 * options.diagonal_margin * obstacle_period[k] * (1 + 1e-9) + 1e-12 * obstacle_period[k];
+  };
+  m.band_reason = "the two contacts come within the diagonal band on one obstacle (|v2 - v1| < 2 h, h = " +
+                  std::to_string(options.diagonal_margin) +
+                  " of the obstacle's domain); the curve continues towards a curvature contact, not analysed";
+  m.compare_u = false;
+  m.robot_period = 1;
+  m.scale = scene_scale(obstacles, {robot.box[0].to_double(), robot.box[1].to_double(), robot.box[2].to_double(),
+                                    robot.box[3].to_double()});
+  // The 3-contact configuration: Newton on the 6 x 6 system (v1 X1 Y1 v2 v3 s) from between the
+  // samples, the third contact at the deepest obstacle sample inside the robot; then one root
+  // proved in a tiny box (prove_single_root).
+  m.refine_three = [&](const GraphSample& a, const GraphSample& b, const FreeHit& hit,
+                       std::string* how) -> std::optional<GraphSample> {
+    const ChartPoint cpa = theta_to_chart(a.q[2]), cpb = theta_to_chart(b.q[2]);
+    const int chart = cpa.chart;
+    ImplicitContactTuple t;
+    t.chart = chart;
+    std::vector<double> x0;
+    const GraphContact third{0, hit.obstacle, hit.v};
+    for (int c = 0; c < 3; ++c) {
+      const GraphContact& ca = c < 2 ? a.contacts[static_cast<std::size_t>(c)] : third;
+      const GraphContact& cb = c < 2 ? b.contacts[static_cast<std::size_t>(c)] : third;
+      const double v = std::abs(ca.v - cb.v) < 0.25 * obstacle_period[static_cast<std::size_t>(ca.obstacle)]
+                           ? 0.5 * (ca.v + cb.v) : ca.v;
+      const int op = piece_of(obstacle_pieces[static_cast<std::size_t>(ca.obstacle)], v);
+      if (op < 0) {
+        *how = "a contact parameter outside its curve";
+        return std::nullopt;
+      }
+      t.obstacles.push_back({ca.obstacle, op});
+      x0.push_back(v);
+      if (c == 0) {  // the robot point of contact 1
+        const auto& pa = a.robot_points.at(0);
+        const auto& pb = b.robot_points.at(0);
+        x0.push_back(0.5 * (pa[0] + pb[0]));
+        x0.push_back(0.5 * (pa[1] + pb[1]));
+      }
+    }
+    x0.push_back(cpb.chart == chart ? 0.5 * (cpa.s + cpb.s) : cpa.s);
+    auto reselect = [&](std::vector<double>& x, std::string* why) {
+      if (std::abs(x[5]) > 1) {
+        t.chart = 1 - t.chart;
+        x[5] = -1 / x[5];
+      }
+      for (int c = 0; c < 3; ++c) {
+        const auto k = static_cast<std::size_t>(t.obstacles[static_cast<std::size_t>(c)].curve);
+        double& v = x[static_cast<std::size_t>(ImplicitContactBuilder::v_index(static_cast<std::size_t>(c)))];
+        if (obstacle_closed[k]) v = wrap_to(v, obstacle_domain[k][0], obstacle_period[k]);
+        const int op = piece_of(obstacle_pieces[k], v);
+        if (op < 0) {
+          *why = "Newton left the curves' domains";
+          return false;
+        }
+        t.obstacles[static_cast<std::size_t>(c)].piece = op;
+      }
+      return true;
+    };
+    const auto root = newton_then_prove([&] { return builder.build(t); }, x0, reselect, how);
+    if (!root) return std::nullopt;
+    const std::vector<double>& r = *root;
+    GraphSample out;
+    const RigidConfiguration q = builder.configuration(t, r);
+    out.q = {q.x, q.y, q.theta, options.t_star};
+    for (int c = 0; c < 3; ++c)
+      out.contacts.push_back({0, t.obstacles[static_cast<std::size_t>(c)].curve,
+                              r[static_cast<std::size_t>(ImplicitContactBuilder::v_index(static_cast<std::size_t>(c)))]});
+    fill_points(out);
+    *how = "3-contact root proved unique (Krawczyk) in a box of half-width 1e-6 of its pieces' domains";
+    return out;
+  };
+  return assemble(m, obstacles, options, t_start, std::move(g));
 }
 
 }  // namespace kc

@@ -20,7 +20,7 @@ struct GraphCommandOptions {
 };
 
 /// Runs the command; returns the process exit status: 0 ok (also a partial result after a budget
-/// stop, which is written and marked), 1 bad input (the SceneError line, an implicit robot, a
+/// stop, which is written and marked), 1 bad input (the SceneError line, a
 /// robot the graph builder rejects) or an output file that cannot be written, 2 usage (no
 /// --rigid). The summary goes to `out`, errors to `err` as one line.
 int run_graph_command(const GraphCommandOptions& opt, std::ostream& out, std::ostream& err);

@@ -37,6 +37,7 @@
 
 #include "kcontact/bezier/nurbs_curve.hpp"
 #include "kcontact/bezier/nurbs_surface.hpp"
+#include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/kernel/rational.hpp"
 
 namespace kc {
@@ -100,6 +101,9 @@ struct SliceTerm {
   double c;
 };
 std::vector<SliceTerm> implicit_slice(const Robot& robot, double t);
+/// The slice at t exactly (implicit-blend (1 - t) P1 + t P2, implicit-volume V(x, y, t)) with
+/// the robot's box; zero coefficients dropped.
+ImplicitRobotSlice implicit_slice_exact(const Robot& robot, const Rational& t);
 /// The slice on the (n+1) x (n+1) grid x_a = xmin + a (xmax - xmin) / n, y_b likewise over
 /// box = {xmin, ymin, xmax, ymax}: value (a, b) at index b (n + 1) + a. Power tables, so the cost
 /// is (n+1)^2 multiply-adds per term.

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "kcontact/bezier/nurbs_curve.hpp"
+#include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/solver/curve_solver.hpp"
 
 namespace kc {
@@ -36,6 +37,9 @@ struct GraphContact {
 struct GraphSample {
   std::array<double, 4> q{};  ///< x, y, theta, t
   std::vector<GraphContact> contacts;
+  /// Implicit robots only (their contacts have no u): the robot point (X, Y) of each contact in
+  /// the robot's own frame, in the order of contacts.
+  std::vector<std::array<double, 2>> robot_points;
 };
 
 enum class GraphVertexKind {
@@ -120,6 +124,7 @@ struct RigidGraphStats {
 
 struct RigidGraph {
   std::string status = "complete";  ///< "complete", "budget" or "degenerate"
+  bool implicit_robot = false;      ///< contacts carry robot_points instead of u
   std::vector<GraphVertex> vertices;
   std::vector<GraphEdge> edges;
   std::vector<std::string> notes;   ///< what was not analysed (diagonal strips, degenerate tuples, ...)
@@ -129,6 +134,13 @@ struct RigidGraph {
 /// The 2-contact graph of a closed counter-clockwise robot curve (the robot at t*) among
 /// obstacle curves. Throws DomainError on a bad robot (open, clockwise) or bad options.
 RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCurve>& obstacles,
+                             const RigidGraphOptions& options = {});
+
+/// The same for an implicit robot at the slice (the region F < 0 in its box;
+/// contact/implicit_contact.hpp): contacts carry u = 0 and robot_points. The pruning is the
+/// certified translation-box test; the diagonal cover cuts the obstacle parameters (cell width
+/// diagonal_margin of each obstacle's domain). Throws DomainError on a bad robot or options.
+RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<NurbsCurve>& obstacles,
                              const RigidGraphOptions& options = {});
 
 }  // namespace kc

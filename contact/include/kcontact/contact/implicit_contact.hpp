@@ -1,0 +1,127 @@
+#pragma once
+// Contact systems of a rigid implicit robot (the robot at one slice t = t*: the region F < 0 of a
+// polynomial F(X, Y) inside a box) against parametric obstacle pieces: paper eqs. (8)-(11) at a
+// fixed t, with the translation eliminated through contact 1, DESIGN.md sections 2 and 3.
+//
+// Unknowns: v1 (index 0), the robot point p1 = (X1, Y1) of contact 1 in the robot's frame (1, 2;
+// domain: the robot box), v2 .. vK (3 .. K+1), s (K+2). The configuration is
+// (x, y) = D(v1) - R(theta) p1, and the robot point of contact i > 1 is
+//   p_i = p1 + R^-1 (D(v_i) - D(v1)) = (P_i, Q_i) / den_i,   den_i = w W1 Wi,
+//   P_i = den_i X1 + c A + sn B,  Q_i = den_i Y1 + c B - sn A,  A = Xi W1 - X1o Wi,  B = Yi W1 - Y1o Wi,
+// with D = (Xo, Yo) / Wo the obstacle pieces and R = [c -sn; sn c] / w (rotation.hpp,
+// w = 1 + s^2); p1 = (X1, Y1) / 1. With d the total degree of F, for each contact
+//   G_i = den_i^d F(p_i) = 0                                       (the point lies on the robot)
+//   L_i = <grad F(p_i), R^-1 D'(v_i)> den_i^(d-1) w Wi^2 = 0         (tangency)
+// and the side-conditions
+//   cross(grad F(p_i), R^-1 D'(v_i)) < 0   (anti-parallel: the robot's counter-clockwise tangent
+//                                            (-F_Y, F_X) opposes D'; parallel solutions are penetrations)
+//   for i > 1: p_i inside the robot box (times den_i > 0); zeros of F outside the box are not
+//   the robot (for p1 the domain is the box).
+// The denominators are positive, so zero sets and signs are those of the true conditions. K = 2:
+// 4 equations in 5 unknowns (the 2-contact curves); K = 3: the 6 x 6 system of the 3-contact
+// configurations. Eliminating (x, y) keeps every domain tight (the robot box, the pieces), as
+// the parametric system's (u, v) domains are; with (x, y) as unknowns the solver had to search
+// the whole translation range. Pruning (certified, exact rationals): the intersection over the
+// contacts of (control-point hull of the piece) +- r, r >= the largest |corner| of the robot box,
+// must be non-empty (translation_box).
+//
+// The diagonal: two contacts on the same (or adjacent) pieces of one obstacle curve meet the
+// 2-dimensional family v1 = v2 (then p1 = p2, G_1 = L_1 = 0 leaves two free unknowns). Such a
+// tuple is covered by sub-boxes whose v1 and v2 cells (width <= h, the obstacle's pieces cut
+// into equal cells) are neither equal nor adjacent in the curve's cyclic cell order (for one
+// piece, only cell1 < cell2); no sub-box meets v1 = v2, and every 2-contact with |v2 - v1| >= 2h
+// lies in one. Curves entering the band end at a diagonal-margin vertex.
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "kcontact/bezier/nurbs_curve.hpp"
+#include "kcontact/contact/rigid_two_contact.hpp"
+#include "kcontact/kernel/rational.hpp"
+#include "kcontact/solver/poly_system.hpp"
+
+namespace kc {
+
+/// The robot at a slice: sum c X^i Y^j (interior where < 0) and a box containing its zero set.
+struct ImplicitRobotSlice {
+  struct Term {
+    int i = 0, j = 0;
+    Rational c;
+  };
+  std::vector<Term> terms;
+  std::array<Rational, 4> box{};  ///< xmin, ymin, xmax, ymax
+
+  double value(double x, double y) const;
+  /// Value, gradient and Hessian (F, F_X, F_Y, F_XX, F_XY, F_YY) in double.
+  std::array<double, 6> jet(double x, double y) const;
+  /// Signed curvature of the zero set at (x, y), oriented counter-clockwise around F < 0
+  /// (positive on a convex part); 0 where the gradient vanishes.
+  double curvature(double x, double y) const;
+  int degree() const;  ///< total degree (>= 1)
+};
+
+/// One tuple of obstacle pieces (contact i with obstacle piece obstacles[i]) and a chart, with
+/// optional sub-ranges of the obstacle parameters (a diagonal cover's sub-box).
+struct ImplicitContactTuple {
+  std::vector<ObstaclePieceRef> obstacles;
+  int chart = 0;
+  std::vector<std::vector<Rational>> v_spans;  ///< empty, or one {lo, hi} (or empty) per contact
+};
+std::string to_string(const ImplicitContactTuple& t);
+
+class ImplicitContactBuilder {
+ public:
+  /// Throws DomainError on a robot of degree < 1, an empty box, or an obstacle that does not
+  /// validate (named by index).
+  ImplicitContactBuilder(ImplicitRobotSlice robot, std::vector<NurbsCurve> obstacles);
+
+  const ImplicitRobotSlice& robot() const { return robot_; }
+  const std::vector<NurbsCurve>& obstacles() const { return obstacles_; }
+  int obstacle_count() const { return static_cast<int>(obstacles_.size()); }
+  int obstacle_piece_count(int curve) const;
+  const RationalBezierPiece& obstacle_piece(const ObstaclePieceRef& ref) const;
+  /// r: every robot point has |p| <= r (exact rational bound from the box corners).
+  const Rational& robot_radius() const { return radius_; }
+
+  /// True when two contacts of the tuple may meet (same or adjacent pieces of one obstacle curve,
+  /// cyclically when the curve is closed or its ends coincide).
+  bool touches_diagonal(const ImplicitContactTuple& t) const;
+  /// Sub-tuples covering a 2-contact tuple away from v1 = v2 (file comment); {t} when it does
+  /// not touch the diagonal. cell_fraction in (0, 1/2): h = cell_fraction * the curve's domain.
+  std::vector<ImplicitContactTuple> diagonal_cover(const ImplicitContactTuple& t, const Rational& cell_fraction) const;
+
+  /// Every unordered pair of obstacle pieces in both charts whose translation boxes meet.
+  struct PruneStats {
+    std::size_t total = 0, pruned_distance = 0;
+  };
+  std::vector<ImplicitContactTuple> candidate_pairs(PruneStats* stats = nullptr) const;
+
+  /// The (x, y) box of a tuple (file comment): {xmin, ymin, xmax, ymax}; empty (lo > hi) when
+  /// the pieces are too far apart for one robot to touch both.
+  std::array<Rational, 4> translation_box(const ImplicitContactTuple& t) const;
+
+  /// The exact K-contact system (file comment), K = t.obstacles.size() >= 1. Throws DomainError
+  /// on a bad chart, piece, span, an empty translation box, or a 2-contact tuple that touches
+  /// the diagonal without spans.
+  PolySystem<Rational> build(const ImplicitContactTuple& t) const;
+
+  /// Index of unknown v_i (contact i = 0 .. K-1): 0 for contact 0, i + 2 after X1, Y1.
+  static int v_index(std::size_t i) { return i == 0 ? 0 : static_cast<int>(i) + 2; }
+  /// theta from the chart and s = x[K+2]; (x, y) = D(v1) - R(theta) (X1, Y1).
+  RigidConfiguration configuration(const ImplicitContactTuple& t, const std::vector<double>& x) const;
+  /// The robot point R(theta)^-1 (P - (x, y)) of a world point P.
+  static std::array<double, 2> robot_point(const RigidConfiguration& q, const std::array<double, 2>& world);
+
+ private:
+  void check_tuple(const ImplicitContactTuple& t) const;
+  std::array<Rational, 2> span(const ImplicitContactTuple& t, std::size_t i) const;
+  ImplicitRobotSlice robot_;
+  std::vector<NurbsCurve> obstacles_;
+  std::vector<std::vector<RationalBezierPiece>> obstacle_pieces_;
+  std::vector<std::vector<std::array<Rational, 4>>> hulls_;  ///< control-point boxes of the pieces
+  std::vector<bool> obstacle_wraps_;
+  Rational radius_;
+};
+
+}  // namespace kc

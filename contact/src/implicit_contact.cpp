@@ -1,0 +1,374 @@
+#include "kcontact/contact/implicit_contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "kcontact/bezier/rotation.hpp"
+#include "kcontact/kernel/error.hpp"
+#include "piece_polys.hpp"
+
+namespace kc {
+namespace {
+
+using detail::PiecePolys;
+using detail::piece_polys;
+using RPoly = BernsteinPoly<Rational>;
+
+/// Integer powers p^0 .. p^n (exact).
+std::vector<RPoly> powers(const RPoly& p, int n) {
+  std::vector<RPoly> r{RPoly::constant(Rational(1))};
+  for (int k = 1; k <= n; ++k) r.push_back(r.back() * p);
+  return r;
+}
+
+}  // namespace
+
+double ImplicitRobotSlice::value(double x, double y) const { return jet(x, y)[0]; }
+
+std::array<double, 6> ImplicitRobotSlice::jet(double x, double y) const {
+  std::array<double, 6> r{};
+  for (const Term& t : terms) {
+    const double c = t.c.to_double();
+    auto pw = [](double b, int e) { return e <= 0 ? 1.0 : std::pow(b, e); };
+    r[0] += c * pw(x, t.i) * pw(y, t.j);
+    if (t.i >= 1) r[1] += c * t.i * pw(x, t.i - 1) * pw(y, t.j);
+    if (t.j >= 1) r[2] += c * t.j * pw(x, t.i) * pw(y, t.j - 1);
+    if (t.i >= 2) r[3] += c * t.i * (t.i - 1) * pw(x, t.i - 2) * pw(y, t.j);
+    if (t.i >= 1 && t.j >= 1) r[4] += c * t.i * t.j * pw(x, t.i - 1) * pw(y, t.j - 1);
+    if (t.j >= 2) r[5] += c * t.j * (t.j - 1) * pw(x, t.i) * pw(y, t.j - 2);
+  }
+  return r;
+}
+
+double ImplicitRobotSlice::curvature(double x, double y) const {
+  const auto f = jet(x, y);
+  const double g2 = f[1] * f[1] + f[2] * f[2];
+  if (!(g2 > 0)) return 0;
+  // Along the counter-clockwise tangent (-F_Y, F_X) around F < 0: convex parts positive.
+  return (f[2] * f[2] * f[3] - 2 * f[1] * f[2] * f[4] + f[1] * f[1] * f[5]) / (g2 * std::sqrt(g2));
+}
+
+int ImplicitRobotSlice::degree() const {
+  int d = 0;
+  for (const Term& t : terms)
+    if (!t.c.is_zero()) d = std::max(d, t.i + t.j);
+  return d;
+}
+
+std::string to_string(const ImplicitContactTuple& t) {
+  std::string s = "(";
+  for (std::size_t i = 0; i < t.obstacles.size(); ++i) {
+    s += (i ? ", " : "") + std::string("obstacle ") + std::to_string(t.obstacles[i].curve) + " piece " +
+         std::to_string(t.obstacles[i].piece);
+    if (i < t.v_spans.size() && t.v_spans[i].size() == 2)
+      s += " v in [" + format_rational(t.v_spans[i][0]) + ", " + format_rational(t.v_spans[i][1]) + "]";
+  }
+  return s + ", chart " + std::to_string(t.chart) + ")";
+}
+
+ImplicitContactBuilder::ImplicitContactBuilder(ImplicitRobotSlice robot, std::vector<NurbsCurve> obstacles)
+    : robot_(std::move(robot)), obstacles_(std::move(obstacles)) {
+  if (robot_.degree() < 1) throw DomainError("implicit contact: the robot polynomial must have degree >= 1");
+  const auto& b = robot_.box;
+  if (!(b[0] < b[2]) || !(b[1] < b[3])) throw DomainError("implicit contact: the robot box is empty");
+  Rational r2(0);
+  for (const Rational& x : {b[0], b[2]})
+    for (const Rational& y : {b[1], b[3]}) r2 = std::max(r2, x * x + y * y);
+  radius_ = Rational(std::sqrt(r2.to_double()) * (1 + 1e-12) + 1e-300);
+  while (radius_ * radius_ < r2) radius_ = radius_ * Rational(1000001, 1000000);
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+    const auto issues = obstacles_[k].validate(1);
+    if (!issues.empty()) {
+      const auto& i = issues.front();
+      throw DomainError("implicit contact: obstacles[" + std::to_string(k) + "]" + (i.path.empty() ? "" : "." + i.path) +
+                        ": " + i.message);
+    }
+    const NurbsCurve& o = obstacles_[k];
+    obstacle_pieces_.push_back(o.bezier_pieces());
+    std::vector<std::array<Rational, 4>> hulls;
+    for (const auto& p : obstacle_pieces_.back()) {
+      std::array<Rational, 4> h{};
+      bool first = true;
+      for (const auto& hp : p.hpoints) {
+        const Rational x = hp[0] / hp[2], y = hp[1] / hp[2];
+        if (first) h = {x, y, x, y};
+        h = {std::min(h[0], x), std::min(h[1], y), std::max(h[2], x), std::max(h[3], y)};
+        first = false;
+      }
+      hulls.push_back(h);
+    }
+    hulls_.push_back(std::move(hulls));
+    obstacle_wraps_.push_back(o.closed() || o.evaluate_as<Rational>(o.domain_lo()) == o.evaluate_as<Rational>(o.domain_hi()));
+  }
+}
+
+int ImplicitContactBuilder::obstacle_piece_count(int curve) const {
+  if (curve < 0 || curve >= obstacle_count())
+    throw DomainError("implicit contact: obstacle " + std::to_string(curve) + " does not exist (" +
+                      std::to_string(obstacle_count()) + " obstacles)");
+  return static_cast<int>(obstacle_pieces_[static_cast<std::size_t>(curve)].size());
+}
+
+const RationalBezierPiece& ImplicitContactBuilder::obstacle_piece(const ObstaclePieceRef& ref) const {
+  const int n = obstacle_piece_count(ref.curve);
+  if (ref.piece < 0 || ref.piece >= n)
+    throw DomainError("implicit contact: obstacle " + std::to_string(ref.curve) + " piece " + std::to_string(ref.piece) +
+                      " does not exist (it has " + std::to_string(n) + " pieces)");
+  return obstacle_pieces_[static_cast<std::size_t>(ref.curve)][static_cast<std::size_t>(ref.piece)];
+}
+
+std::array<Rational, 2> ImplicitContactBuilder::span(const ImplicitContactTuple& t, std::size_t i) const {
+  const RationalBezierPiece& p = obstacle_piece(t.obstacles[i]);
+  if (i < t.v_spans.size() && !t.v_spans[i].empty()) return {t.v_spans[i][0], t.v_spans[i][1]};
+  return {p.u0, p.u1};
+}
+
+void ImplicitContactBuilder::check_tuple(const ImplicitContactTuple& t) const {
+  if (t.obstacles.empty()) throw DomainError("implicit contact: a tuple needs at least one contact");
+  if (t.chart != 0 && t.chart != 1) throw DomainError("implicit contact " + to_string(t) + ": the chart must be 0 or 1");
+  if (!t.v_spans.empty() && t.v_spans.size() != t.obstacles.size())
+    throw DomainError("implicit contact " + to_string(t) + ": one v span (or none) per contact");
+  for (std::size_t i = 0; i < t.obstacles.size(); ++i) {
+    const RationalBezierPiece& p = obstacle_piece(t.obstacles[i]);
+    if (i >= t.v_spans.size() || t.v_spans[i].empty()) continue;
+    const auto& sp = t.v_spans[i];
+    if (sp.size() != 2 || !(sp[0] < sp[1]) || sp[0] < p.u0 || sp[1] > p.u1)
+      throw DomainError("implicit contact " + to_string(t) + ": the v" + std::to_string(i + 1) +
+                        " span must be a non-empty sub-range of its piece");
+  }
+}
+
+bool ImplicitContactBuilder::touches_diagonal(const ImplicitContactTuple& t) const {
+  check_tuple(t);
+  for (std::size_t a = 0; a < t.obstacles.size(); ++a)
+    for (std::size_t b = a + 1; b < t.obstacles.size(); ++b) {
+      if (t.obstacles[a].curve != t.obstacles[b].curve) continue;
+      const int k = t.obstacles[a].curve;
+      const NurbsCurve& o = obstacles_[static_cast<std::size_t>(k)];
+      const Rational period = o.domain_hi() - o.domain_lo();
+      const auto x = span(t, a), y = span(t, b);
+      for (int m = -1; m <= 1; ++m) {
+        if (m != 0 && !obstacle_wraps_[static_cast<std::size_t>(k)]) continue;
+        const Rational lo = y[0] - x[1] + Rational(m) * period, hi = y[1] - x[0] + Rational(m) * period;
+        if (!(lo > Rational(0)) && !(hi < Rational(0))) return true;
+      }
+    }
+  return false;
+}
+
+std::vector<ImplicitContactTuple> ImplicitContactBuilder::diagonal_cover(const ImplicitContactTuple& t,
+                                                                        const Rational& cell_fraction) const {
+  if (!(cell_fraction > Rational(0)) || !(cell_fraction < Rational(1, 2)))
+    throw DomainError("implicit contact: the diagonal cell fraction must lie in (0, 1/2)");
+  if (!touches_diagonal(t)) return {t};
+  if (t.obstacles.size() != 2 || !t.v_spans.empty())
+    throw DomainError("implicit contact " + to_string(t) + ": diagonal_cover takes a 2-contact tuple of whole pieces");
+  const int k = t.obstacles[0].curve;
+  const NurbsCurve& o = obstacles_[static_cast<std::size_t>(k)];
+  const Rational h = cell_fraction * (o.domain_hi() - o.domain_lo());
+  struct Cell {
+    int piece;
+    Rational lo, hi;
+  };
+  std::vector<Cell> cells;
+  const auto& pieces = obstacle_pieces_[static_cast<std::size_t>(k)];
+  for (int i = 0; i < static_cast<int>(pieces.size()); ++i) {
+    const Rational w = pieces[static_cast<std::size_t>(i)].u1 - pieces[static_cast<std::size_t>(i)].u0;
+    long m = 1;
+    while (Rational(m) * h < w) ++m;
+    const Rational& u0 = pieces[static_cast<std::size_t>(i)].u0;
+    for (long c = 0; c < m; ++c)
+      cells.push_back({i, u0 + w * Rational(c) / Rational(m),
+                       c + 1 == m ? pieces[static_cast<std::size_t>(i)].u1 : u0 + w * Rational(c + 1) / Rational(m)});
+  }
+  const int n = static_cast<int>(cells.size());
+  const bool wraps = obstacle_wraps_[static_cast<std::size_t>(k)];
+  auto apart = [&](int a, int b) {
+    int d = std::abs(a - b);
+    if (wraps) d = std::min(d, n - d);
+    return d >= 2;
+  };
+  const bool same = t.obstacles[0].piece == t.obstacles[1].piece;
+  std::vector<ImplicitContactTuple> out;
+  for (int a = 0; a < n; ++a) {
+    if (cells[static_cast<std::size_t>(a)].piece != t.obstacles[0].piece) continue;
+    // Runs of consecutive admissible cells of the second piece become one strip.
+    int run_lo = -1, run_hi = -1;
+    auto flush = [&]() {
+      if (run_lo < 0) return;
+      ImplicitContactTuple s = t;
+      s.v_spans = {{cells[static_cast<std::size_t>(a)].lo, cells[static_cast<std::size_t>(a)].hi},
+                   {cells[static_cast<std::size_t>(run_lo)].lo, cells[static_cast<std::size_t>(run_hi)].hi}};
+      out.push_back(std::move(s));
+      run_lo = run_hi = -1;
+    };
+    for (int b = 0; b < n; ++b) {
+      const bool ok = cells[static_cast<std::size_t>(b)].piece == t.obstacles[1].piece && apart(a, b) && (!same || a < b);
+      if (ok) {
+        if (run_lo < 0) run_lo = b;
+        run_hi = b;
+      } else {
+        flush();
+      }
+    }
+    flush();
+  }
+  return out;
+}
+
+std::array<Rational, 4> ImplicitContactBuilder::translation_box(const ImplicitContactTuple& t) const {
+  check_tuple(t);
+  std::array<Rational, 4> r{};
+  for (std::size_t i = 0; i < t.obstacles.size(); ++i) {
+    const auto& h = hulls_[static_cast<std::size_t>(t.obstacles[i].curve)][static_cast<std::size_t>(t.obstacles[i].piece)];
+    const std::array<Rational, 4> b{h[0] - radius_, h[1] - radius_, h[2] + radius_, h[3] + radius_};
+    if (i == 0) {
+      r = b;
+    } else {
+      r = {std::max(r[0], b[0]), std::max(r[1], b[1]), std::min(r[2], b[2]), std::min(r[3], b[3])};
+    }
+  }
+  return r;
+}
+
+std::vector<ImplicitContactTuple> ImplicitContactBuilder::candidate_pairs(PruneStats* stats) const {
+  std::vector<ObstaclePieceRef> all;
+  for (int k = 0; k < obstacle_count(); ++k)
+    for (int i = 0; i < obstacle_piece_count(k); ++i) all.push_back({k, i});
+  PruneStats ps;
+  std::vector<ImplicitContactTuple> out;
+  for (std::size_t a = 0; a < all.size(); ++a)
+    for (std::size_t b = a; b < all.size(); ++b)
+      for (int chart = 0; chart < 2; ++chart) {
+        ++ps.total;
+        ImplicitContactTuple t{{all[a], all[b]}, chart, {}};
+        const auto box = translation_box(t);
+        if (!(box[0] < box[2]) || !(box[1] < box[3])) {
+          ++ps.pruned_distance;
+          continue;
+        }
+        out.push_back(std::move(t));
+      }
+  if (stats) *stats = ps;
+  return out;
+}
+
+PolySystem<Rational> ImplicitContactBuilder::build(const ImplicitContactTuple& t) const {
+  check_tuple(t);
+  const std::size_t k = t.obstacles.size();
+  if (k == 2 && t.v_spans.empty() && touches_diagonal(t))
+    throw DomainError("implicit contact " + to_string(t) +
+                      ": the box meets the 2-dimensional diagonal family v1 = v2; cover it with diagonal_cover");
+  const auto tb = translation_box(t);
+  if (!(tb[0] < tb[2]) || !(tb[1] < tb[3]))
+    throw DomainError("implicit contact " + to_string(t) + ": the pieces are too far apart for one robot to touch them");
+  const auto& box = robot_.box;
+  const int sv = static_cast<int>(k) + 2;
+  PolySystem<Rational> sys;
+  sys.names.resize(k + 3);
+  sys.box.resize(k + 3);
+  for (std::size_t i = 0; i < k; ++i) {
+    const auto sp = span(t, i);
+    sys.names[static_cast<std::size_t>(v_index(i))] = "v" + std::to_string(i + 1);
+    sys.box[static_cast<std::size_t>(v_index(i))] = {sp[0], sp[1]};
+  }
+  sys.names[1] = "X1";
+  sys.names[2] = "Y1";
+  sys.names[static_cast<std::size_t>(sv)] = "s";
+  sys.box[1] = {box[0], box[2]};
+  sys.box[2] = {box[1], box[3]};
+  sys.box[static_cast<std::size_t>(sv)] = {Rational(-1), Rational(1)};
+  const RPoly X1 = RPoly::variable(1, box[0], box[2]), Y1 = RPoly::variable(2, box[1], box[3]);
+  const auto rot = rotation_polys<Rational>(t.chart, sv);
+  const RPoly& c = rot[0];
+  const RPoly& sn = rot[1];
+  const RPoly& w = rot[2];
+  const int d = robot_.degree();
+  std::vector<std::string> what;
+  std::vector<RPoly> tangency;
+  std::vector<PiecePolys> dps;
+  for (std::size_t i = 0; i < k; ++i) {
+    PiecePolys dp = piece_polys(obstacle_piece(t.obstacles[i]), v_index(i));
+    // Exact degrees (a straight segment stored as a quadratic is linear): G_i's degree in v is
+    // d times the degree of the point.
+    if (dp.polynomial) {
+      dp.x = detail::trim_degrees(dp.x);
+      dp.y = detail::trim_degrees(dp.y);
+    }
+    const auto sp = span(t, i);
+    if (!(sp[0] == dp.x.axes().front().lo) || !(sp[1] == dp.x.axes().front().hi)) {
+      for (RPoly* p : {&dp.x, &dp.y, &dp.w, &dp.dx, &dp.dy}) *p = p->restrict_to_box(sys.box);
+    }
+    dps.push_back(std::move(dp));
+  }
+  const PiecePolys& d1 = dps[0];
+  for (std::size_t i = 0; i < k; ++i) {
+    const PiecePolys& dp = dps[i];
+    // The robot point of contact i as (P, Q) / den.
+    RPoly P = X1, Q = Y1, den = RPoly::constant(Rational(1));
+    if (i > 0) {
+      const RPoly A = detail::times_weight(dp.x, d1) - detail::times_weight(d1.x, dp);
+      const RPoly B = detail::times_weight(dp.y, d1) - detail::times_weight(d1.y, dp);
+      den = detail::times_weight(detail::times_weight(w, d1), dp);
+      P = den * X1 + c * A + sn * B;
+      Q = den * Y1 + c * B - sn * A;
+    }
+    const auto Pp = powers(P, d), Qp = powers(Q, d), Dp = powers(den, d);
+    RPoly G = RPoly::constant(Rational(0)), Gx = G, Gy = G;
+    for (const auto& term : robot_.terms) {
+      if (term.c.is_zero()) continue;
+      const int e = d - term.i - term.j;
+      const auto ii = static_cast<std::size_t>(term.i), jj = static_cast<std::size_t>(term.j), ee = static_cast<std::size_t>(e);
+      G = G + (Pp[ii] * Qp[jj] * Dp[ee]).scale(term.c);
+      if (term.i >= 1) Gx = Gx + (Pp[ii - 1] * Qp[jj] * Dp[ee]).scale(term.c * Rational(term.i));
+      if (term.j >= 1) Gy = Gy + (Pp[ii] * Qp[jj - 1] * Dp[ee]).scale(term.c * Rational(term.j));
+    }
+    // R^-1 D' (times w, and Wo^2 for a rational piece).
+    const RPoly U = c * dp.dx + sn * dp.dy, V = c * dp.dy - sn * dp.dx;
+    sys.equations.push_back(G.without_constant_axes());
+    what.push_back("G_" + std::to_string(i + 1) + " (the contact point lies on the robot)");
+    tangency.push_back((Gx * U + Gy * V).without_constant_axes());
+    sys.conditions.push_back({(Gx * V - Gy * U).without_constant_axes(), -1});
+    if (i > 0) {
+      sys.conditions.push_back({(P - den.scale(box[0])).without_constant_axes(), 1});
+      sys.conditions.push_back({(den.scale(box[2]) - P).without_constant_axes(), 1});
+      sys.conditions.push_back({(Q - den.scale(box[1])).without_constant_axes(), 1});
+      sys.conditions.push_back({(den.scale(box[3]) - Q).without_constant_axes(), 1});
+    }
+  }
+  for (std::size_t i = 0; i < k; ++i) {
+    sys.equations.push_back(std::move(tangency[i]));
+    what.push_back("L_" + std::to_string(i + 1) + " (tangency)");
+  }
+  for (std::size_t e = 0; e < sys.equations.size(); ++e)
+    if (sys.equations[e].sign() == Sign3::Zero)
+      throw DomainError("implicit contact " + to_string(t) + ": equation " + what[e] + " vanishes identically");
+  check_system(sys);
+  return sys;
+}
+
+RigidConfiguration ImplicitContactBuilder::configuration(const ImplicitContactTuple& t, const std::vector<double>& x) const {
+  check_tuple(t);
+  const std::size_t k = t.obstacles.size();
+  if (x.size() != k + 3)
+    throw DomainError("implicit contact: a solution point has " + std::to_string(k + 3) + " coordinates (v1 X1 Y1 v2 .. s)");
+  RigidConfiguration q;
+  q.theta = chart_to_theta(t.chart, x[k + 2]);
+  const double ct = std::cos(q.theta), st = std::sin(q.theta);
+  const Vec2 d = obstacles_[static_cast<std::size_t>(t.obstacles[0].curve)].evaluate(x[0]);
+  q.x = d[0] - (ct * x[1] - st * x[2]);
+  q.y = d[1] - (st * x[1] + ct * x[2]);
+  return q;
+}
+
+std::array<double, 2> ImplicitContactBuilder::robot_point(const RigidConfiguration& q, const std::array<double, 2>& world) {
+  const double c = std::cos(q.theta), s = std::sin(q.theta);
+  const double dx = world[0] - q.x, dy = world[1] - q.y;
+  return {c * dx + s * dy, -s * dx + c * dy};
+}
+
+}  // namespace kc

@@ -1,0 +1,153 @@
+// The implicit robot's contact systems (contact/implicit_contact.hpp) and its rigid 2-contact
+// graph (graph/rigid_graph.hpp) on scenes with a closed-form answer.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "kcontact/contact/implicit_contact.hpp"
+#include "kcontact/graph/rigid_graph.hpp"
+#include "kcontact/kernel/error.hpp"
+
+namespace kc {
+namespace {
+
+Rational q(long p, long d = 1) { return Rational(p) / Rational(d); }
+
+/// (X / a)^2 + (Y / b)^2 - 1 < 0 in the box [-a - 1/2, a + 1/2] x [-b - 1/2, b + 1/2].
+ImplicitRobotSlice implicit_ellipse(const Rational& a, const Rational& b) {
+  ImplicitRobotSlice r;
+  r.terms = {{2, 0, Rational(1) / (a * a)}, {0, 2, Rational(1) / (b * b)}, {0, 0, q(-1)}};
+  r.box = {-a - q(1, 2), -b - q(1, 2), a + q(1, 2), b + q(1, 2)};
+  return r;
+}
+
+NurbsCurve segment(const RPoint& p, const RPoint& r) {
+  const RPoint m = {(p[0] + r[0]) / Rational(2), (p[1] + r[1]) / Rational(2)};
+  return NurbsCurve(2, {q(0), q(0), q(0), q(1), q(1), q(1)}, {p, m, r}, {}, false);
+}
+
+/// y = lo (solid below, running right to left) and y = hi (solid above), x in [-L, L].
+std::vector<NurbsCurve> lines(const Rational& lo, const Rational& hi, const Rational& L) {
+  return {segment({L, lo}, {-L, lo}), segment({-L, hi}, {L, hi})};
+}
+
+TEST(ImplicitContact, SystemVanishesAtAnExactTwoContact) {
+  // The ellipse (a, b) = (2, 1) at theta = 0 (s = 0) with its centre at (1, -1/2) touches
+  // y = -3/2 at the robot point (0, -1) and y = 1/2 at (0, 1): on line 0 (x from 10 to -10)
+  // v1 = 9/20, on line 1 (x from -10 to 10) v2 = 11/20.
+  const ImplicitContactBuilder b(implicit_ellipse(q(2), q(1)), lines(q(-3, 2), q(1, 2), q(10)));
+  const ImplicitContactTuple t{{{0, 0}, {1, 0}}, 0, {}};
+  const auto sys = b.build(t);
+  ASSERT_EQ(sys.num_unknowns(), 5);
+  ASSERT_EQ(sys.equations.size(), 4u);
+  const std::vector<Rational> x = {q(9, 20), q(0), q(-1), q(11, 20), q(0)};
+  for (std::size_t i = 0; i < sys.equations.size(); ++i) EXPECT_TRUE(sys.equations[i].evaluate(x).is_zero()) << "equation " << i;
+  for (std::size_t i = 0; i < sys.conditions.size(); ++i) {
+    const Rational c = sys.conditions[i].poly.evaluate(x);
+    EXPECT_EQ(c.sign(), sys.conditions[i].sign) << "condition " << i;
+  }
+  // The same point moved off the contact: G_2 no longer vanishes.
+  const std::vector<Rational> off = {q(9, 20), q(0), q(-1), q(12, 20), q(1, 10)};
+  EXPECT_FALSE(sys.equations[1].evaluate(off).is_zero());
+  const RigidConfiguration c = b.configuration(t, {9.0 / 20, 0, -1, 11.0 / 20, 0});
+  EXPECT_NEAR(c.x, 1, 1e-15);
+  EXPECT_NEAR(c.y, -0.5, 1e-15);
+  EXPECT_NEAR(c.theta, 0, 1e-15);
+}
+
+TEST(ImplicitContact, FarPiecesArePrunedAndDiagonalIsCovered) {
+  // Lines 30 apart: no pair of different lines survives (the robot spans at most 2 r < 6).
+  const ImplicitContactBuilder b(implicit_ellipse(q(2), q(1)), lines(q(-15), q(15), q(10)));
+  ImplicitContactBuilder::PruneStats ps;
+  const auto pairs = b.candidate_pairs(&ps);
+  EXPECT_EQ(ps.total, 6u);  // {0,0}, {0,1}, {1,1} x 2 charts
+  EXPECT_EQ(ps.pruned_distance, 2u);
+  for (const auto& t : pairs) {
+    EXPECT_EQ(t.obstacles[0].curve, t.obstacles[1].curve);
+    EXPECT_TRUE(b.touches_diagonal(t));
+    EXPECT_THROW(b.build(t), DomainError);
+    const auto cover = b.diagonal_cover(t, q(1, 8));
+    ASSERT_FALSE(cover.empty());
+    for (const auto& s : cover) {
+      ASSERT_EQ(s.v_spans.size(), 2u);
+      // Cells of width 1/8: the spans are at least one cell apart (no sub-box meets v1 = v2).
+      EXPECT_TRUE(s.v_spans[1][0] - s.v_spans[0][1] >= q(1, 8)) << to_string(s);
+      EXPECT_FALSE(b.touches_diagonal(s));
+      EXPECT_EQ(b.build(s).num_unknowns(), 5);
+    }
+  }
+}
+
+TEST(ImplicitContact, BadInputIsRefused) {
+  ImplicitRobotSlice constant;
+  constant.terms = {{0, 0, q(1)}};
+  constant.box = {q(-1), q(-1), q(1), q(1)};
+  EXPECT_THROW(ImplicitContactBuilder(constant, lines(q(-1), q(1), q(2))), DomainError);
+  ImplicitRobotSlice empty_box = implicit_ellipse(q(1), q(1));
+  empty_box.box = {q(1), q(-1), q(1), q(1)};
+  EXPECT_THROW(ImplicitContactBuilder(empty_box, lines(q(-1), q(1), q(2))), DomainError);
+  const ImplicitContactBuilder b(implicit_ellipse(q(2), q(1)), lines(q(-3, 2), q(3, 2), q(4)));
+  EXPECT_THROW(b.build({{{0, 0}, {1, 5}}, 0, {}}), DomainError);
+  EXPECT_THROW(b.build({{{0, 0}, {1, 0}}, 2, {}}), DomainError);
+}
+
+#ifndef KCONTACT_SANITIZED
+TEST(ImplicitGraph, EllipseBetweenLinesMatchesTheClosedForm) {
+  // (X/2)^2 + Y^2 < 1 between y = -3/2 and y = 3/2 (d = 3): the 2-contact curves are the lines
+  // 4 (a^2 sin^2 theta + b^2 cos^2 theta) = d^2, i.e. sin^2 theta = 5/12, y = 0, x free until a
+  // contact reaches a segment end. As the parametric golden case, with the implicit robot.
+  RigidGraphOptions o;
+  o.tuple_max_boxes = 400'000;
+  o.tuple_time_limit_seconds = 120;
+  const RigidGraph g = build_rigid_graph(implicit_ellipse(q(2), q(1)), lines(q(-3, 2), q(3, 2), q(4)), o);
+  EXPECT_EQ(g.status, "complete");
+  EXPECT_TRUE(g.implicit_robot);
+  ASSERT_EQ(g.edges.size(), 4u);
+  const double th = std::asin(std::sqrt(5.0 / 12.0));
+  const double thetas[4] = {th, -th, std::numbers::pi - th, -(std::numbers::pi - th)};
+  std::vector<int> seen(4, 0);
+  for (const auto& e : g.edges) {
+    EXPECT_TRUE(e.topology_certified);
+    ASSERT_GE(e.samples.size(), 2u);
+    int which = -1;
+    for (int k = 0; k < 4; ++k)
+      if (std::abs(std::remainder(e.samples.front().q[2] - thetas[k], 2 * std::numbers::pi)) < 1e-6) which = k;
+    ASSERT_GE(which, 0) << "theta " << e.samples.front().q[2];
+    ++seen[static_cast<std::size_t>(which)];
+    double xmin = 1e9, xmax = -1e9;
+    for (const auto& s : e.samples) {
+      EXPECT_NEAR(std::remainder(s.q[2] - thetas[which], 2 * std::numbers::pi), 0, 1e-10);
+      EXPECT_NEAR(s.q[1], 0, 1e-10);
+      xmin = std::min(xmin, s.q[0]);
+      xmax = std::max(xmax, s.q[0]);
+      ASSERT_EQ(s.contacts.size(), 2u);
+      ASSERT_EQ(s.robot_points.size(), 2u);
+      const double c = std::cos(s.q[2]), sn = std::sin(s.q[2]);
+      for (int k = 0; k < 2; ++k) {
+        const auto& p = s.robot_points[static_cast<std::size_t>(k)];
+        EXPECT_NEAR(p[0] * p[0] / 4 + p[1] * p[1], 1, 1e-10);  // on the robot
+        const double wy = sn * p[0] + c * p[1] + s.q[1];
+        EXPECT_NEAR(wy, k == 0 ? -1.5 : 1.5, 1e-10);            // on the line
+      }
+    }
+    EXPECT_GT(xmax - xmin, 2.0);  // x is free over most of the segments
+    for (int end : {e.from, e.to}) EXPECT_EQ(g.vertices[static_cast<std::size_t>(end)].kind, GraphVertexKind::ObstacleEnd);
+  }
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(seen[static_cast<std::size_t>(k)], 1) << "theta " << thetas[k];
+}
+
+TEST(ImplicitGraph, DiscBetweenLinesIsDegenerate) {
+  // The paper's Fig. 3 with an implicit disc: every rotation is a 2-contact.
+  RigidGraphOptions o;
+  o.tuple_time_limit_seconds = 20;
+  const RigidGraph g = build_rigid_graph(implicit_ellipse(q(1), q(1)), lines(q(-1), q(1), q(4)), o);
+  EXPECT_EQ(g.status, "degenerate");
+  EXPECT_GT(g.stats.tuples_degenerate, 0u);
+}
+#endif
+
+}  // namespace
+}  // namespace kc
