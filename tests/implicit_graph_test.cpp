@@ -105,6 +105,10 @@ TEST(ImplicitGraph, EllipseBetweenLinesMatchesTheClosedForm) {
   const RigidGraph g = build_rigid_graph(implicit_ellipse(q(2), q(1)), lines(q(-3, 2), q(3, 2), q(4)), o);
   EXPECT_EQ(g.status, "complete");
   EXPECT_TRUE(g.implicit_robot);
+  EXPECT_EQ(g.stats.unknown_names[1], "X1");
+  // Tuples pruned and cut by the cover: a positive fraction of the domain below 1 is examined.
+  EXPECT_GT(g.stats.examined_domain[0], 0.0);
+  EXPECT_LT(g.stats.examined_domain[0], 1.0);
   ASSERT_EQ(g.edges.size(), 4u);
   const double th = std::asin(std::sqrt(5.0 / 12.0));
   const double thetas[4] = {th, -th, std::numbers::pi - th, -(std::numbers::pi - th)};

@@ -119,9 +119,8 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
   out["total_length"] = s.total_length;
   // No fraction of nothing: an empty graph writes null rather than a made-up 0 or 1.
   out["certified_length_fraction"] = s.total_length > 0 ? ojson(s.certified_length / s.total_length) : ojson(nullptr);
-  const char* names[5] = {"u1", "v1", "u2", "v2", "s"};
   ojson dom = ojson::object();
-  for (int k = 0; k < 5; ++k) dom[names[k]] = s.examined_domain[static_cast<std::size_t>(k)];
+  for (std::size_t k = 0; k < 5; ++k) dom[s.unknown_names[k]] = s.examined_domain[k];
   out["examined_domain"] = std::move(dom);
   return dump(out, pretty);
 }

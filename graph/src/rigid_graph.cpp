@@ -613,6 +613,8 @@ struct Model {
   bool compare_u = true;    ///< contacts carry robot parameters
   double robot_period = 1;  ///< of the robot parameter (compare_u)
   double scale = 1;         ///< coordinate scale of the scene (tolerances)
+  std::array<std::string, 5> unknown_names{"u1", "v1", "u2", "v2", "s"};
+  std::array<double, 5> whole_domain{1, 1, 1, 1, 4};  ///< per unknown (s: both charts)
 };
 
 void check_options(const RigidGraphOptions& options) {
@@ -650,6 +652,7 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
   std::size_t degenerate = 0;
   std::size_t budget_tuples = 0;
   double last_progress = -1;
+  double examined_volume = 0;
 
   // Solve the tuples on worker threads (each solve is independent; the kernels keep their
   // rounding mode and caches per thread). Results are assembled below in tuple order, so the
@@ -659,6 +662,7 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
     bool empty = false;  ///< proved empty by proved_empty (no curve solve)
     CurveSolveResult r;
     double build_s = 0;
+    double volume = 0;  ///< of the tuple's box, each side over its unknown's whole domain
   };
   std::vector<Solved> solved(m.tuples);
   std::atomic<std::size_t> next{0}, boxes_used{0}, finished{0};
@@ -691,6 +695,9 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
         const auto tb = Clock::now();
         const PolySystem<Interval> sys = m.build(ti).cast<Interval>();
         out.build_s = since(tb);
+        out.volume = 1;
+        for (std::size_t j = 0; j < sys.box.size() && j < m.whole_domain.size(); ++j)
+          out.volume *= (sys.box[j].second - sys.box[j].first).to_double() / m.whole_domain[j];
         if (options.quick_exclusion_boxes > 0 && proved_empty(sys, options.quick_exclusion_boxes)) {
           out.done = true;
           out.empty = true;
@@ -733,6 +740,7 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
       continue;
     }
     st.seconds_build += solved[ti].build_s;
+    examined_volume += solved[ti].volume;
     ++st.tuples_solved;
     if (solved[ti].empty) {
       ++st.tuples_proved_empty;
@@ -815,6 +823,8 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
   }
   if (options.progress) std::fprintf(stderr, "\n");
   st.tuples_degenerate = degenerate;
+  st.unknown_names = m.unknown_names;
+  st.examined_domain.fill(std::pow(examined_volume, 1.0 / 5));
   if (budget_tuples > 0) g.status = "budget";
   if (unsolved > 0) {
     g.status = "budget";
@@ -1125,6 +1135,8 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
                   " of the robot's domain); the curve continues towards a curvature contact, not analysed";
   m.compare_u = true;
   m.robot_period = robot_period;
+  const double all_v = std::accumulate(od.period.begin(), od.period.end(), 0.0);
+  m.whole_domain = {robot_period, all_v, robot_period, all_v, 4};
   m.scale = scene_scale(obstacles, robot.bounding_box());
   // The 3-contact configuration near a free / penetrating pair of samples: Newton on the rigid
   // 7 x 7 system (contacts 1, 2 of the samples and the third at the crossing), started between
@@ -1253,6 +1265,9 @@ RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<
                   " of the obstacle's domain); the curve continues towards a curvature contact, not analysed";
   m.compare_u = false;
   m.robot_period = 1;
+  m.unknown_names = {"v1", "X1", "Y1", "v2", "s"};
+  const double all_v = std::accumulate(od.period.begin(), od.period.end(), 0.0);
+  m.whole_domain = {all_v, (robot.box[2] - robot.box[0]).to_double(), (robot.box[3] - robot.box[1]).to_double(), all_v, 4};
   m.scale = scene_scale(obstacles, {robot.box[0].to_double(), robot.box[1].to_double(), robot.box[2].to_double(),
                                     robot.box[3].to_double()});
   // The 3-contact configuration: Newton on the 6 x 6 system (v1 X1 Y1 v2 v3 s) from between the

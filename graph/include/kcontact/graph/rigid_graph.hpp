@@ -119,7 +119,12 @@ struct RigidGraphStats {
   double seconds_build = 0, seconds_solve = 0, seconds_assemble = 0, seconds_free = 0;
   double certified_length = 0;       ///< summed solver edge lengths with certified topology
   double total_length = 0;
-  std::array<double, 5> examined_domain{};  ///< per unknown u1 v1 u2 v2 s: summed box widths / domain
+  /// The paper's Table 1 measure: (summed volumes of the examined piece-tuple boxes / the volume
+  /// of the whole domain)^(1/5), each unknown's whole domain being the robot's parameter domain
+  /// (or box side), all obstacles' parameter domains together, and both rotation charts. It is
+  /// the average examined fraction per unknown, so every entry holds the same value.
+  std::array<double, 5> examined_domain{};
+  std::array<std::string, 5> unknown_names{"u1", "v1", "u2", "v2", "s"};
 };
 
 struct RigidGraph {
