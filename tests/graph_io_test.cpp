@@ -32,9 +32,9 @@ kc::RigidGraph small_graph() {
   kc::RigidGraph g;
   g.status = "budget";
   g.vertices.push_back({0, GraphVertexKind::Penetration, sample(0.1 + 0.2, -0.5, 2.9, 1.5, 0.25, 4.5, 1.75), false,
-                        "located to the sampling step"});
-  g.vertices.push_back({1, GraphVertexKind::ObstacleEnd, sample(0.6, -0.45, -2.9, 1.25, 0.0, 4.25, 1.5), true, ""});
-  g.vertices.push_back({2, GraphVertexKind::Loop, sample(-0.3, -0.55, 0.1, 6.0, 1.0, 9.0, 1.2), true, ""});
+                        "located to the sampling step", ""});
+  g.vertices.push_back({1, GraphVertexKind::ObstacleEnd, sample(0.6, -0.45, -2.9, 1.25, 0.0, 4.25, 1.5), true, "", ""});
+  g.vertices.push_back({2, GraphVertexKind::Loop, sample(-0.3, -0.55, 0.1, 6.0, 1.0, 9.0, 1.2), true, "", ""});
   kc::GraphEdge open;
   open.id = 0;
   open.from = 0;

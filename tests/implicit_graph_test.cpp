@@ -10,11 +10,14 @@
 #include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/graph/rigid_graph.hpp"
 #include "kcontact/kernel/error.hpp"
+#include "test_curves.hpp"
 
 namespace kc {
 namespace {
 
-Rational q(long p, long d = 1) { return Rational(p) / Rational(d); }
+using test_curves::ellipse;
+using test_curves::q;
+using test_curves::segment;
 
 /// (X / a)^2 + (Y / b)^2 - 1 < 0 in the box [-a - 1/2, a + 1/2] x [-b - 1/2, b + 1/2].
 ImplicitRobotSlice implicit_ellipse(const Rational& a, const Rational& b) {
@@ -24,10 +27,6 @@ ImplicitRobotSlice implicit_ellipse(const Rational& a, const Rational& b) {
   return r;
 }
 
-NurbsCurve segment(const RPoint& p, const RPoint& r) {
-  const RPoint m = {(p[0] + r[0]) / Rational(2), (p[1] + r[1]) / Rational(2)};
-  return NurbsCurve(2, {q(0), q(0), q(0), q(1), q(1), q(1)}, {p, m, r}, {}, false);
-}
 
 /// y = lo (solid below, running right to left) and y = hi (solid above), x in [-L, L].
 std::vector<NurbsCurve> lines(const Rational& lo, const Rational& hi, const Rational& L) {

@@ -11,33 +11,16 @@
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "kcontact/graph/rigid_graph.hpp"
 #include "kcontact/kernel/error.hpp"
+#include "test_curves.hpp"
 
 namespace kc {
 namespace {
 
-Rational q(long p, long d = 1) { return Rational(p) / Rational(d); }
+using test_curves::ellipse;
+using test_curves::q;
+using test_curves::segment;
 
-/// The ellipse (x / a)^2 + (y / b)^2 = 1 as an exact rational quadratic NURBS, counter-clockwise:
-/// four arcs of the unit circle with half-angles alpha (cos 3/5) and beta (cos 4/5), alpha + beta
-/// = pi / 2, rational joints and weights, knot spans sin(half-angle) so that |C'| = 2 everywhere
-/// (C^1 at every knot and at the seam), scaled by (a, b).
-NurbsCurve ellipse(const Rational& a, const Rational& b) {
-  const std::vector<std::array<Rational, 2>> unit = {
-      {q(1), q(0)},   {q(1), q(4, 3)},  {q(-7, 25), q(24, 25)}, {q(-1), q(3, 4)}, {q(-1), q(0)},
-      {q(-1), q(-4, 3)}, {q(7, 25), q(-24, 25)}, {q(1), q(-3, 4)}, {q(1), q(0)}};
-  std::vector<RPoint> pts;
-  for (const auto& p : unit) pts.push_back({a * p[0], b * p[1]});
-  std::vector<Rational> w = {q(1), q(3, 5), q(1), q(4, 5), q(1), q(3, 5), q(1), q(4, 5), q(1)};
-  std::vector<Rational> k = {q(0), q(0), q(0), q(4, 5), q(4, 5), q(7, 5), q(7, 5), q(11, 5), q(11, 5),
-                             q(14, 5), q(14, 5), q(14, 5)};
-  return NurbsCurve(2, k, pts, w, true);
-}
 
-/// A straight segment from p to q as a degree-2 NURBS (solid on its left).
-NurbsCurve segment(const RPoint& p, const RPoint& r) {
-  const RPoint m = {(p[0] + r[0]) / Rational(2), (p[1] + r[1]) / Rational(2)};
-  return NurbsCurve(2, {q(0), q(0), q(0), q(1), q(1), q(1)}, {p, m, r}, {}, false);
-}
 
 /// Lines y = -d/2 (solid below, running right to left) and y = d/2 (solid above), x in [-L, L].
 std::vector<NurbsCurve> parallel_lines(const Rational& d, const Rational& L) {
@@ -281,6 +264,28 @@ TEST(RigidGraph, EverySampleTouchesTwiceAndIsFree) {
   }
   EXPECT_GT(ends, 0) << "the disc must cut some sliding motions";
   EXPECT_GT(three, 0) << "some free part must end at a proved 3-contact configuration";
+  // The certified placement checks: no edge sample in collision, most contact-only, and the
+  // 3-contact vertices whose placement is proved contact-only are certified.
+  int contact = 0, checks = 0, certified_three = 0;
+  for (const auto& e : g.edges) {
+    EXPECT_NE(e.free_status, "collision") << "edge " << e.id;
+    for (const auto& c : e.placement) {
+      ++checks;
+      EXPECT_NE(c.status, "collision") << "edge " << e.id << " sample " << c.sample << ": " << c.reason;
+      contact += c.status == "contact";
+    }
+  }
+  for (const auto& v : g.vertices) {
+    if (v.kind != GraphVertexKind::ThreeContact) continue;
+    EXPECT_NE(v.placement, "collision") << v.reason;
+    if (v.certified) {
+      EXPECT_EQ(v.placement, "contact");
+      ++certified_three;
+    }
+  }
+  EXPECT_GE(checks, static_cast<int>(2 * g.edges.size()));
+  EXPECT_GT(contact, checks / 2) << contact << " of " << checks << " checks contact-only";
+  EXPECT_GT(certified_three, 0);
   std::vector<Vec2> dense;
   const double lo = robot.domain_lo().to_double(), hi = robot.domain_hi().to_double();
   constexpr int kDense = 4000;

@@ -81,10 +81,18 @@ std::string slice_summary(const RigidGraph& g, double seconds, long rss_kb) {
     os << "  certified topology: no curve length\n";
   }
   os << "  seconds: " << fmt(seconds, 4) << " (build " << fmt(s.seconds_build, 3) << ", solve "
-     << fmt(s.seconds_solve, 3) << ", assemble " << fmt(s.seconds_assemble, 3) << ", free " << fmt(s.seconds_free, 3)
+     << fmt(s.seconds_solve, 3) << ", assemble " << fmt(s.seconds_assemble, 3) << ", free " << fmt(s.seconds_free, 3) << ", certify " << fmt(s.seconds_certify, 3)
      << "); boxes " << s.boxes;
   if (rss_kb >= 0) os << "; peak memory " << rss_kb << " kB";
   os << "\n";
+  if (s.placement_checks > 0) {
+    std::size_t contact = 0, certified3 = 0;
+    for (const auto& e : g.edges)
+      for (const auto& c : e.placement) contact += c.status == "contact" ? 1 : 0;
+    for (const auto& v : g.vertices) certified3 += v.kind == GraphVertexKind::ThreeContact && v.certified ? 1 : 0;
+    os << "  certified placement checks: " << s.placement_checks << " (edge samples contact-only: " << contact
+       << "; 3-contact vertices certified: " << certified3 << "; collisions proved: " << s.placement_collisions << ")\n";
+  }
   if (!g.notes.empty()) {
     os << "  notes: " << g.notes.size() << " (all in the graph file)\n";
     const std::size_t shown = std::min<std::size_t>(g.notes.size(), 5);

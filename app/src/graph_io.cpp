@@ -56,6 +56,7 @@ std::string graph_to_json(const RigidGraph& g, const std::string& scene, std::op
                         {"contacts", contacts_json(v.at)},
                         {"certified", v.certified},
                         {"reason", v.reason}});
+    if (!v.placement.empty()) vertices.back()["placement"] = v.placement;
   }
   out["vertices"] = std::move(vertices);
   ojson edges = ojson::array();
@@ -73,6 +74,11 @@ std::string graph_to_json(const RigidGraph& g, const std::string& scene, std::op
                      {"topology_certified", e.topology_certified},
                      {"free_status", e.free_status},
                      {"reason", e.reason}});
+    if (!e.placement.empty()) {
+      ojson checks = ojson::array();
+      for (const auto& c : e.placement) checks.push_back({{"sample", c.sample}, {"status", c.status}, {"reason", c.reason}});
+      edges.back()["placement"] = std::move(checks);
+    }
   }
   out["edges"] = std::move(edges);
   out["notes"] = g.notes;
@@ -91,6 +97,7 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
                     {"solve", s.seconds_solve},
                     {"assemble", s.seconds_assemble},
                     {"free", s.seconds_free},
+                    {"certify", s.seconds_certify},
                     {"total", seconds_total}};
   out["peak_memory_kb"] = peak_rss_kb >= 0 ? ojson(peak_rss_kb) : ojson(nullptr);
   out["boxes"] = s.boxes;
@@ -101,6 +108,8 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
                    {"degenerate", s.tuples_degenerate}};
   out["solver_edges"] = s.solver_edges;
   out["three_contacts_proved"] = s.three_contacts;
+  out["placement_checks"] = s.placement_checks;
+  out["placement_collisions"] = s.placement_collisions;
   out["vertices"] = g.vertices.size();
   std::map<std::string, std::size_t> by_kind;
   for (const GraphVertex& v : g.vertices) ++by_kind[to_string(v.kind)];

@@ -20,6 +20,7 @@
 
 #include "kcontact/bezier/rotation.hpp"
 #include "kcontact/contact/implicit_contact.hpp"
+#include "kcontact/contact/placement.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "kcontact/kernel/error.hpp"
 #include "kcontact/kernel/interval.hpp"
@@ -609,6 +610,7 @@ struct Model {
   std::function<bool(const GraphSample&, std::string*, FreeHit*)> free;
   std::function<std::optional<GraphSample>(const GraphSample&, const GraphSample&, const FreeHit&, std::string*)> refine_three;
   std::function<bool(const GraphSample&)> in_band;
+  std::function<PlacementResult(const GraphSample&)> certify;  ///< certified placement check (may be empty)
   std::string band_reason;
   bool compare_u = true;    ///< contacts carry robot parameters
   double robot_period = 1;  ///< of the robot parameter (compare_u)
@@ -621,6 +623,8 @@ void check_options(const RigidGraphOptions& options) {
   if (!(options.diagonal_margin > 0 && options.diagonal_margin < 0.5))
     throw DomainError("rigid graph: the diagonal margin must lie in (0, 1/2) (a fraction of the robot's domain)");
   if (!(options.theta_weight >= 0)) throw DomainError("rigid graph: the theta weight must be >= 0");
+  if (options.certified_checks_per_edge < 0 || options.certified_checks_per_edge > 1000)
+    throw DomainError("rigid graph: certified_checks_per_edge must lie in [0, 1000]");
   if (options.free_check_samples < 4 || options.free_check_samples > 4096)
     throw DomainError("rigid graph: free_check_samples must lie in [4, 4096]");
 }
@@ -1074,6 +1078,48 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
     for (auto& e : g.edges) e.from = remap[static_cast<std::size_t>(e.from)], e.to = remap[static_cast<std::size_t>(e.to)];
     g.vertices = std::move(kept);
   }
+  // The certified placement check (contact/placement.hpp) of the 3-contact and obstacle-end
+  // vertices and of a few samples of every edge.
+  if (m.certify && options.certified_checks_per_edge > 0) {
+    const auto tc = Clock::now();
+    for (auto& v : g.vertices) {
+      if (v.kind != GraphVertexKind::ThreeContact && v.kind != GraphVertexKind::ObstacleEnd) continue;
+      const PlacementResult r = m.certify(v.at);
+      ++st.placement_checks;
+      v.placement = to_string(r.status);
+      if (r.status == PlacementStatus::Contact && v.kind == GraphVertexKind::ThreeContact) {
+        v.certified = true;  // the root is proved unique and the placement contact-only
+        v.reason += "; placement certified: " + r.reason;
+      } else {
+        v.reason += "; placement check: " + std::string(to_string(r.status)) + ": " + r.reason;
+      }
+      if (r.status == PlacementStatus::Collision) ++st.placement_collisions;
+    }
+    for (auto& e : g.edges) {
+      const std::size_t n = e.samples.size();
+      std::vector<std::size_t> at;
+      const int k = options.certified_checks_per_edge;
+      for (int i = 0; i < k && n > 0; ++i) {
+        const std::size_t idx = k == 1 ? n / 2 : (n - 1) * static_cast<std::size_t>(i) / static_cast<std::size_t>(k - 1);
+        if (at.empty() || at.back() != idx) at.push_back(idx);
+      }
+      bool collision = false;
+      for (std::size_t idx : at) {
+        const PlacementResult r = m.certify(e.samples[idx]);
+        ++st.placement_checks;
+        e.placement.push_back({static_cast<int>(idx), to_string(r.status), r.reason});
+        if (r.status == PlacementStatus::Collision) collision = true;
+      }
+      if (collision) {
+        ++st.placement_collisions;
+        e.free_status = "collision";
+        g.notes.push_back("edge " + std::to_string(e.id) +
+                          ": the certified placement check proves a collision at a sample the sampled free test passed; "
+                          "do not use this edge");
+      }
+    }
+    st.seconds_certify = since(tc);
+  }
   if (degenerate > 0 && g.status == "complete") g.status = "degenerate";
   if (g.status == "complete") {
     for (const auto& v : g.vertices)
@@ -1135,6 +1181,11 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
                   " of the robot's domain); the curve continues towards a curvature contact, not analysed";
   m.compare_u = true;
   m.robot_period = robot_period;
+  m.certify = [&](const GraphSample& s) {
+    std::vector<PlacementContact> cs;
+    for (const auto& c : s.contacts) cs.push_back({c.u, c.obstacle, c.v});
+    return check_placement(robot, obstacles, exact_configuration(s.q[0], s.q[1], s.q[2]), cs);
+  };
   const double all_v = std::accumulate(od.period.begin(), od.period.end(), 0.0);
   m.whole_domain = {robot_period, all_v, robot_period, all_v, 4};
   m.scale = scene_scale(obstacles, robot.bounding_box());

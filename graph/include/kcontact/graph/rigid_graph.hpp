@@ -13,7 +13,11 @@
 //   The topology flag stays available as topology_certified;
 // - a 3-contact vertex (where a free part ends because a third piece crosses) is a root of the
 //   rigid 7 x 7 system proved unique in a tiny box; that it is the first penetration along the
-//   edge, and free, rests on the sampling (proofs/rigid_two_contact.md).
+//   edge rests on the sampling (proofs/rigid_two_contact.md);
+// - for parametric robots the certified placement check (contact/placement.hpp) runs at a few
+//   samples per edge and at the 3-contact and obstacle-end vertices: a 3-contact vertex whose
+//   placement is proved contact-only is certified; a proved collision at an edge sample marks
+//   the edge free_status "collision".
 #include <array>
 #include <cstddef>
 #include <functional>
@@ -65,6 +69,14 @@ struct GraphVertex {
   GraphSample at;
   bool certified = false;
   std::string reason;
+  std::string placement;  ///< certified placement check: "free", "contact", "collision", "unknown" or "" (not run)
+};
+
+/// One certified placement check (contact/placement.hpp) of an edge sample.
+struct PlacementCheck {
+  int sample = 0;
+  std::string status;  ///< "free", "contact", "collision", "unknown"
+  std::string reason;
 };
 
 struct GraphEdge {
@@ -75,7 +87,8 @@ struct GraphEdge {
   double length = 0;                 ///< polyline length in (x, y, theta_weight * theta)
   bool topology_certified = false;   ///< every solver arc of the edge is certified
   bool certified = false;            ///< topology certified and free status certified (never yet)
-  std::string free_status = "sampled";
+  std::string free_status = "sampled";  ///< or "collision": a certified check proved one at a sample
+  std::vector<PlacementCheck> placement;  ///< certified checks of some samples (parametric robots)
   std::string reason;                ///< why not certified
 };
 
@@ -103,6 +116,10 @@ struct RigidGraphOptions {
   /// Before the curve solver, try to prove a tuple empty by range exclusion alone within this
   /// many boxes (0: off).
   std::size_t quick_exclusion_boxes = 256;
+  /// Certified placement checks per edge (first, middle, last sample, ...; 0: none), and of every
+  /// 3-contact and obstacle-end vertex (parametric robots). A 3-contact vertex whose check says
+  /// "contact" is certified.
+  int certified_checks_per_edge = 3;
 };
 
 struct RigidGraphStats {
@@ -114,6 +131,9 @@ struct RigidGraphStats {
   std::size_t boxes = 0;
   std::size_t solver_edges = 0;
   std::size_t three_contacts = 0;    ///< free-part ends located as proved 3-contact roots
+  std::size_t placement_checks = 0;      ///< certified placement checks run
+  std::size_t placement_collisions = 0;  ///< edges / vertices where one proved a collision
+  double seconds_certify = 0;
   /// Wall time of the solve stage (all threads); build = constructing the systems, summed over
   /// the threads (it runs inside the solve stage).
   double seconds_build = 0, seconds_solve = 0, seconds_assemble = 0, seconds_free = 0;

@@ -1,0 +1,65 @@
+#pragma once
+// The certified penetration check of one rigid configuration of a parametric robot (the issue's
+// three-valued free / in collision / contact answer), in exact rational data with interval
+// solves. The configuration is exact: a rational rotation (cos, sin with cos^2 + sin^2 = 1, from
+// a rational s = tan(phi / 2)) and a rational translation, so the moved robot is again an exact
+// rational NURBS.
+//
+// The check, per robot piece and obstacle piece:
+// - intersections: the 2 x 2 system R S(u) + t - D(v) = 0 (times the weights) solved by the
+//   zero-dimensional solver on the pieces' box minus the neighbourhoods of the claimed contacts
+//   (|u - u_c| <= delta and |v - v_c| <= delta, delta a fraction of the pieces' domains). A root
+//   proved unique is a transversal crossing: the curves cross, so the interiors overlap
+//   (Collision). An unresolved root box (a tangency elsewhere, a root on a neighbourhood's edge)
+//   leaves the answer Unknown;
+// - at each claimed contact, the local curvature condition kappa_robot(u) + kappa_obstacle(v) > 0
+//   proved over the whole neighbourhood (interval ranges of cross(A, A') W^2 / |A|^3 with A the
+//   quotient-rule tangent numerator): the curves separate to second order around the touching
+//   point. Certainly < 0 over the neighbourhood: the robot penetrates there (Collision);
+// - containment, when no crossing exists: a robot point away from the contacts tested against
+//   every closed obstacle (inside a blob, or outside a wall's region: Collision), and a point of
+//   every blob against the robot (the blob inside the robot: Collision), by the parity of the
+//   proved crossings of an axis or diagonal ray with the other curve.
+// Free: no contact claimed and nothing found; Contact: the curves meet only inside the claimed
+// neighbourhoods, where they are proved locally separated (to the configuration's accuracy:
+// a sample a distance e off the exact contact may cross twice within sqrt(e / kappa) of it).
+#include <string>
+#include <vector>
+
+#include "kcontact/bezier/nurbs_curve.hpp"
+#include "kcontact/contact/rigid_two_contact.hpp"
+
+namespace kc {
+
+enum class PlacementStatus { Free, Contact, Collision, Unknown };
+const char* to_string(PlacementStatus s);  ///< "free", "contact", "collision", "unknown"
+
+struct PlacementContact {
+  double u = 0;      ///< robot parameter
+  int obstacle = 0;  ///< obstacle index
+  double v = 0;      ///< obstacle parameter
+};
+
+struct PlacementOptions {
+  /// Half-width of a contact's neighbourhood, as a fraction of each curve's parameter domain.
+  double neighbourhood = 1e-4;
+  std::size_t max_boxes_per_pair = 2000;  ///< zero-dimensional budget per piece pair
+};
+
+struct PlacementResult {
+  PlacementStatus status = PlacementStatus::Unknown;
+  std::string reason;
+};
+
+/// The configuration (x, y, theta) made exact: s = tan(phi / 2) rounded to a rational in its
+/// chart, then cos and sin exactly from s; x and y as the doubles' exact values.
+RigidConfigurationExact exact_configuration(double x, double y, double theta);
+
+/// Classifies the robot (closed, counter-clockwise) at q among the obstacles (open or closed;
+/// a closed obstacle with positive area is a solid blob, negative area a wall around the free
+/// region). Throws DomainError on bad curves or a contact index out of range.
+PlacementResult check_placement(const NurbsCurve& robot, const std::vector<NurbsCurve>& obstacles,
+                                const RigidConfigurationExact& q, const std::vector<PlacementContact>& contacts,
+                                const PlacementOptions& options = {});
+
+}  // namespace kc

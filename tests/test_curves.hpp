@@ -1,0 +1,36 @@
+#pragma once
+// Exact test curves shared by the tests: ellipses as rational quadratic NURBS and segments.
+#include <array>
+#include <vector>
+
+#include "kcontact/bezier/nurbs_curve.hpp"
+
+namespace kc::test_curves {
+
+inline Rational q(long p, long d = 1) { return Rational(p) / Rational(d); }
+
+/// The ellipse (x - cx)^2 / a^2 + (y - cy)^2 / b^2 = 1 as an exact rational quadratic NURBS:
+/// four arcs of the unit circle with half-angles alpha (cos 3/5) and beta (cos 4/5),
+/// alpha + beta = pi / 2, rational joints and weights, knot spans sin(half-angle) so that
+/// |C'| = 2 everywhere on the unit circle (C^1 at every knot and at the seam), scaled by (a, b).
+/// Counter-clockwise, or clockwise when mirrored (ccw = false).
+inline NurbsCurve ellipse(const Rational& a, const Rational& b, const Rational& cx = Rational(0),
+                          const Rational& cy = Rational(0), bool ccw = true) {
+  const std::vector<std::array<Rational, 2>> unit = {
+      {q(1), q(0)},   {q(1), q(4, 3)},  {q(-7, 25), q(24, 25)}, {q(-1), q(3, 4)}, {q(-1), q(0)},
+      {q(-1), q(-4, 3)}, {q(7, 25), q(-24, 25)}, {q(1), q(-3, 4)}, {q(1), q(0)}};
+  std::vector<RPoint> pts;
+  for (const auto& p : unit) pts.push_back({cx + a * p[0], cy + (ccw ? b : -b) * p[1]});
+  std::vector<Rational> w = {q(1), q(3, 5), q(1), q(4, 5), q(1), q(3, 5), q(1), q(4, 5), q(1)};
+  std::vector<Rational> k = {q(0), q(0), q(0), q(4, 5), q(4, 5), q(7, 5), q(7, 5), q(11, 5), q(11, 5),
+                             q(14, 5), q(14, 5), q(14, 5)};
+  return NurbsCurve(2, k, pts, w, true);
+}
+
+/// A straight segment from p to r as a degree-2 NURBS (solid on its left).
+inline NurbsCurve segment(const RPoint& p, const RPoint& r) {
+  const RPoint m = {(p[0] + r[0]) / Rational(2), (p[1] + r[1]) / Rational(2)};
+  return NurbsCurve(2, {q(0), q(0), q(0), q(1), q(1), q(1)}, {p, m, r}, {}, false);
+}
+
+}  // namespace kc::test_curves
