@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "kcontact/bezier/rotation.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "kcontact/graph/rigid_graph.hpp"
 #include "kcontact/kernel/error.hpp"
@@ -122,6 +123,37 @@ TEST(RigidTwoContact, PruningKeepsTheTuplesThatHaveSolutions) {
   bool cross_lines = false;
   for (const auto& t : tuples) cross_lines = cross_lines || t.obstacle_1.curve != t.obstacle_2.curve;
   EXPECT_TRUE(cross_lines);
+}
+
+TEST(RigidTwoContact, RotationRangesContainEveryAntiParallelTangency) {
+  // For robot points u on each piece, the rotation theta that makes the robot tangent
+  // anti-parallel to the lower line's direction (-1, 0) is a tangency with dot < 0: its s (in
+  // its chart) must lie in that contact's certified rotation ranges. Ranges must also prune: some
+  // (piece, chart) ranges cover less than the whole s-domain.
+  const NurbsCurve robot = ellipse(q(2), q(1));
+  const RigidTwoContactBuilder b(robot, parallel_lines(q(3), q(10)));
+  double covered_min = 2;
+  for (int i = 0; i < b.robot_piece_count(); ++i)
+    for (int chart = 0; chart < 2; ++chart) {
+      const auto r = b.rotation_ranges(i, {0, 0}, chart);
+      double covered = 0;
+      for (const auto& x : r) covered += (x[1] - x[0]).to_double();
+      covered_min = std::min(covered_min, covered);
+      const auto& p = b.robot_piece(i);
+      for (int k = 1; k < 16; ++k) {
+        const double u = p.u0.to_double() + (p.u1 - p.u0).to_double() * k / 16;
+        const Vec2 t = robot.derivatives(u, 1)[1];
+        // R(theta) t points along +x: theta = -atan2(t_y, t_x).
+        const ChartPoint cp = theta_to_chart(-std::atan2(t[1], t[0]));
+        if (cp.chart != chart) continue;
+        bool in = false;
+        for (const auto& x : r) in = in || (x[0].to_double() <= cp.s + 1e-12 && cp.s <= x[1].to_double() + 1e-12);
+        EXPECT_TRUE(in) << "piece " << i << " chart " << chart << " u = " << u << " s = " << cp.s;
+      }
+    }
+  EXPECT_LT(covered_min, 1.0);
+  EXPECT_TRUE(RigidTwoContactBuilder::ranges_meet({{q(0), q(1)}}, {{q(1), q(2)}}));
+  EXPECT_FALSE(RigidTwoContactBuilder::ranges_meet({{q(0), q(1, 2)}, {q(3, 4), q(1)}}, {{q(-1), q(-1, 2)}, {q(5, 8), q(11, 16)}}));
 }
 
 /// Every contact of the sample touches: the robot point placed by q equals the obstacle point.

@@ -98,6 +98,7 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
                     {"assemble", s.seconds_assemble},
                     {"free", s.seconds_free},
                     {"certify", s.seconds_certify},
+                    {"prune", s.seconds_prune},
                     {"total", seconds_total}};
   out["peak_memory_kb"] = peak_rss_kb >= 0 ? ojson(peak_rss_kb) : ojson(nullptr);
   out["boxes"] = s.boxes;
@@ -105,6 +106,7 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
                    {"pruned", s.tuples_pruned},
                    {"solved", s.tuples_solved},
                    {"proved_empty", s.tuples_proved_empty},
+                   {"pruned_certified", s.tuples_pruned_certified},
                    {"degenerate", s.tuples_degenerate}};
   out["solver_edges"] = s.solver_edges;
   out["three_contacts_proved"] = s.three_contacts;

@@ -12,6 +12,7 @@
 #include "kcontact/bezier/bernstein_poly.hpp"
 #include "kcontact/bezier/rotation.hpp"
 #include "kcontact/kernel/error.hpp"
+#include "kcontact/kernel/interval.hpp"
 #include "piece_polys.hpp"
 
 namespace kc {
@@ -322,6 +323,85 @@ PolySystem<Rational> RigidTwoContactBuilder::build(const TwoContactTuple& t) con
   }
   check_system(sys);
   return sys;
+}
+
+std::vector<std::array<Rational, 2>> RigidTwoContactBuilder::rotation_ranges(int rpiece, const ObstaclePieceRef& obstacle,
+                                                                             int chart, const Rational& cell,
+                                                                             std::size_t max_boxes) const {
+  if (chart != 0 && chart != 1) throw DomainError("rigid contact: the chart must be 0 or 1");
+  if (!(cell > Rational(0))) throw DomainError("rigid contact: the rotation cell must be > 0");
+  const RationalBezierPiece& rp = robot_piece(rpiece);
+  const RationalBezierPiece& op = obstacle_piece(obstacle);
+  const PiecePolys si = piece_polys(rp, 0), di = piece_polys(op, 1);
+  const auto rot = rotation_polys<Rational>(chart, 2);
+  const RPoly tx = rot[0] * si.dx - rot[1] * si.dy, ty = rot[1] * si.dx + rot[0] * si.dy;
+  using IPoly = BernsteinPoly<Interval>;
+  struct Box {
+    std::array<std::pair<Rational, Rational>, 3> b;
+    IPoly f, dot;
+  };
+  std::vector<Box> stack;
+  stack.push_back({{{{rp.u0, rp.u1}, {op.u0, op.u1}, {Rational(-1), Rational(1)}}},
+                   (tx * di.dy - ty * di.dx).cast<Interval>(),
+                   (tx * di.dx + ty * di.dy).cast<Interval>()});
+  const double w[3] = {(rp.u1 - rp.u0).to_double(), (op.u1 - op.u0).to_double(), 2.0};
+  std::vector<std::array<Rational, 2>> feasible;
+  std::size_t count = 0;
+  while (!stack.empty()) {
+    Box bx = std::move(stack.back());
+    stack.pop_back();
+    const Sign3 fs = bx.f.sign();
+    if (fs == Sign3::Positive || fs == Sign3::Negative) continue;  // no tangency
+    const auto dr = bx.dot.range();
+    if (lower_of(dr.lo) >= 0) continue;  // dot >= 0 everywhere: parallel tangents only
+    const auto& sb = bx.b[2];
+    if (++count > max_boxes || !(sb.second - sb.first > Rational(2) * cell)) {
+      feasible.push_back({sb.first, sb.second});
+      continue;
+    }
+    // Split s while it is the widest relative side, else the widest of u, v.
+    int var = 2;
+    double best = (sb.second - sb.first).to_double() / w[2];
+    for (int j = 0; j < 2; ++j) {
+      const double r = (bx.b[static_cast<std::size_t>(j)].second - bx.b[static_cast<std::size_t>(j)].first).to_double() / w[j];
+      if (r > 2 * best) best = r, var = j;
+    }
+    const auto& bv = bx.b[static_cast<std::size_t>(var)];
+    const Rational mid = (bv.first + bv.second) / Rational(2);
+    Box lo = bx, hi = std::move(bx);
+    lo.b[static_cast<std::size_t>(var)].second = mid;
+    hi.b[static_cast<std::size_t>(var)].first = mid;
+    for (auto [l, h] : {std::pair<IPoly*, IPoly*>{&lo.f, &hi.f}, std::pair<IPoly*, IPoly*>{&lo.dot, &hi.dot}}) {
+      if (!l->depends_on(var)) continue;
+      auto parts = l->subdivide(var, mid);
+      *l = std::move(parts.first);
+      *h = std::move(parts.second);
+    }
+    stack.push_back(std::move(hi));
+    stack.push_back(std::move(lo));
+  }
+  // Merge into sorted disjoint intervals.
+  std::sort(feasible.begin(), feasible.end(), [](const auto& a, const auto& b) { return a[0] < b[0]; });
+  std::vector<std::array<Rational, 2>> out;
+  for (const auto& r : feasible) {
+    if (!out.empty() && !(r[0] > out.back()[1])) {
+      if (r[1] > out.back()[1]) out.back()[1] = r[1];
+    } else {
+      out.push_back(r);
+    }
+  }
+  return out;
+}
+
+bool RigidTwoContactBuilder::ranges_meet(const std::vector<std::array<Rational, 2>>& a,
+                                         const std::vector<std::array<Rational, 2>>& b) {
+  std::size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (!(a[i][0] > b[j][1]) && !(b[j][0] > a[i][1])) return true;
+    if (a[i][1] < b[j][1]) ++i;
+    else ++j;
+  }
+  return false;
 }
 
 PolySystem<Rational> RigidTwoContactBuilder::build_rigid(const std::vector<RigidContactRef>& contacts, int chart) const {

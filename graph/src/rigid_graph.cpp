@@ -50,6 +50,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+/// s-resolution of the certified rotation pruning (rotation_ranges' cell).
+const Rational kRotationCell(1, 32);
+
 double wrap_angle(double a) {
   a = std::fmod(a, 2 * std::numbers::pi);
   if (a > std::numbers::pi) a -= 2 * std::numbers::pi;
@@ -1144,6 +1147,80 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     for (auto& s : builder.diagonal_cover(t, cell)) tuples.push_back(std::move(s));
   st.tuples_total = ps.total;
   st.tuples_pruned = ps.pruned_distance + ps.pruned_angle;
+  std::vector<std::array<Rational, 2>> s_domain;  // per kept tuple
+  // Certified rotation pruning: a tuple whose two contacts cannot both be anti-parallel
+  // tangencies at a common s (interval range tests per contact, cached per piece pair and chart).
+  {
+    const auto tr = Clock::now();
+    // The (robot piece, obstacle piece, chart) keys first, then their ranges on all threads.
+    std::map<std::array<int, 4>, std::size_t> index;
+    std::vector<std::array<int, 4>> keys;
+    for (const auto& t : tuples)
+      for (const auto& k : {std::array<int, 4>{t.robot_piece_1, t.obstacle_1.curve, t.obstacle_1.piece, t.chart},
+                            std::array<int, 4>{t.robot_piece_2, t.obstacle_2.curve, t.obstacle_2.piece, t.chart}})
+        if (index.emplace(k, keys.size()).second) keys.push_back(k);
+    std::vector<std::vector<std::array<Rational, 2>>> range_of(keys.size());
+    std::vector<char> range_done(keys.size(), 0);
+    {
+      std::atomic<std::size_t> next_key{0};
+      std::exception_ptr failed;
+      std::mutex failed_mutex;
+      auto work = [&]() {
+        try {
+          for (std::size_t i = next_key++; i < keys.size(); i = next_key++) {
+            if (options.time_limit_seconds > 0 && since(t_start) > options.time_limit_seconds) return;
+            const auto& k = keys[i];
+            range_of[i] = builder.rotation_ranges(k[0], {k[1], k[2]}, k[3], kRotationCell);
+            range_done[i] = 1;
+          }
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(failed_mutex);
+          if (!failed) failed = std::current_exception();
+        }
+      };
+      const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+      const unsigned nt = std::max(1u, options.threads > 0 ? options.threads : hw);
+      std::vector<std::jthread> pool;
+      for (unsigned k = 1; k < nt; ++k) pool.emplace_back(work);
+      work();
+      pool.clear();
+      if (failed) std::rethrow_exception(failed);
+    }
+    auto meet = [&](const TwoContactTuple& t) {
+      const std::size_t a = index.at({t.robot_piece_1, t.obstacle_1.curve, t.obstacle_1.piece, t.chart});
+      const std::size_t b = index.at({t.robot_piece_2, t.obstacle_2.curve, t.obstacle_2.piece, t.chart});
+      // A range not computed (time limit): no pruning.
+      return !range_done[a] || !range_done[b] || RigidTwoContactBuilder::ranges_meet(range_of[a], range_of[b]);
+    };
+    // The hull of the two contacts' common ranges, widened by a cell: the tuple's s-domain (every
+    // solution has s in it; a curve touching a narrowed face would show as an unresolved end).
+    auto common_hull = [&](const TwoContactTuple& t) -> std::array<Rational, 2> {
+      const std::size_t a = index.at({t.robot_piece_1, t.obstacle_1.curve, t.obstacle_1.piece, t.chart});
+      const std::size_t b = index.at({t.robot_piece_2, t.obstacle_2.curve, t.obstacle_2.piece, t.chart});
+      if (!range_done[a] || !range_done[b]) return {Rational(-1), Rational(1)};
+      std::optional<std::array<Rational, 2>> h;
+      for (const auto& x : range_of[a])
+        for (const auto& y : range_of[b]) {
+          const Rational lo = std::max(x[0], y[0]), hi = std::min(x[1], y[1]);
+          if (lo > hi) continue;
+          if (!h) h = std::array<Rational, 2>{lo, hi};
+          else h = std::array<Rational, 2>{std::min((*h)[0], lo), std::max((*h)[1], hi)};
+        }
+      if (!h) return {Rational(-1), Rational(1)};
+      return {std::max(Rational(-1), (*h)[0] - kRotationCell), std::min(Rational(1), (*h)[1] + kRotationCell)};
+    };
+    std::vector<TwoContactTuple> kept;
+    for (auto& t : tuples) {
+      if (meet(t)) {
+        s_domain.push_back(common_hull(t));
+        kept.push_back(std::move(t));
+      } else {
+        ++st.tuples_pruned_certified;
+      }
+    }
+    tuples = std::move(kept);
+    st.seconds_prune = since(tr);
+  }
   if (st.tuples_pruned > 0)
     g.notes.push_back(std::to_string(st.tuples_pruned) + " of " + std::to_string(st.tuples_total) +
                       " piece tuples were discarded by the pruning tests (chord lengths, rotation windows), which are "
@@ -1159,8 +1236,25 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
 
   Model m;
   m.tuples = tuples.size();
-  m.build = [&](std::size_t i) { return builder.build(tuples[i]); };
-  m.name = [&](std::size_t i) { return to_string(tuples[i]); };
+  m.build = [&](std::size_t i) {
+    PolySystem<Rational> sys = builder.build(tuples[i]);
+    const auto& sd = s_domain[i];
+    if (sd[0] > sys.box[kS].first || sd[1] < sys.box[kS].second) {
+      sys.box[kS] = {sd[0], sd[1]};
+      for (auto& e : sys.equations)
+        if (e.depends_on(kS)) e = e.restrict_to(kS, sd[0], sd[1]);
+      for (auto& c : sys.conditions)
+        if (c.poly.depends_on(kS)) c.poly = c.poly.restrict_to(kS, sd[0], sd[1]);
+      sys.exact_equations.reset();
+    }
+    return sys;
+  };
+  m.name = [&](std::size_t i) {
+    const auto& sd = s_domain[i];
+    return to_string(tuples[i]) + (sd[0] > Rational(-1) || sd[1] < Rational(1)
+                                       ? " s in [" + format_rational(sd[0]) + ", " + format_rational(sd[1]) + "]"
+                                       : std::string());
+  };
   m.sample = [&](std::size_t i, const std::vector<double>& x) {
     const TwoContactTuple& t = tuples[i];
     GraphSample s;

@@ -119,6 +119,19 @@ class RigidTwoContactBuilder {
   };
   std::vector<TwoContactTuple> candidate_tuples(PruneStats* stats = nullptr) const;
 
+  /// Certified rotation ranges of one contact: sorted disjoint intervals [lo, hi] of s in
+  /// [-1, 1] (chart `chart`) outside of which robot piece `rpiece` and the obstacle piece
+  /// cannot touch with anti-parallel tangents (no (u, v) with F = 0 and dot < 0): the s-extents
+  /// of the boxes of (u, v, s) that interval range tests (Bernstein, outward rounded) cannot
+  /// exclude, split until their s-width is at most 2 * cell (or max_boxes is used up, when the
+  /// remaining boxes count as feasible). Empty: the contact is impossible in that chart. A 2-contact
+  /// tuple whose two contacts' ranges do not meet has no solution.
+  std::vector<std::array<Rational, 2>> rotation_ranges(int rpiece, const ObstaclePieceRef& obstacle, int chart,
+                                                       const Rational& cell = Rational(1, 64),
+                                                       std::size_t max_boxes = 4000) const;
+  /// True when two sets of rotation_ranges share a point.
+  static bool ranges_meet(const std::vector<std::array<Rational, 2>>& a, const std::vector<std::array<Rational, 2>>& b);
+
   /// Period of the closed robot curve's parameter (domain_hi - domain_lo).
   Rational robot_period() const { return robot_.domain_hi() - robot_.domain_lo(); }
 

@@ -125,6 +125,10 @@ struct RigidGraphOptions {
 struct RigidGraphStats {
   std::size_t tuples_total = 0;      ///< piece tuples x charts enumerated
   std::size_t tuples_pruned = 0;     ///< discarded before solving (bounding discs, tangent cones)
+  /// Tuples (after the diagonal cover) proved empty by the certified rotation ranges of their
+  /// two contacts (RigidTwoContactBuilder::rotation_ranges), before any system is built.
+  std::size_t tuples_pruned_certified = 0;
+  double seconds_prune = 0;
   std::size_t tuples_solved = 0;        ///< tuples examined (including those proved empty)
   std::size_t tuples_proved_empty = 0;  ///< by range exclusion alone, before the curve solver
   std::size_t tuples_degenerate = 0;
