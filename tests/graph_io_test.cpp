@@ -56,6 +56,7 @@ kc::RigidGraph small_graph() {
   g.notes = {"diagonal strip of robot piece 0 not analysed"};
   g.stats.tuples_total = 40;
   g.stats.tuples_pruned = 30;
+  g.stats.tuples_pruned_certified = 3;
   g.stats.tuples_solved = 10;
   g.stats.tuples_degenerate = 1;
   g.stats.boxes = 1234;
@@ -180,7 +181,7 @@ TEST(GraphIo, StatsJson) {
   EXPECT_EQ(j["seconds"]["total"], 0.75);
   EXPECT_EQ(j["peak_memory_kb"], 4096);
   EXPECT_EQ(j["boxes"], 1234);
-  EXPECT_EQ(j["tuples"], json({{"total", 40}, {"pruned", 30}, {"solved", 10}, {"proved_empty", 0}, {"degenerate", 1}}));
+  EXPECT_EQ(j["tuples"], json({{"total", 40}, {"pruned", 30}, {"solved", 10}, {"proved_empty", 0}, {"pruned_certified", 3}, {"degenerate", 1}}));
   EXPECT_EQ(j["vertices"], 3);
   EXPECT_EQ(j["vertices_by_kind"], json({{"loop", 1}, {"obstacle-end", 1}, {"penetration", 1}}));
   EXPECT_EQ(j["edges"], 2);

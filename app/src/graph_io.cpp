@@ -112,6 +112,7 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
   out["three_contacts_proved"] = s.three_contacts;
   out["placement_checks"] = s.placement_checks;
   out["placement_collisions"] = s.placement_collisions;
+  out["edges_trimmed"] = s.edges_trimmed;
   out["vertices"] = g.vertices.size();
   std::map<std::string, std::size_t> by_kind;
   for (const GraphVertex& v : g.vertices) ++by_kind[to_string(v.kind)];

@@ -126,6 +126,13 @@ std::optional<int> ray_parity(const std::vector<RationalBezierPiece>& pieces, co
   return std::nullopt;
 }
 
+PlacementResult made(PlacementStatus status, std::string reason) {
+  PlacementResult r;
+  r.status = status;
+  r.reason = std::move(reason);
+  return r;
+}
+
 double cyclic_distance(double a, double b, double period, bool periodic) {
   double d = std::abs(a - b);
   if (periodic) d = std::min(d, std::abs(period - d));
@@ -222,6 +229,10 @@ PlacementResult check_placement(const NurbsCurve& robot, const std::vector<Nurbs
             if (rb.status == RootStatus::CertifiedUnique) {
               PlacementResult res;
               res.status = PlacementStatus::Collision;
+              res.crossing = true;
+              res.u = rb.value[0];
+              res.v = rb.value[1];
+              res.obstacle = static_cast<int>(k);
               res.reason = "the robot crosses obstacle " + std::to_string(k) + " at u = " + std::to_string(rb.value[0]) +
                            ", v = " + std::to_string(rb.value[1]) + " (transversal intersection proved unique)";
               return res;
@@ -260,14 +271,14 @@ PlacementResult check_placement(const NurbsCurve& robot, const std::vector<Nurbs
     const Interval ko = range_on(o, o.bezier_pieces(), c.v, dv);
     const Interval sum = kr + ko;
     if (sum.upper() < 0) {
-      return {PlacementStatus::Collision, "the curvature condition fails around the contact with obstacle " +
-                                              std::to_string(c.obstacle) + ": the robot penetrates there"};
+      return made(PlacementStatus::Collision, "the curvature condition fails around the contact with obstacle " +
+                                              std::to_string(c.obstacle) + ": the robot penetrates there");
     }
     if (!(sum.lower() > 0))
       note_unknown("the curvature condition kappa_robot + kappa_obstacle > 0 could not be proved around the contact with "
                    "obstacle " + std::to_string(c.obstacle));
   }
-  if (unknown) return {PlacementStatus::Unknown, unknown_why};
+  if (unknown) return made(PlacementStatus::Unknown, unknown_why);
 
   // 3. Containment: no crossing anywhere, so each curve lies wholly on one side of each other.
   std::vector<double> avoid_u;
@@ -284,22 +295,22 @@ PlacementResult check_placement(const NurbsCurve& robot, const std::vector<Nurbs
     // A point of the obstacle inside the robot: the robot swallows (part of) it.
     const auto opt = o.evaluate_as<Rational>(far_parameter(o, avoid_v));
     const auto in_robot = ray_parity(robot_moved, {opt[0], opt[1]});
-    if (!in_robot) return {PlacementStatus::Unknown, "no ray decided whether obstacle " + std::to_string(k) + " lies inside the robot"};
-    if (*in_robot == 1) return {PlacementStatus::Collision, "obstacle " + std::to_string(k) + " lies inside the robot"};
+    if (!in_robot) return made(PlacementStatus::Unknown, "no ray decided whether obstacle " + std::to_string(k) + " lies inside the robot");
+    if (*in_robot == 1) return made(PlacementStatus::Collision, "obstacle " + std::to_string(k) + " lies inside the robot");
     if (!o.closed()) continue;
     const double area = o.signed_area();
     const auto in_obstacle = ray_parity(o.bezier_pieces(), rpt);
     if (!in_obstacle)
-      return {PlacementStatus::Unknown, "no ray decided whether the robot lies inside obstacle " + std::to_string(k)};
+      return made(PlacementStatus::Unknown, "no ray decided whether the robot lies inside obstacle " + std::to_string(k));
     if (area > 0 && *in_obstacle == 1)
-      return {PlacementStatus::Collision, "the robot lies inside the solid of obstacle " + std::to_string(k)};
+      return made(PlacementStatus::Collision, "the robot lies inside the solid of obstacle " + std::to_string(k));
     if (area < 0 && *in_obstacle == 0)
-      return {PlacementStatus::Collision, "the robot lies outside the free region of wall obstacle " + std::to_string(k)};
+      return made(PlacementStatus::Collision, "the robot lies outside the free region of wall obstacle " + std::to_string(k));
   }
-  if (contacts.empty()) return {PlacementStatus::Free, "no intersection with any obstacle (proved), no containment"};
-  return {PlacementStatus::Contact,
+  if (contacts.empty()) return made(PlacementStatus::Free, "no intersection with any obstacle (proved), no containment");
+  return made(PlacementStatus::Contact,
           "the curves meet only within the contacts' neighbourhoods (half-width " + std::to_string(options.neighbourhood) +
-              " of each domain), where the curvature condition is proved; no other intersection, no containment"};
+              " of each domain), where the curvature condition is proved; no other intersection, no containment");
 }
 
 }  // namespace kc

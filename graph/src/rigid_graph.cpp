@@ -1046,6 +1046,114 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
     }
   }
   st.seconds_free = since(tf);
+  // The certified placement check (contact/placement.hpp) at a few samples of every edge. Where
+  // it proves a collision at an end sample that the sampled test passed, the edge is cut at the
+  // last sample proved contact-only (bisection over the samples), ending at a 3-contact vertex
+  // when one is proved there (the crossing found starts Newton), else at a penetration vertex.
+  const bool certify = m.certify && options.certified_checks_per_edge > 0;
+  const auto tc = Clock::now();
+  if (certify) {
+    const std::size_t edge_count = g.edges.size();
+    for (std::size_t ei = 0; ei < edge_count; ++ei) {
+      GraphEdge& e = g.edges[ei];
+      const std::size_t n = e.samples.size();
+      std::vector<std::size_t> at;
+      const int k = options.certified_checks_per_edge;
+      for (int i = 0; i < k && n > 0; ++i) {
+        const std::size_t idx = k == 1 ? n / 2 : (n - 1) * static_cast<std::size_t>(i) / static_cast<std::size_t>(k - 1);
+        if (at.empty() || at.back() != idx) at.push_back(idx);
+      }
+      std::vector<PlacementResult> res;
+      for (std::size_t idx : at) {
+        res.push_back(m.certify(e.samples[idx]));
+        ++st.placement_checks;
+      }
+      // Cut an end in collision back to the nearest contact-only check, when the edge is open.
+      auto cut_end = [&](bool at_end) {
+        const std::size_t bad_check = at_end ? at.size() - 1 : 0;
+        if (res[bad_check].status != PlacementStatus::Collision || e.closed || at.size() < 2) return;
+        std::size_t good_check = bad_check;
+        for (std::size_t j = 0; j < at.size(); ++j)
+          if (res[j].status == PlacementStatus::Contact &&
+              (good_check == bad_check || (at_end ? j > good_check : j < good_check)))
+            good_check = j;
+        if (good_check == bad_check) return;
+        std::size_t lo = at[good_check], hi = at[bad_check];
+        PlacementResult bad = res[bad_check];
+        bool unknown_between = false;
+        while ((lo > hi ? lo - hi : hi - lo) > 1) {
+          const std::size_t mid = (lo + hi) / 2;
+          const PlacementResult r = m.certify(e.samples[mid]);
+          ++st.placement_checks;
+          if (r.status == PlacementStatus::Collision) {
+            hi = mid;
+            bad = r;
+          } else if (r.status == PlacementStatus::Contact) {
+            lo = mid;
+          } else {
+            hi = mid;  // unknown: cut before it, conservatively
+            unknown_between = true;
+            bad = r;
+          }
+        }
+        GraphVertex v;
+        v.id = static_cast<int>(g.vertices.size());
+        std::string how;
+        std::optional<GraphSample> three;
+        if (bad.crossing && !unknown_between)
+          three = m.refine_three(e.samples[lo], e.samples[hi], FreeHit{true, bad.u, bad.v, bad.obstacle}, &how);
+        std::vector<GraphSample> kept = at_end ? std::vector<GraphSample>(e.samples.begin(), e.samples.begin() + static_cast<std::ptrdiff_t>(lo) + 1)
+                                               : std::vector<GraphSample>(e.samples.begin() + static_cast<std::ptrdiff_t>(lo), e.samples.end());
+        if (three) {
+          v.kind = GraphVertexKind::ThreeContact;
+          v.at = *three;
+          v.reason = how + "; found where the certified placement check proves the edge's sample beyond it in collision";
+          GraphSample on_curve = *three;
+          on_curve.contacts.resize(2);
+          if (on_curve.robot_points.size() > 2) on_curve.robot_points.resize(2);
+          if (at_end) kept.push_back(on_curve);
+          else kept.insert(kept.begin(), on_curve);
+          ++st.three_contacts;
+        } else {
+          v.kind = GraphVertexKind::Penetration;
+          v.at = e.samples[lo];
+          v.reason = std::string("the free part ends here (to the sampling step): the next sample is ") +
+                     (unknown_between ? "not proved free (" : "proved in collision (") + bad.reason + ")" +
+                     (how.empty() ? "" : "; no 3-contact root proved: " + how);
+        }
+        g.vertices.push_back(v);
+        (at_end ? e.to : e.from) = v.id;
+        e.samples = std::move(kept);
+        // The checks now refer to the kept samples: shift or drop.
+        std::vector<std::size_t> at2;
+        std::vector<PlacementResult> res2;
+        for (std::size_t j = 0; j < at.size(); ++j) {
+          if (at_end ? at[j] > lo : at[j] < lo) continue;
+          at2.push_back(at_end ? at[j] : at[j] - lo + (three ? 1 : 0));
+          res2.push_back(res[j]);
+        }
+        at = std::move(at2);
+        res = std::move(res2);
+        ++st.edges_trimmed;
+      };
+      cut_end(true);
+      cut_end(false);
+      e.length = 0;
+      for (std::size_t j = 1; j < e.samples.size(); ++j) e.length += distance(e.samples[j - 1], e.samples[j], options.theta_weight);
+      bool collision = false;
+      for (std::size_t j = 0; j < at.size(); ++j) {
+        e.placement.push_back({static_cast<int>(at[j]), to_string(res[j].status), res[j].reason});
+        collision = collision || res[j].status == PlacementStatus::Collision;
+      }
+      if (collision) {
+        ++st.placement_collisions;
+        e.free_status = "collision";
+        g.notes.push_back("edge " + std::to_string(e.id) +
+                          ": the certified placement check proves a collision at a sample the sampled free test passed; "
+                          "do not use this edge");
+      }
+    }
+  }
   // One vertex per 3-contact configuration: the (up to three) curves it ends are joined there.
   {
     std::vector<int> same(g.vertices.size());
@@ -1081,10 +1189,8 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
     for (auto& e : g.edges) e.from = remap[static_cast<std::size_t>(e.from)], e.to = remap[static_cast<std::size_t>(e.to)];
     g.vertices = std::move(kept);
   }
-  // The certified placement check (contact/placement.hpp) of the 3-contact and obstacle-end
-  // vertices and of a few samples of every edge.
-  if (m.certify && options.certified_checks_per_edge > 0) {
-    const auto tc = Clock::now();
+  // The certified placement check of the 3-contact and obstacle-end vertices.
+  if (certify) {
     for (auto& v : g.vertices) {
       if (v.kind != GraphVertexKind::ThreeContact && v.kind != GraphVertexKind::ObstacleEnd) continue;
       const PlacementResult r = m.certify(v.at);
@@ -1098,31 +1204,8 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
       }
       if (r.status == PlacementStatus::Collision) ++st.placement_collisions;
     }
-    for (auto& e : g.edges) {
-      const std::size_t n = e.samples.size();
-      std::vector<std::size_t> at;
-      const int k = options.certified_checks_per_edge;
-      for (int i = 0; i < k && n > 0; ++i) {
-        const std::size_t idx = k == 1 ? n / 2 : (n - 1) * static_cast<std::size_t>(i) / static_cast<std::size_t>(k - 1);
-        if (at.empty() || at.back() != idx) at.push_back(idx);
-      }
-      bool collision = false;
-      for (std::size_t idx : at) {
-        const PlacementResult r = m.certify(e.samples[idx]);
-        ++st.placement_checks;
-        e.placement.push_back({static_cast<int>(idx), to_string(r.status), r.reason});
-        if (r.status == PlacementStatus::Collision) collision = true;
-      }
-      if (collision) {
-        ++st.placement_collisions;
-        e.free_status = "collision";
-        g.notes.push_back("edge " + std::to_string(e.id) +
-                          ": the certified placement check proves a collision at a sample the sampled free test passed; "
-                          "do not use this edge");
-      }
-    }
-    st.seconds_certify = since(tc);
   }
+  st.seconds_certify = since(tc);
   if (degenerate > 0 && g.status == "complete") g.status = "degenerate";
   if (g.status == "complete") {
     for (const auto& v : g.vertices)

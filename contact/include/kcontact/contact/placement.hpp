@@ -49,6 +49,10 @@ struct PlacementOptions {
 struct PlacementResult {
   PlacementStatus status = PlacementStatus::Unknown;
   std::string reason;
+  /// A collision by a proved crossing: where (robot parameter u, obstacle, obstacle parameter v).
+  bool crossing = false;
+  double u = 0, v = 0;
+  int obstacle = -1;
 };
 
 /// The configuration (x, y, theta) made exact: s = tan(phi / 2) rounded to a rational in its

@@ -137,6 +137,7 @@ struct RigidGraphStats {
   std::size_t three_contacts = 0;    ///< free-part ends located as proved 3-contact roots
   std::size_t placement_checks = 0;      ///< certified placement checks run
   std::size_t placement_collisions = 0;  ///< edges / vertices where one proved a collision
+  std::size_t edges_trimmed = 0;         ///< edge ends cut back where a check proved a collision
   double seconds_certify = 0;
   /// Wall time of the solve stage (all threads); build = constructing the systems, summed over
   /// the threads (it runs inside the solve stage).
