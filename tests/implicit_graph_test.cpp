@@ -140,6 +140,15 @@ TEST(ImplicitGraph, EllipseBetweenLinesMatchesTheClosedForm) {
     for (int end : {e.from, e.to}) EXPECT_EQ(g.vertices[static_cast<std::size_t>(end)].kind, GraphVertexKind::ObstacleEnd);
   }
   for (int k = 0; k < 4; ++k) EXPECT_EQ(seen[static_cast<std::size_t>(k)], 1) << "theta " << thetas[k];
+  // The certified placement check (check_implicit_placement) at the edges' samples: contact-only.
+  for (const auto& e : g.edges) {
+    ASSERT_FALSE(e.placement.empty()) << "edge " << e.id;
+    EXPECT_NE(e.free_status, "collision") << "edge " << e.id;
+    for (const auto& c : e.placement)
+      EXPECT_EQ(c.status, "contact") << "edge " << e.id << " sample " << c.sample << ": " << c.reason;
+  }
+  EXPECT_GE(g.stats.placement_checks, 2 * g.edges.size());
+  EXPECT_EQ(g.stats.placement_collisions, 0u);
 }
 
 TEST(ImplicitGraph, DiscBetweenLinesIsDegenerate) {

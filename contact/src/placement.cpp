@@ -153,6 +153,21 @@ Rational far_parameter(const NurbsCurve& c, const std::vector<double>& avoid) {
   return best;
 }
 
+/// The robot, through one of its points (not on the obstacle), against a closed obstacle k: a
+/// collision (inside a blob, outside a wall), unknown (no ray decided), or nothing.
+std::optional<PlacementResult> robot_point_side(const NurbsCurve& o, std::size_t k, const std::array<Rational, 2>& p) {
+  if (!o.closed()) return std::nullopt;
+  const double area = o.signed_area();
+  const auto in_obstacle = ray_parity(o.bezier_pieces(), p);
+  if (!in_obstacle)
+    return made(PlacementStatus::Unknown, "no ray decided whether the robot lies inside obstacle " + std::to_string(k));
+  if (area > 0 && *in_obstacle == 1)
+    return made(PlacementStatus::Collision, "the robot lies inside the solid of obstacle " + std::to_string(k));
+  if (area < 0 && *in_obstacle == 0)
+    return made(PlacementStatus::Collision, "the robot lies outside the free region of wall obstacle " + std::to_string(k));
+  return std::nullopt;
+}
+
 }  // namespace
 
 RigidConfigurationExact exact_configuration(double x, double y, double theta) {
@@ -297,20 +312,230 @@ PlacementResult check_placement(const NurbsCurve& robot, const std::vector<Nurbs
     const auto in_robot = ray_parity(robot_moved, {opt[0], opt[1]});
     if (!in_robot) return made(PlacementStatus::Unknown, "no ray decided whether obstacle " + std::to_string(k) + " lies inside the robot");
     if (*in_robot == 1) return made(PlacementStatus::Collision, "obstacle " + std::to_string(k) + " lies inside the robot");
-    if (!o.closed()) continue;
-    const double area = o.signed_area();
-    const auto in_obstacle = ray_parity(o.bezier_pieces(), rpt);
-    if (!in_obstacle)
-      return made(PlacementStatus::Unknown, "no ray decided whether the robot lies inside obstacle " + std::to_string(k));
-    if (area > 0 && *in_obstacle == 1)
-      return made(PlacementStatus::Collision, "the robot lies inside the solid of obstacle " + std::to_string(k));
-    if (area < 0 && *in_obstacle == 0)
-      return made(PlacementStatus::Collision, "the robot lies outside the free region of wall obstacle " + std::to_string(k));
+    if (auto r = robot_point_side(o, k, rpt)) return *r;
   }
   if (contacts.empty()) return made(PlacementStatus::Free, "no intersection with any obstacle (proved), no containment");
   return made(PlacementStatus::Contact,
           "the curves meet only within the contacts' neighbourhoods (half-width " + std::to_string(options.neighbourhood) +
               " of each domain), where the curvature condition is proved; no other intersection, no containment");
+}
+
+
+namespace {
+
+/// One obstacle piece seen from an implicit robot at q: g(v) = Wo^d F(p(v)), its second
+/// derivative, and the box conditions of p(v) (times Wo > 0; all >= 0 inside the box).
+struct ImplicitPieceView {
+  Rational lo, hi;
+  RPoly g, gpp;
+  std::array<RPoly, 4> inbox;
+  BernsteinPoly<Interval> gi, gppi;
+  std::array<BernsteinPoly<Interval>, 4> inboxi;
+};
+
+ImplicitPieceView view_piece(const ImplicitRobotSlice& robot, const RationalBezierPiece& piece,
+                             const RigidConfigurationExact& q) {
+  detail::PiecePolys pp = detail::piece_polys(piece, 0);
+  if (pp.polynomial) {
+    pp.x = detail::trim_degrees(pp.x);
+    pp.y = detail::trim_degrees(pp.y);
+  }
+  const RPoly dx = pp.x - pp.w.scale(q.x), dy = pp.y - pp.w.scale(q.y);
+  const RPoly P = dx.scale(q.cos_theta) + dy.scale(q.sin_theta), Q = dy.scale(q.cos_theta) - dx.scale(q.sin_theta);
+  const int d = robot.degree();
+  std::vector<RPoly> Pp{RPoly::constant(Rational(1))}, Qp = Pp, Wp = Pp;
+  for (int k = 1; k <= d; ++k) {
+    Pp.push_back(Pp.back() * P);
+    Qp.push_back(Qp.back() * Q);
+    Wp.push_back(pp.polynomial ? Wp.back() : Wp.back() * pp.w);
+  }
+  RPoly g = RPoly::constant(Rational(0));
+  for (const auto& t : robot.terms) {
+    if (t.c.is_zero()) continue;
+    const auto i = static_cast<std::size_t>(t.i), j = static_cast<std::size_t>(t.j), e = static_cast<std::size_t>(d - t.i - t.j);
+    g = g + (Pp[i] * Qp[j] * Wp[e]).scale(t.c);
+  }
+  ImplicitPieceView v;
+  v.lo = piece.u0;
+  v.hi = piece.u1;
+  v.g = g;
+  v.gpp = g.axes().empty() ? g : g.derivative(0);
+  v.gpp = v.gpp.axes().empty() ? RPoly::constant(Rational(0)) : v.gpp.derivative(0);
+  const auto& b = robot.box;
+  v.inbox = {P - pp.w.scale(b[0]), Q - pp.w.scale(b[1]), pp.w.scale(b[2]) - P, pp.w.scale(b[3]) - Q};
+  v.gi = v.g.cast<Interval>();
+  v.gppi = v.gpp.cast<Interval>();
+  for (int k = 0; k < 4; ++k) v.inboxi[static_cast<std::size_t>(k)] = v.inbox[static_cast<std::size_t>(k)].cast<Interval>();
+  return v;
+}
+
+template <class T>
+BernsteinPoly<T> on(const BernsteinPoly<T>& p, const Rational& lo, const Rational& hi) {
+  return p.axes().empty() ? p : p.restrict_to_box({{lo, hi}});
+}
+
+Interval range_of(const BernsteinPoly<Interval>& p, const Rational& lo, const Rational& hi) {
+  const auto r = on(p, lo, hi).range();
+  return Interval(r.lo.lower(), r.hi.upper());
+}
+
+Rational value_at(const RPoly& p, const Rational& v) { return p.axes().empty() ? p.coefficients().front() : p.evaluate({v}); }
+
+/// The obstacle point at v is strictly inside the robot (exact): g < 0 and strictly inside the box.
+bool inside_at(const ImplicitPieceView& pv, const Rational& v) {
+  if (!(value_at(pv.g, v) < Rational(0))) return false;
+  for (const auto& b : pv.inbox)
+    if (!(value_at(b, v) > Rational(0))) return false;
+  return true;
+}
+
+/// Certainly outside the robot over [lo, hi]: g > 0, or the point outside the box.
+bool outside_on(const ImplicitPieceView& pv, const Rational& lo, const Rational& hi) {
+  if (range_of(pv.gi, lo, hi).lower() > 0) return true;
+  for (const auto& b : pv.inboxi)
+    if (range_of(b, lo, hi).upper() < 0) return true;
+  return false;
+}
+
+Rational exact_value(const ImplicitRobotSlice& robot, const Rational& x, const Rational& y) {
+  Rational f(0);
+  for (const auto& t : robot.terms) {
+    Rational m = t.c;
+    for (int k = 0; k < t.i; ++k) m = m * x;
+    for (int k = 0; k < t.j; ++k) m = m * y;
+    f = f + m;
+  }
+  return f;
+}
+
+}  // namespace
+
+PlacementResult check_implicit_placement(const ImplicitRobotSlice& robot, const std::vector<NurbsCurve>& obstacles,
+                                         const RigidConfigurationExact& q,
+                                         const std::vector<ImplicitPlacementContact>& contacts,
+                                         const PlacementOptions& options) {
+  if (!(options.neighbourhood > 0 && options.neighbourhood < 0.25))
+    throw DomainError("placement: the contact neighbourhood must lie in (0, 1/4) of a curve's domain");
+  if (robot.degree() < 1) throw DomainError("placement: the implicit robot's polynomial must have degree >= 1");
+  const auto& box = robot.box;
+  if (!(box[0] < box[2]) || !(box[1] < box[3])) throw DomainError("placement: the implicit robot's box is empty");
+  for (const auto& c : contacts)
+    if (c.obstacle < 0 || c.obstacle >= static_cast<int>(obstacles.size()))
+      throw DomainError("placement: contact with obstacle " + std::to_string(c.obstacle) + ", which does not exist");
+  bool unknown = false;
+  std::string unknown_why;
+  auto note_unknown = [&](const std::string& why) {
+    if (!unknown) unknown_why = why;
+    unknown = true;
+  };
+  const double qx = q.x.to_double(), qy = q.y.to_double(), qc = q.cos_theta.to_double(), qs = q.sin_theta.to_double();
+  const double box_size = std::max((box[2] - box[0]).to_double(), (box[3] - box[1]).to_double());
+  auto collision_at = [&](std::size_t k, const Rational& v, const std::string& where) {
+    PlacementResult res;
+    res.status = PlacementStatus::Collision;
+    res.crossing = true;
+    res.obstacle = static_cast<int>(k);
+    res.v = v.to_double();
+    res.reason = "obstacle " + std::to_string(k) + " enters the robot at v = " + std::to_string(res.v) + where +
+                 " (exact: F < 0 at the obstacle point, inside the robot's box)";
+    return res;
+  };
+
+  for (std::size_t k = 0; k < obstacles.size(); ++k) {
+    const NurbsCurve& o = obstacles[k];
+    const Rational period = o.domain_hi() - o.domain_lo();
+    const Rational dv = Rational(options.neighbourhood) * period;
+    // The claimed contacts' neighbourhoods on this curve (with the seam's copies when closed).
+    std::vector<std::pair<Rational, Rational>> holes;
+    for (const auto& c : contacts) {
+      if (c.obstacle != static_cast<int>(k)) continue;
+      // The claimed point must lie on the robot's boundary (to the configuration's accuracy).
+      const Vec2 d = o.evaluate(c.v);
+      const double px = qc * (d[0] - qx) + qs * (d[1] - qy), py = -qs * (d[0] - qx) + qc * (d[1] - qy);
+      const auto f = robot.jet(px, py);
+      const double gn = std::hypot(f[1], f[2]);
+      if (!(gn > 0) || !(std::abs(f[0]) / gn <= 1e-7 * box_size))
+        return made(PlacementStatus::Unknown, "the claimed contact with obstacle " + std::to_string(k) + " at v = " +
+                                                  std::to_string(c.v) + " is not on the robot's boundary");
+      for (int m = -1; m <= 1; ++m) {
+        if (m != 0 && !o.closed()) continue;
+        const Rational vc = Rational(c.v) + Rational(m) * period;
+        holes.push_back({vc - dv, vc + dv});
+      }
+    }
+    for (const auto& piece : o.bezier_pieces()) {
+      const ImplicitPieceView pv = view_piece(robot, piece, q);
+      // Cells: the piece's domain minus the holes.
+      std::vector<std::pair<Rational, Rational>> cells{{pv.lo, pv.hi}};
+      for (const auto& h : holes) {
+        std::vector<std::pair<Rational, Rational>> next;
+        for (const auto& c : cells) {
+          if (!(h.first < c.second) || !(h.second > c.first)) {
+            next.push_back(c);
+            continue;
+          }
+          if (c.first < h.first) next.push_back({c.first, h.first});
+          if (h.second < c.second) next.push_back({h.second, c.second});
+        }
+        cells = std::move(next);
+      }
+      const Rational min_width = (pv.hi - pv.lo) * Rational(1, 1LL << 40);
+      std::size_t budget = options.max_boxes_per_pair;
+      while (!cells.empty()) {
+        const auto c = cells.back();
+        cells.pop_back();
+        if (outside_on(pv, c.first, c.second)) continue;
+        const Rational mid = (c.first + c.second) / Rational(2);
+        if (inside_at(pv, mid)) return collision_at(k, mid, "");
+        if (inside_at(pv, c.first)) return collision_at(k, c.first, "");
+        if (budget == 0 || c.second - c.first < min_width) {
+          note_unknown("obstacle " + std::to_string(k) + " near v = " + std::to_string(mid.to_double()) +
+                       " touches the robot's boundary away from the claimed contacts, or could not be separated from it");
+          break;
+        }
+        --budget;
+        cells.push_back({c.first, mid});
+        cells.push_back({mid, c.second});
+      }
+      // The curvature condition over each hole that meets this piece: g convex there.
+      for (const auto& h : holes) {
+        const Rational a = std::max(h.first, pv.lo), b = std::min(h.second, pv.hi);
+        if (!(a < b)) continue;
+        const Interval gpp = range_of(pv.gppi, a, b);
+        if (gpp.lower() > 0) continue;
+        for (const Rational& t : {a, (a + b) / Rational(2), b, (Rational(3) * a + b) / Rational(4), (a + Rational(3) * b) / Rational(4)})
+          if (inside_at(pv, t)) return collision_at(k, t, ", beside a claimed contact: the robot penetrates there");
+        note_unknown("the curvature condition (g'' > 0) could not be proved around the contact with obstacle " +
+                     std::to_string(k));
+      }
+    }
+  }
+  if (unknown) return made(PlacementStatus::Unknown, unknown_why);
+
+  // Containment: a robot interior point (exact F < 0, strictly inside the box) against every
+  // closed obstacle.
+  std::optional<std::array<Rational, 2>> interior;
+  for (int n = 1; n <= 64 && !interior; n *= 2)
+    for (int i = 0; i < n && !interior; ++i)
+      for (int j = 0; j < n && !interior; ++j) {
+        const Rational x = box[0] + (box[2] - box[0]) * Rational(2 * i + 1) / Rational(2 * n);
+        const Rational y = box[1] + (box[3] - box[1]) * Rational(2 * j + 1) / Rational(2 * n);
+        if (exact_value(robot, x, y) < Rational(0)) interior = std::array<Rational, 2>{x, y};
+      }
+  bool any_closed = false;
+  for (const auto& o : obstacles) any_closed = any_closed || o.closed();
+  if (any_closed) {
+    if (!interior) return made(PlacementStatus::Unknown, "no interior point of the robot found on a 64 x 64 grid of its box");
+    const std::array<Rational, 2> w{q.cos_theta * (*interior)[0] - q.sin_theta * (*interior)[1] + q.x,
+                                    q.sin_theta * (*interior)[0] + q.cos_theta * (*interior)[1] + q.y};
+    for (std::size_t k = 0; k < obstacles.size(); ++k)
+      if (auto r = robot_point_side(obstacles[k], k, w)) return *r;
+  }
+  if (contacts.empty()) return made(PlacementStatus::Free, "no obstacle point inside the robot (proved), no containment");
+  return made(PlacementStatus::Contact,
+              "the obstacles meet the robot only within the contacts' neighbourhoods (half-width " +
+                  std::to_string(options.neighbourhood) +
+                  " of each domain), where the curvature condition is proved; nowhere else inside it, no containment");
 }
 
 }  // namespace kc

@@ -1481,6 +1481,11 @@ RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<
     return s;
   };
   m.free = [&](const GraphSample& s, std::string* why, FreeHit* hit) { return checker.free(s, why, hit); };
+  m.certify = [&](const GraphSample& s) {
+    std::vector<ImplicitPlacementContact> cs;
+    for (const auto& c : s.contacts) cs.push_back({c.obstacle, c.v});
+    return check_implicit_placement(robot, obstacles, exact_configuration(s.q[0], s.q[1], s.q[2]), cs);
+  };
   m.in_band = [&](const GraphSample& s) {
     if (s.contacts[0].obstacle != s.contacts[1].obstacle) return false;
     const auto k = static_cast<std::size_t>(s.contacts[0].obstacle);

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "kcontact/bezier/nurbs_curve.hpp"
+#include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
 
 namespace kc {
@@ -65,5 +66,35 @@ RigidConfigurationExact exact_configuration(double x, double y, double theta);
 PlacementResult check_placement(const NurbsCurve& robot, const std::vector<NurbsCurve>& obstacles,
                                 const RigidConfigurationExact& q, const std::vector<PlacementContact>& contacts,
                                 const PlacementOptions& options = {});
+
+/// A claimed contact of an implicit robot: the obstacle point D(v) lies on the robot's boundary.
+struct ImplicitPlacementContact {
+  int obstacle = 0;
+  double v = 0;
+};
+
+/// The same three-valued check for an implicit robot (the region F < 0 inside its box, assumed
+/// connected) placed at q (world = R(theta) p + (x, y), exact). Per obstacle piece, in exact
+/// rationals with interval bounds:
+/// - g(v) = Wo^d F(R^-1 (D(v) - T)) (Wo^d > 0: the sign of F at the obstacle point), with the
+///   four box conditions of the robot point (times Wo). On the piece's domain minus the claimed
+///   contacts' neighbourhoods (|v - v_c| <= delta, delta a fraction of the obstacle's domain),
+///   bisection until every cell has g > 0 or the point outside the box (proved by the Bernstein
+///   bounds of the restriction); a cell's rational midpoint with g < 0 inside the box, evaluated
+///   exactly, proves the obstacle enters the robot (Collision, with the obstacle parameter).
+///   A cell left undecided at the budget or at a tiny width (a tangency away from the claimed
+///   contacts) leaves the answer Unknown;
+/// - over each claimed contact's neighbourhood, g'' > 0 (proved): g is convex there, the curves
+///   separate to second order (the curvature condition). A rational point of the neighbourhood
+///   with g < 0 inside the box proves a penetration; a claimed contact whose point is not within
+///   1e-7 (relative to the robot's box) of the robot's boundary is rejected (Unknown);
+/// - containment: a point with F < 0 in the box (exact, from a grid), moved to the world, tested
+///   by ray parity against every closed obstacle (inside a blob, or outside a wall: Collision).
+///   An obstacle inside the robot is already found by the first step.
+/// Free and Contact as check_placement. Throws DomainError on a contact naming no obstacle.
+PlacementResult check_implicit_placement(const ImplicitRobotSlice& robot, const std::vector<NurbsCurve>& obstacles,
+                                         const RigidConfigurationExact& q,
+                                         const std::vector<ImplicitPlacementContact>& contacts,
+                                         const PlacementOptions& options = {});
 
 }  // namespace kc

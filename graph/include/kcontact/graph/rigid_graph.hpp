@@ -14,8 +14,8 @@
 // - a 3-contact vertex (where a free part ends because a third piece crosses) is a root of the
 //   rigid 7 x 7 system proved unique in a tiny box; that it is the first penetration along the
 //   edge rests on the sampling (proofs/rigid_two_contact.md);
-// - for parametric robots the certified placement check (contact/placement.hpp) runs at a few
-//   samples per edge and at the 3-contact and obstacle-end vertices: a 3-contact vertex whose
+// - the certified placement check (contact/placement.hpp: check_placement for parametric robots,
+//   check_implicit_placement for implicit ones) runs at a few samples per edge and at the 3-contact and obstacle-end vertices: a 3-contact vertex whose
 //   placement is proved contact-only is certified; a proved collision at an edge sample marks
 //   the edge free_status "collision".
 #include <array>
@@ -88,7 +88,7 @@ struct GraphEdge {
   bool topology_certified = false;   ///< every solver arc of the edge is certified
   bool certified = false;            ///< topology certified and free status certified (never yet)
   std::string free_status = "sampled";  ///< or "collision": a certified check proved one at a sample
-  std::vector<PlacementCheck> placement;  ///< certified checks of some samples (parametric robots)
+  std::vector<PlacementCheck> placement;  ///< certified checks of some samples
   std::string reason;                ///< why not certified
 };
 
