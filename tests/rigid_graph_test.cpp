@@ -2,6 +2,7 @@
 // closed-form answer.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -123,6 +124,50 @@ TEST(RigidTwoContact, PruningKeepsTheTuplesThatHaveSolutions) {
   bool cross_lines = false;
   for (const auto& t : tuples) cross_lines = cross_lines || t.obstacle_1.curve != t.obstacle_2.curve;
   EXPECT_TRUE(cross_lines);
+}
+
+TEST(RigidTwoContact, PruningKeepsEveryClosedFormTwoContact) {
+  // Ellipse (2, 1) between lines at gap d: the 2-contacts have sin^2 theta = (d^2 / 4 - 1) / 3,
+  // touching the lower line at the rotated ellipse's lowest point and the upper line at its
+  // highest. For several gaps and all four angles, the tuple of the two touching robot pieces
+  // (either neighbour when a point is near a piece boundary) must survive candidate_tuples.
+  const NurbsCurve robot = ellipse(q(2), q(1));
+  for (const long d10 : {21L, 26L, 30L, 34L, 39L}) {
+    const RigidTwoContactBuilder b(robot, parallel_lines(q(d10, 10), q(10)));
+    const auto tuples = b.candidate_tuples();
+    const double d = d10 / 10.0, th0 = std::asin(std::sqrt((d * d / 4 - 1) / 3));
+    for (const double th : {th0, -th0, std::numbers::pi - th0, th0 - std::numbers::pi}) {
+      const double c = std::cos(th), sn = std::sin(th);
+      const double lo = robot.domain_lo().to_double(), hi = robot.domain_hi().to_double();
+      double ulow = lo, uhigh = lo, ylow = 1e9, yhigh = -1e9;
+      for (int k = 0; k < 20000; ++k) {
+        const double u = lo + (hi - lo) * k / 20000;
+        const Vec2 p = robot.evaluate(u);
+        const double y = sn * p[0] + c * p[1];
+        if (y < ylow) ylow = y, ulow = u;
+        if (y > yhigh) yhigh = y, uhigh = u;
+      }
+      ASSERT_NEAR(yhigh - ylow, d, 1e-6);
+      auto pieces_at = [&](double u) {
+        std::vector<int> r;
+        for (int i = 0; i < b.robot_piece_count(); ++i) {
+          const auto& p = b.robot_piece(i);
+          if (p.u0.to_double() - 1e-3 <= u && u <= p.u1.to_double() + 1e-3) r.push_back(i);
+        }
+        return r;
+      };
+      const int chart = theta_to_chart(th).chart;
+      bool kept = false;
+      for (const auto& t : tuples) {
+        if (t.chart != chart || t.obstacle_1.curve == t.obstacle_2.curve) continue;
+        const int rl = t.obstacle_1.curve == 0 ? t.robot_piece_1 : t.robot_piece_2;
+        const int rh = t.obstacle_1.curve == 0 ? t.robot_piece_2 : t.robot_piece_1;
+        const auto pl = pieces_at(ulow), ph = pieces_at(uhigh);
+        kept = kept || (std::count(pl.begin(), pl.end(), rl) > 0 && std::count(ph.begin(), ph.end(), rh) > 0);
+      }
+      EXPECT_TRUE(kept) << "gap " << d << ", theta " << th;
+    }
+  }
 }
 
 TEST(RigidTwoContact, RotationRangesContainEveryAntiParallelTangency) {

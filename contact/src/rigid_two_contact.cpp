@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <numbers>
 #include <cstddef>
+#include <numbers>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include <mpfr.h>
 
 #include "kcontact/bezier/bernstein_poly.hpp"
 #include "kcontact/bezier/rotation.hpp"
@@ -24,23 +27,64 @@ using detail::times_weight;
 using detail::trim_degrees;
 using RPoly = BernsteinPoly<Rational>;
 
-/// A disc containing a Bezier piece (its control points, projected): centre and radius, widened.
+// The pruning tests' arithmetic (proofs/rigid_two_contact.md section 3): lengths as outward
+// rounded intervals from exact rationals; angles as doubles with a proved error bound far below
+// the slack every arc test adds.
+
+/// atan2(y, x) correctly rounded to nearest (MPFR): error <= ulp(pi) / 2 < 2.3e-16.
+double atan2_rn(double y, double x) {
+  mpfr_t a, b, r;
+  mpfr_inits2(53, a, b, r, static_cast<mpfr_ptr>(nullptr));
+  mpfr_set_d(a, y, MPFR_RNDN);
+  mpfr_set_d(b, x, MPFR_RNDN);
+  mpfr_atan2(r, a, b, MPFR_RNDN);
+  const double v = mpfr_get_d(r, MPFR_RNDN);
+  mpfr_clears(a, b, r, static_cast<mpfr_ptr>(nullptr));
+  return v;
+}
+
+/// An upper bound of asin(x), x in [0, 1] (MPFR, rounded up).
+double asin_up(double x) {
+  mpfr_t a, r;
+  mpfr_inits2(53, a, r, static_cast<mpfr_ptr>(nullptr));
+  mpfr_set_d(a, x, MPFR_RNDU);
+  mpfr_asin(r, a, MPFR_RNDU);
+  const double v = mpfr_get_d(r, MPFR_RNDU);
+  mpfr_clears(a, r, static_cast<mpfr_ptr>(nullptr));
+  return v;
+}
+
+/// The direction of an exact vector as a double angle within 4e-16 of the true one (components
+/// rounded to nearest: relative 2^-53, so at most asin(2^-53) in angle; atan2 half an ulp of pi), or nullopt when the vector is 0 or its double image is out of range (overflow,
+/// or both components below 1e-290, where the relative rounding error is not bounded).
+std::optional<double> direction_of(const Rational& x, const Rational& y) {
+  if (x.is_zero() && y.is_zero()) return std::nullopt;
+  const double dx = x.to_double(), dy = y.to_double();  // each within half an ulp (relative 2^-53)
+  if (!std::isfinite(dx) || !std::isfinite(dy) || std::max(std::abs(dx), std::abs(dy)) < 1e-290) return std::nullopt;
+  return atan2_rn(dy, dx);
+}
+
+/// A disc containing a Bezier piece (its control points, projected; the convex-hull property of
+/// rational Bezier pieces with positive weights): exact centre, radius rounded up.
 struct Disc {
-  double cx = 0, cy = 0, r = 0;
+  Rational cx, cy;
+  double r = 0;
 };
 
 Disc bounding_disc(const RationalBezierPiece& piece) {
-  double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
-  std::vector<std::array<double, 2>> pts;
-  for (const auto& h : piece.hpoints) {
-    const double x = (h[0] / h[2]).to_double(), y = (h[1] / h[2]).to_double();
-    pts.push_back({x, y});
-    xmin = std::min(xmin, x), xmax = std::max(xmax, x), ymin = std::min(ymin, y), ymax = std::max(ymax, y);
+  std::vector<std::array<Rational, 2>> pts;
+  for (const auto& h : piece.hpoints) pts.push_back({h[0] / h[2], h[1] / h[2]});
+  Rational xmin = pts.front()[0], xmax = xmin, ymin = pts.front()[1], ymax = ymin;
+  for (const auto& q : pts) {
+    xmin = std::min(xmin, q[0]), xmax = std::max(xmax, q[0]);
+    ymin = std::min(ymin, q[1]), ymax = std::max(ymax, q[1]);
   }
   Disc d;
-  d.cx = 0.5 * (xmin + xmax), d.cy = 0.5 * (ymin + ymax);
-  for (const auto& q : pts) d.r = std::max(d.r, std::hypot(q[0] - d.cx, q[1] - d.cy));
-  d.r = d.r * (1 + 1e-9) + 1e-12 * (std::abs(d.cx) + std::abs(d.cy) + 1);
+  d.cx = (xmin + xmax) / Rational(2);
+  d.cy = (ymin + ymax) / Rational(2);
+  Rational r2(0);
+  for (const auto& q : pts) r2 = std::max(r2, (q[0] - d.cx) * (q[0] - d.cx) + (q[1] - d.cy) * (q[1] - d.cy));
+  d.r = sqrt(Interval(r2)).upper();
   return d;
 }
 
@@ -50,15 +94,19 @@ struct Arc {
   bool full() const { return half >= std::numbers::pi; }
 };
 
+/// Added to every arc's half-width and to every comparison: covers the angles' error (4e-16
+/// each) and the few double operations on angles in [-4 pi, 4 pi] (each within
+/// ulp(4 pi) = 1.8e-15), at most a few times 1e-14 in all (proofs/rigid_two_contact.md).
 constexpr double kAngleSlack = 1e-7;
 
-/// The directions of a set of vectors: the smallest arc containing them when they lie in an
-/// open half-plane (every vector non-zero), else the full circle.
-Arc direction_arc(const std::vector<std::array<double, 2>>& vs) {
+/// The directions of a set of exact vectors: an arc containing them when they lie in an open
+/// half-plane (every vector non-zero), else the full circle.
+Arc direction_arc(const std::vector<std::array<Rational, 2>>& vs) {
   std::vector<double> ang;
   for (const auto& v : vs) {
-    if (std::hypot(v[0], v[1]) == 0) return {};
-    ang.push_back(std::atan2(v[1], v[0]));
+    const auto a = direction_of(v[0], v[1]);
+    if (!a) return {};
+    ang.push_back(*a);
   }
   if (ang.empty()) return {};
   std::sort(ang.begin(), ang.end());
@@ -82,9 +130,8 @@ Arc tangent_arc(const PiecePolys& p) {
   // to the common layout by adding the other times 0 (exact).
   const RPoly x = p.dx + p.dy.scale(Rational(0)), y = p.dy + p.dx.scale(Rational(0));
   if (x.coefficients().size() != y.coefficients().size()) return {};
-  std::vector<std::array<double, 2>> vs;
-  for (std::size_t i = 0; i < x.coefficients().size(); ++i)
-    vs.push_back({x.coefficients()[i].to_double(), y.coefficients()[i].to_double()});
+  std::vector<std::array<Rational, 2>> vs;
+  for (std::size_t i = 0; i < x.coefficients().size(); ++i) vs.push_back({x.coefficients()[i], y.coefficients()[i]});
   return direction_arc(vs);
 }
 
@@ -106,17 +153,27 @@ bool arcs_meet(const Arc& a, const Arc& b) {
   return std::abs(wrap_pi(a.mid - b.mid)) <= a.half + b.half + kAngleSlack;
 }
 
-/// Directions of p - q for p, q in two discs (full when the discs may overlap).
-Arc chord_arc(const Disc& p, const Disc& q) {
-  const double dx = p.cx - q.cx, dy = p.cy - q.cy, d = std::hypot(dx, dy), r = p.r + q.r;
-  if (!(d > r * (1 + 1e-9))) return {};
-  return {std::atan2(dy, dx), std::asin(std::min(1.0, r / d)) + kAngleSlack};
+/// |p - q| of the discs' centres, enclosed.
+Interval centre_distance(const Disc& p, const Disc& q) {
+  const Rational dx = p.cx - q.cx, dy = p.cy - q.cy;
+  return sqrt(Interval(dx * dx + dy * dy));
 }
 
-/// Range of |p - q| for p, q in two discs.
+/// Directions of p - q for p, q in two discs (full when the discs may overlap): the centres'
+/// direction +- asin((r_p + r_q) / |c_p - c_q|), rounded up.
+Arc chord_arc(const Disc& p, const Disc& q) {
+  const Interval d = centre_distance(p, q), r = Interval(p.r) + Interval(q.r);
+  if (!(d.lower() > r.upper())) return {};
+  const auto mid = direction_of(p.cx - q.cx, p.cy - q.cy);
+  const double ratio = (r / d).upper();
+  if (!mid || !(ratio < 1)) return {};
+  return {*mid, asin_up(ratio) + kAngleSlack};
+}
+
+/// Bounds [lower, upper] of |p - q| for p, q in two discs (outward rounded).
 std::array<double, 2> chord_length(const Disc& p, const Disc& q) {
-  const double d = std::hypot(p.cx - q.cx, p.cy - q.cy), r = p.r + q.r;
-  return {std::max(0.0, d - r), d + r};
+  const Interval d = centre_distance(p, q), r = Interval(p.r) + Interval(q.r);
+  return {std::max(0.0, (d - r).lower()), (d + r).upper()};
 }
 
 void check_curve(const NurbsCurve& c, const std::string& name) {
@@ -537,8 +594,7 @@ std::vector<TwoContactTuple> RigidTwoContactBuilder::candidate_tuples(PruneStats
       // |S(u1) - S(u2)| = |D(v1) - D(v2)| (rotation preserves lengths).
       const auto lr = chord_length(c1.robot_disc, c2.robot_disc);
       const auto lo = chord_length(c1.obstacle_disc, c2.obstacle_disc);
-      const double slack = 1e-9 * (lr[1] + lo[1]) + 1e-300;
-      if (lr[0] > lo[1] + slack || lo[0] > lr[1] + slack) {
+      if (lr[0] > lo[1] || lo[0] > lr[1]) {
         st.pruned_distance += 2;
         continue;
       }

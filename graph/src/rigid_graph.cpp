@@ -1304,10 +1304,6 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     tuples = std::move(kept);
     st.seconds_prune = since(tr);
   }
-  if (st.tuples_pruned > 0)
-    g.notes.push_back(std::to_string(st.tuples_pruned) + " of " + std::to_string(st.tuples_total) +
-                      " piece tuples were discarded by the pruning tests (chord lengths, rotation windows), which are "
-                      "evaluated in double with slack and are not certified yet (proofs/rigid_two_contact.md)");
   const double robot_period = builder.robot_period().to_double();
   const ObstacleDomains od(obstacles);
   const std::vector<double>& obstacle_period = od.period;
