@@ -69,6 +69,8 @@ kcontact_test(placement_tests placement_test.cpp)
 target_link_libraries(placement_tests PRIVATE kcontact::contact)
 kcontact_test(implicit_graph_tests implicit_graph_test.cpp)
 target_link_libraries(implicit_graph_tests PRIVATE kcontact::graph)
+kcontact_test(shipped_graph_tests shipped_graph_test.cpp)
+target_link_libraries(shipped_graph_tests PRIVATE kcontact::graph)
 kcontact_test(system_io_tests system_io_test.cpp)
 target_link_libraries(system_io_tests PRIVATE nlohmann_json::nlohmann_json)
 
@@ -129,7 +131,10 @@ if(TARGET kcontact)
   # The golden ellipse-between-lines scene end to end: complete, the four closed-form lines.
   add_test(NAME cli.graph_ellipse_lines COMMAND sh -c
     "rm -rf graph_ellipse && $<TARGET_FILE:kcontact> graph ${CMAKE_CURRENT_SOURCE_DIR}/data/scenes/ellipse-between-lines.json --rigid -o graph_ellipse && grep -q '\"format\": \"kcontact-graph/1\"' graph_ellipse/graph.json && grep -q '\"status\": \"complete\"' graph_ellipse/graph.json && test $(grep -c '\"kind\": \"2-contact\"' graph_ellipse/graph.json) -eq 4 && grep -q 'kcontact-stats/1' graph_ellipse/stats.json && grep -q '<svg' graph_ellipse/graph.svg")
-  set_tests_properties(cli.graph_ellipse_lines PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+  # A per-tuple cap of one box stops the solution tuples: the graph is written, marked budget.
+  add_test(NAME cli.graph_tuple_budget COMMAND sh -c
+    "rm -rf graph_tuple_budget && $<TARGET_FILE:kcontact> graph ${CMAKE_CURRENT_SOURCE_DIR}/data/scenes/ellipse-between-lines.json --rigid --tuple-max-boxes 1 --tuple-time-limit 0 -o graph_tuple_budget && grep -q '\"status\": \"budget\"' graph_tuple_budget/graph.json && $<TARGET_FILE:kcontact> graph ${CMAKE_CURRENT_SOURCE_DIR}/data/scenes/ellipse-between-lines.json --rigid --tuple-max-boxes 0 -o graph_tuple_budget >/dev/null 2>&1; test $? -eq 2")
+  set_tests_properties(cli.graph_ellipse_lines cli.graph_tuple_budget PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
     LABELS "${KCONTACT_TEST_LABEL};cli")
   # Every shipped scene: the command runs within a short budget and writes its three files (a
   # partial graph is marked "budget").

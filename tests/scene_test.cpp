@@ -15,6 +15,7 @@
 #include "kcontact/app/render.hpp"
 #include "kcontact/app/scene.hpp"
 #include "kcontact/kernel/self_check.hpp"
+#include "shipped_scenes.hpp"
 
 namespace {
 
@@ -60,13 +61,7 @@ void expect_error(const std::optional<SceneError>& e, const std::string& path, c
 json base_scene() { return json::parse(slurp(kData + "/good/small.json")); }
 json implicit_scene() { return json::parse(slurp(kData + "/good/small_implicit.json")); }
 
-std::vector<std::string> shipped_scenes() {
-  std::vector<std::string> v;
-  for (const auto& e : std::filesystem::directory_iterator(kScenes))
-    if (e.path().extension() == ".json") v.push_back(e.path().string());
-  std::sort(v.begin(), v.end());
-  return v;
-}
+using kc::test::shipped_scenes;
 
 class SceneEnvironment : public ::testing::Environment {
  public:

@@ -161,6 +161,13 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
       ->check(CLI::NonNegativeNumber);
   cmd.add_option("--max-boxes", g.graph.max_boxes, "budget per slice: curve-solver boxes over all piece tuples")
       ->check(CLI::PositiveNumber);
+  cmd.add_option("--tuple-max-boxes", g.graph.tuple_max_boxes,
+                 "budget per piece tuple: curve-solver boxes (default 20000; a capped tuple is noted and makes the "
+                 "status \"budget\")")
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--tuple-time-limit", g.graph.tuple_time_limit_seconds,
+                 "budget per piece tuple in seconds (default 10; 0 for none)")
+      ->check(CLI::NonNegativeNumber);
   cmd.add_option("--diagonal-margin", g.graph.diagonal_margin,
                  "cell width h of the diagonal cover, as a fraction of the robot's parameter domain (0 < F < 0.5): "
                  "configurations whose two robot contacts on one obstacle are closer than 2 h are not analysed; "
