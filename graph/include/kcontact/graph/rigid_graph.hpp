@@ -15,9 +15,11 @@
 //   rigid 7 x 7 system proved unique in a tiny box; that it is the first penetration along the
 //   edge rests on the sampling (proofs/rigid_two_contact.md);
 // - the certified placement check (contact/placement.hpp: check_placement for parametric robots,
-//   check_implicit_placement for implicit ones) runs at a few samples per edge and at the 3-contact and obstacle-end vertices: a 3-contact vertex whose
-//   placement is proved contact-only is certified; a proved collision at an edge sample marks
-//   the edge free_status "collision".
+//   check_implicit_placement for implicit ones) runs at a few samples per edge and at the
+//   3-contact and obstacle-end vertices: a 3-contact vertex whose placement is proved
+//   contact-only is certified; an edge whose end sample is proved in collision is cut back to
+//   the last sample proved contact-only; a proved collision left at an edge sample marks the
+//   edge free_status "collision".
 #include <array>
 #include <cstddef>
 #include <functional>
