@@ -97,6 +97,44 @@ struct FreeHit {
   int obstacle = -1;
 };
 
+/// A point of a sampled curve and its parameter.
+struct Pt {
+  double x, y, t;
+};
+
+/// The curve sampled at per_piece + 1 points per Bezier piece (shared ends once).
+std::vector<Pt> sample(const NurbsCurve& c, int per_piece) {
+  std::vector<Pt> out;
+  const auto pieces = c.bezier_pieces();
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    const double a = pieces[i].u0.to_double(), b = pieces[i].u1.to_double();
+    for (int j = 0; j <= per_piece; ++j) {
+      if (j == 0 && i > 0) continue;
+      const double t = a + (b - a) * j / per_piece;
+      const Vec2 p = c.evaluate(t);
+      out.push_back({p[0], p[1], t});
+    }
+  }
+  return out;
+}
+
+double orient(const Pt& a, const Pt& b, const Pt& c) { return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x); }
+
+/// Winding number of the polyline (closed by its samples) around p.
+int winding(const std::vector<Pt>& poly, const Pt& p) {
+  int w = 0;
+  for (std::size_t i = 0; i + 1 < poly.size(); ++i) {
+    const Pt& a = poly[i];
+    const Pt& b = poly[i + 1];
+    if (a.y <= p.y) {
+      if (b.y > p.y && orient(a, b, p) > 0) ++w;
+    } else if (b.y <= p.y && orient(a, b, p) < 0) {
+      --w;
+    }
+  }
+  return w;
+}
+
 /// Sampled free test of a configuration (double arithmetic: no claims).
 class FreeChecker {
  public:
@@ -181,26 +219,6 @@ class FreeChecker {
   }
 
  private:
-  struct Pt {
-    double x, y, t;
-  };
-  static std::vector<Pt> sample(const NurbsCurve& c, int per_piece) {
-    std::vector<Pt> out;
-    const auto pieces = c.bezier_pieces();
-    for (std::size_t i = 0; i < pieces.size(); ++i) {
-      const double a = pieces[i].u0.to_double(), b = pieces[i].u1.to_double();
-      for (int j = 0; j <= per_piece; ++j) {
-        if (j == 0 && i > 0) continue;
-        const double t = a + (b - a) * j / per_piece;
-        const Vec2 p = c.evaluate(t);
-        out.push_back({p[0], p[1], t});
-      }
-    }
-    return out;
-  }
-  static double orient(const Pt& a, const Pt& b, const Pt& c) {
-    return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-  }
   static bool segments_cross(const Pt& a, const Pt& b, const Pt& p, const Pt& q) {
     const double d1 = orient(a, b, p), d2 = orient(a, b, q), d3 = orient(p, q, a), d4 = orient(p, q, b);
     return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
@@ -214,19 +232,6 @@ class FreeChecker {
     };
     if (std::min(t0, t1) <= t && t <= std::max(t0, t1)) return true;
     return dist(t0) <= win || dist(t1) <= win;
-  }
-  static int winding(const std::vector<Pt>& poly, const Pt& p) {
-    int w = 0;
-    for (std::size_t i = 0; i + 1 < poly.size(); ++i) {
-      const Pt& a = poly[i];
-      const Pt& b = poly[i + 1];
-      if (a.y <= p.y) {
-        if (b.y > p.y && orient(a, b, p) > 0) ++w;
-      } else if (b.y <= p.y && orient(a, b, p) < 0) {
-        --w;
-      }
-    }
-    return w;
   }
   /// A polyline vertex away from every contact with obstacle k (robot side or obstacle side).
   Pt far_point(const std::vector<Pt>& poly, const GraphSample& g, int k, bool robot_side) const {
@@ -493,18 +498,7 @@ class ImplicitFreeChecker {
   ImplicitFreeChecker(const ImplicitRobotSlice& robot, const std::vector<NurbsCurve>& obstacles, int per_piece)
       : robot_(robot), obstacles_(obstacles) {
     for (const auto& o : obstacles) {
-      std::vector<std::array<double, 3>> pts;
-      const auto pieces = o.bezier_pieces();
-      for (std::size_t i = 0; i < pieces.size(); ++i) {
-        const double a = pieces[i].u0.to_double(), b = pieces[i].u1.to_double();
-        for (int j = 0; j <= per_piece; ++j) {
-          if (j == 0 && i > 0) continue;
-          const double t = a + (b - a) * j / per_piece;
-          const Vec2 p = o.evaluate(t);
-          pts.push_back({p[0], p[1], t});
-        }
-      }
-      poly_.push_back(std::move(pts));
+      poly_.push_back(sample(o, per_piece));
       period_.push_back((o.domain_hi() - o.domain_lo()).to_double());
       area_.push_back(o.closed() ? o.signed_area() : 0.0);
     }
@@ -546,18 +540,18 @@ class ImplicitFreeChecker {
         bool near = false;
         for (const auto& ct : g.contacts) {
           if (ct.obstacle != static_cast<int>(k)) continue;
-          double d = std::abs(pt[2] - ct.v);
+          double d = std::abs(pt.t - ct.v);
           if (obstacles_[k].closed()) d = std::min(d, std::abs(period_[k] - d));
           if (d <= win) near = true;
         }
         if (near) continue;
-        const auto p = ImplicitContactBuilder::robot_point(q, {pt[0], pt[1]});
+        const auto p = ImplicitContactBuilder::robot_point(q, {pt.x, pt.y});
         if (p[0] < box_[0] || p[0] > box_[2] || p[1] < box_[1] || p[1] > box_[3]) continue;
         const double f = robot_.value(p[0], p[1]);
         if (f < -1e-9 * fscale_ && f < deepest) {
           deepest = f;
           if (why) *why = "obstacle " + std::to_string(k) + " enters the robot";
-          if (hit) *hit = {true, 0, pt[2], static_cast<int>(k)};
+          if (hit) *hit = {true, 0, pt.t, static_cast<int>(k)};
         }
       }
     }
@@ -567,7 +561,7 @@ class ImplicitFreeChecker {
       if (!obstacles_[k].closed()) continue;
       for (const auto& ip : interior_) {
         const double wx = c * ip[0] - s * ip[1] + g.q[0], wy = s * ip[0] + c * ip[1] + g.q[1];
-        const int w = winding(poly_[k], wx, wy);
+        const int w = winding(poly_[k], {wx, wy, 0});
         if ((area_[k] > 0 && w != 0) || (area_[k] < 0 && w == 0)) {
           if (why) *why = "the robot overlaps the solid of obstacle " + std::to_string(k);
           return false;
@@ -578,23 +572,9 @@ class ImplicitFreeChecker {
   }
 
  private:
-  static int winding(const std::vector<std::array<double, 3>>& poly, double x, double y) {
-    int w = 0;
-    for (std::size_t i = 0; i + 1 < poly.size(); ++i) {
-      const auto& a = poly[i];
-      const auto& b = poly[i + 1];
-      const double o = (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]);
-      if (a[1] <= y) {
-        if (b[1] > y && o > 0) ++w;
-      } else if (b[1] <= y && o < 0) {
-        --w;
-      }
-    }
-    return w;
-  }
   const ImplicitRobotSlice& robot_;
   const std::vector<NurbsCurve>& obstacles_;
-  std::vector<std::vector<std::array<double, 3>>> poly_;
+  std::vector<std::vector<Pt>> poly_;
   std::vector<double> period_, area_;
   std::array<double, 4> box_{};
   std::vector<std::array<double, 2>> interior_;
