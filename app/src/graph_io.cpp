@@ -99,6 +99,7 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
                     {"free", s.seconds_free},
                     {"certify", s.seconds_certify},
                     {"prune", s.seconds_prune},
+                    {"band", s.seconds_band},
                     {"total", seconds_total}};
   out["peak_memory_kb"] = peak_rss_kb >= 0 ? ojson(peak_rss_kb) : ojson(nullptr);
   out["boxes"] = s.boxes;
@@ -113,6 +114,10 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
   out["placement_checks"] = s.placement_checks;
   out["placement_collisions"] = s.placement_collisions;
   out["edges_trimmed"] = s.edges_trimmed;
+  out["diagonal_band"] = {{"curvature_contacts", s.curvature_contacts},
+                          {"curvature_undecided", s.curvature_undecided},
+                          {"band_edges", s.band_edges},
+                          {"margins_unjoined", s.margins_unjoined}};
   out["vertices"] = g.vertices.size();
   std::map<std::string, std::size_t> by_kind;
   for (const GraphVertex& v : g.vertices) ++by_kind[to_string(v.kind)];
@@ -223,7 +228,8 @@ MarkerStyle marker_of(GraphVertexKind k) {
     case GraphVertexKind::ObstacleEnd: return {"a contact reaches an end of an open obstacle", "#555555", 's', true, 4};
     case GraphVertexKind::ThreeContact: return {"3-contact: a third contact ends the free part (root proved)", "#d62728", 't', true, 7};
     case GraphVertexKind::Penetration: return {"the free part ends (penetration, located to the sampling step)", "#ff9896", 't', true, 6};
-    case GraphVertexKind::DiagonalMargin: return {"the contacts come within the diagonal margin (not analysed)", "#ff7f0e", 'd', true, 5};
+    case GraphVertexKind::DiagonalMargin: return {"the contacts come within the diagonal margin", "#ff7f0e", 'd', true, 5};
+    case GraphVertexKind::CurvatureContact: return {"order-4 curvature contact (the two contacts merge)", "#2ca02c", 'd', true, 6};
     case GraphVertexKind::Singular: return {"possible singular point (uncertified)", "#9467bd", 'c', false, 5};
     case GraphVertexKind::Unresolved: return {"a small box the solver could not decide", "#000000", 'x', false, 5};
     case GraphVertexKind::Budget: return {"a limit stopped the solve here", "#8c564b", 's', false, 5};
@@ -235,6 +241,7 @@ MarkerStyle marker_of(GraphVertexKind k) {
 
 constexpr GraphVertexKind kAllKinds[] = {
     GraphVertexKind::ThreeContact, GraphVertexKind::Penetration, GraphVertexKind::ObstacleEnd, GraphVertexKind::DiagonalMargin,
+    GraphVertexKind::CurvatureContact,
     GraphVertexKind::Singular,    GraphVertexKind::Unresolved,  GraphVertexKind::Budget,
     GraphVertexKind::Degenerate,  GraphVertexKind::Loop};
 

@@ -22,6 +22,7 @@
 #include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/contact/placement.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
+#include "diagonal_band.hpp"
 #include "kcontact/kernel/error.hpp"
 #include "kcontact/kernel/interval.hpp"
 #include "kcontact/solver/zero_dim_solver.hpp"
@@ -36,6 +37,7 @@ const char* to_string(GraphVertexKind k) {
     case GraphVertexKind::ObstacleEnd: return "obstacle-end";
     case GraphVertexKind::Penetration: return "penetration";
     case GraphVertexKind::DiagonalMargin: return "diagonal-margin";
+    case GraphVertexKind::CurvatureContact: return "curvature-contact";
     case GraphVertexKind::Singular: return "singular";
     case GraphVertexKind::Unresolved: return "unresolved";
     case GraphVertexKind::Budget: return "budget";
@@ -135,6 +137,11 @@ int winding(const std::vector<Pt>& poly, const Pt& p) {
   return w;
 }
 
+double wrap_to(double t, double lo, double period) {
+  const double r = std::fmod(t - lo, period);
+  return lo + (r < 0 ? r + period : r);
+}
+
 /// Sampled free test of a configuration (double arithmetic: no claims).
 class FreeChecker {
  public:
@@ -170,6 +177,45 @@ class FreeChecker {
     }
     // Crossings away from the contacts.
     const double rwin = window_ * robot_period_;
+    // Two contacts on one obstacle whose robot windows meet (two contacts merging, near the
+    // diagonal band): robot and obstacle hug each other over the arcs around and between them
+    // (their distance falls like the 4th power of the arc length), closer than the polylines'
+    // chord error. There the polylines are not compared; instead robot points along the whole
+    // stretch, with their foot points on the obstacle found by Newton, must not lie in the solid.
+    struct Merge {
+      std::size_t k;
+      double u_mid, u_half, v_lo, v_hi;
+    };
+    std::vector<Merge> merges;
+    const double depth_tol = 1e-9 * (1 + std::abs(g.q[0]) + std::abs(g.q[1]));
+    for (std::size_t i = 0; i < g.contacts.size(); ++i)
+      for (std::size_t j = i + 1; j < g.contacts.size(); ++j) {
+        const auto& a = g.contacts[i];
+        const auto& b = g.contacts[j];
+        if (a.obstacle != b.obstacle) continue;
+        const double d = std::remainder(b.u - a.u, robot_period_);
+        const auto k = static_cast<std::size_t>(a.obstacle);
+        if (std::abs(d) > 2 * rwin || (obstacles_[k].closed() && std::abs(a.v - b.v) > 0.5 * obstacle_period_[k])) continue;
+        const double owin = window_ * obstacle_period_[k];
+        Merge m{k, a.u + 0.5 * d, 0.5 * std::abs(d) + rwin, 0, 0};
+        // Foot points of the stretch's ends (from the nearer contact), then of points along it.
+        const double sgn = d >= 0 ? 1.0 : -1.0;
+        double v_first = a.v, v_last = b.v;
+        depth_in_solid(g, m.u_mid - sgn * m.u_half, k, v_first);
+        depth_in_solid(g, m.u_mid + sgn * m.u_half, k, v_last);
+        m.v_lo = std::min({a.v, b.v, v_first, v_last}) - owin;
+        m.v_hi = std::max({a.v, b.v, v_first, v_last}) + owin;
+        constexpr int kDepthSamples = 48;
+        for (int q = 0; q <= kDepthSamples; ++q) {
+          const double f = static_cast<double>(q) / kDepthSamples;
+          double v = v_first + f * (v_last - v_first);
+          if (depth_in_solid(g, m.u_mid + sgn * (2 * f - 1) * m.u_half, k, v) > depth_tol) {
+            if (why) *why = "the robot enters obstacle " + std::to_string(k) + " where two contacts merge";
+            return false;
+          }
+        }
+        merges.push_back(m);
+      }
     for (std::size_t k = 0; k < obstacle_poly_.size(); ++k) {
       const auto& op = obstacle_poly_[k];
       const double owin = window_ * obstacle_period_[k];
@@ -190,8 +236,15 @@ class FreeChecker {
             if (ct.obstacle == static_cast<int>(k) && near(a.t, b.t, ct.u, rwin, robot_period_, true) &&
                 near(p.t, q.t, ct.v, owin, obstacle_period_[k], obstacles_[k].closed()))
               near_contact = true;
+          for (const Merge& m : merges)
+            if (m.k == k && std::min(std::abs(std::remainder(a.t - m.u_mid, robot_period_)),
+                                     std::abs(std::remainder(b.t - m.u_mid, robot_period_))) <= m.u_half &&
+                std::max(p.t, q.t) >= m.v_lo && std::min(p.t, q.t) <= m.v_hi)
+              near_contact = true;
           if (!near_contact) {
-            if (why) *why = "the robot crosses obstacle " + std::to_string(k);
+            if (why)
+              *why = "the robot crosses obstacle " + std::to_string(k) + " near robot u = " + std::to_string(0.5 * (a.t + b.t)) +
+                     ", obstacle v = " + std::to_string(0.5 * (p.t + q.t));
             if (hit) *hit = {true, 0.5 * (a.t + b.t), 0.5 * (p.t + q.t), static_cast<int>(k)};
             return false;
           }
@@ -219,6 +272,27 @@ class FreeChecker {
   }
 
  private:
+  /// How far the placed robot point S(u) lies inside obstacle k's solid (on the left of the
+  /// obstacle): its offset along the obstacle's left normal at the foot point found by Newton
+  /// from v (negative: outside); v becomes the foot point's parameter.
+  double depth_in_solid(const GraphSample& g, double u, std::size_t k, double& v) const {
+    const double c = std::cos(g.q[2]), s = std::sin(g.q[2]);
+    const Vec2 r = robot_.evaluate(wrap_to(u, robot_.domain_lo().to_double(), robot_period_));
+    const Vec2 p{c * r[0] - s * r[1] + g.q[0], s * r[0] + c * r[1] + g.q[1]};
+    const NurbsCurve& o = obstacles_[k];
+    const double lo = o.domain_lo().to_double(), hi = o.domain_hi().to_double();
+    for (int it = 0; it < 30; ++it) {
+      const auto d = o.derivatives(o.closed() ? wrap_to(v, lo, hi - lo) : std::clamp(v, lo, hi), 2);
+      const double f = (d[0][0] - p[0]) * d[1][0] + (d[0][1] - p[1]) * d[1][1];
+      const double df = d[1][0] * d[1][0] + d[1][1] * d[1][1] + (d[0][0] - p[0]) * d[2][0] + (d[0][1] - p[1]) * d[2][1];
+      if (!(std::abs(df) > 0)) break;
+      v -= f / df;
+    }
+    if (!o.closed()) v = std::clamp(v, lo, hi);
+    const auto d = o.derivatives(o.closed() ? wrap_to(v, lo, hi - lo) : v, 1);
+    const double len = std::hypot(d[1][0], d[1][1]);
+    return ((p[0] - d[0][0]) * -d[1][1] + (p[1] - d[0][1]) * d[1][0]) / len;
+  }
   static bool segments_cross(const Pt& a, const Pt& b, const Pt& p, const Pt& q) {
     const double d1 = orient(a, b, p), d2 = orient(a, b, q), d3 = orient(p, q, a), d4 = orient(p, q, b);
     return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
@@ -477,11 +551,6 @@ struct ObstacleDomains {
     }
   }
 };
-
-double wrap_to(double t, double lo, double period) {
-  const double r = std::fmod(t - lo, period);
-  return lo + (r < 0 ? r + period : r);
-}
 
 int piece_of(const std::vector<RationalBezierPiece>& ps, double u) {
   for (std::size_t i = 0; i < ps.size(); ++i)
@@ -1331,7 +1400,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
   };
   m.band_reason = "the two robot contacts come within the diagonal band (|u2 - u1| < 2 h, h = " +
                   std::to_string(options.diagonal_margin) +
-                  " of the robot's domain); the curve continues towards a curvature contact, not analysed";
+                  " of the robot's domain); the curve continues towards a curvature contact (not certified there)";
   m.compare_u = true;
   m.robot_period = robot_period;
   m.certify = [&](const GraphSample& s) {
@@ -1409,7 +1478,17 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     *how = "3-contact root proved unique (Krawczyk) in a box of half-width 1e-6 of its pieces' domains";
     return out;
   };
-  return assemble(m, obstacles, options, t_start, std::move(g));
+  RigidGraph out = assemble(m, obstacles, options, t_start, std::move(g));
+  // Curves that end at the diagonal band: continued to the order-4 contacts they reach.
+  const double left = options.time_limit_seconds > 0 ? std::max(1.0, options.time_limit_seconds - since(t_start)) : 0.0;
+  detail::join_diagonal_margins(
+      out, builder, 2 * cell.to_double(),
+      [&](const GraphSample& s, std::string* why) {
+        FreeHit hit;
+        return checker.free(s, why, &hit);
+      },
+      options, left);
+  return out;
 }
 
 RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<NurbsCurve>& obstacles,

@@ -55,8 +55,11 @@ enum class GraphVertexKind {
   Penetration,     ///< the free part ends: elsewhere the robot penetrates an obstacle, located to
                    ///< the sampling step (where no 3-contact root could be proved, or a curvature
                    ///< or containment change)
-  DiagonalMargin,  ///< the two contacts come within the diagonal margin of each other on the robot
-                   ///< (the curve continues towards a curvature contact; not analysed)
+  DiagonalMargin,  ///< the two contacts come within the diagonal margin of each other on the robot;
+                   ///< the curve continues in the band, joined (uncertified edge) to the
+                   ///< curvature contact it reaches when one is found
+  CurvatureContact,  ///< an order-4 (curvature-derivative) contact: the two contacts merge
+                     ///< (root proved unique, placement sampled)
   Singular,        ///< a possible singular point of the solution curve (uncertified small box)
   Unresolved,      ///< the solver could not decide a small box
   Budget,          ///< a limit stopped the solve here
@@ -140,6 +143,10 @@ struct RigidGraphStats {
   std::size_t placement_checks = 0;      ///< certified placement checks run
   std::size_t placement_collisions = 0;  ///< edges / vertices where one proved a collision
   std::size_t edges_trimmed = 0;         ///< edge ends cut back where a check proved a collision
+  /// The diagonal band (parametric robots, when a curve enters it): certified order-4 contacts
+  /// found, candidates left undecided, band edges traced, margin vertices left unjoined.
+  std::size_t curvature_contacts = 0, curvature_undecided = 0, band_edges = 0, margins_unjoined = 0;
+  double seconds_band = 0;
   double seconds_certify = 0;
   /// Wall time of the solve stage (all threads); build = constructing the systems, summed over
   /// the threads (it runs inside the solve stage).

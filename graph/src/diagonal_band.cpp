@@ -1,0 +1,320 @@
+#include "diagonal_band.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "kcontact/contact/curvature_contact.hpp"
+
+namespace kc::detail {
+namespace {
+
+using Z = Eigen::Matrix<double, 5, 1>;  // u1 v1 u2 v2 theta
+
+double wrap_to(double t, double lo, double period) {
+  const double r = std::fmod(t - lo, period);
+  return lo + (r < 0 ? r + period : r);
+}
+
+double wrap_pi(double a) {
+  a = std::remainder(a, 2 * std::numbers::pi);
+  return a <= -std::numbers::pi ? a + 2 * std::numbers::pi : a;
+}
+
+double cross(const Vec2& a, const Vec2& b) { return a[0] * b[1] - a[1] * b[0]; }
+
+/// The rigid 2-contact equations in configuration form (both contacts on obstacle curve `D`):
+/// R(theta) (S(u1) - S(u2)) - (D(v1) - D(v2)) = 0, cross(R S'(u_i), D'(v_i)) = 0, and their
+/// Jacobian, in double.
+class BandSystem {
+ public:
+  BandSystem(const NurbsCurve& robot, const NurbsCurve& obstacle)
+      : s_(robot), d_(obstacle), ulo_(robot.domain_lo().to_double()), uper_(robot.domain_hi().to_double() - ulo_),
+        vlo_(obstacle.domain_lo().to_double()), vhi_(obstacle.domain_hi().to_double()), vclosed_(obstacle.closed()) {}
+
+  /// False when a v leaves an open obstacle's domain.
+  bool in_domain(const Z& z) const {
+    if (vclosed_) return true;
+    return z[1] >= vlo_ && z[1] <= vhi_ && z[3] >= vlo_ && z[3] <= vhi_;
+  }
+  double u(double x) const { return wrap_to(x, ulo_, uper_); }
+  double v(double x) const { return vclosed_ ? wrap_to(x, vlo_, vhi_ - vlo_) : x; }
+  double period() const { return uper_; }
+
+  void eval(const Z& z, Eigen::Matrix<double, 4, 1>& f, Eigen::Matrix<double, 4, 5>& J) const {
+    const auto s1 = s_.derivatives(u(z[0]), 2), s2 = s_.derivatives(u(z[2]), 2);
+    const auto d1 = d_.derivatives(v(z[1]), 2), d2 = d_.derivatives(v(z[3]), 2);
+    const double c = std::cos(z[4]), sn = std::sin(z[4]);
+    auto rot = [&](const Vec2& p) { return Vec2{c * p[0] - sn * p[1], sn * p[0] + c * p[1]}; };
+    auto drot = [&](const Vec2& p) { return Vec2{-sn * p[0] - c * p[1], c * p[0] - sn * p[1]}; };
+    const Vec2 chord{s1[0][0] - s2[0][0], s1[0][1] - s2[0][1]};
+    const Vec2 rc = rot(chord), drc = drot(chord);
+    const Vec2 t1 = rot(s1[1]), t2 = rot(s2[1]);
+    J.setZero();
+    for (int i = 0; i < 2; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      f[i] = rc[k] - (d1[0][k] - d2[0][k]);
+      J(i, 0) = t1[k];
+      J(i, 1) = -d1[1][k];
+      J(i, 2) = -t2[k];
+      J(i, 3) = d2[1][k];
+      J(i, 4) = drc[k];
+    }
+    f[2] = cross(t1, d1[1]);
+    J(2, 0) = cross(rot(s1[2]), d1[1]);
+    J(2, 1) = cross(t1, d1[2]);
+    J(2, 4) = cross(drot(s1[1]), d1[1]);
+    f[3] = cross(t2, d2[1]);
+    J(3, 2) = cross(rot(s2[2]), d2[1]);
+    J(3, 3) = cross(t2, d2[2]);
+    J(3, 4) = cross(drot(s2[1]), d2[1]);
+  }
+
+  /// The configuration of z (contact 1 exact) as a graph sample.
+  GraphSample sample(const Z& z, int obstacle, double t_star) const {
+    const Vec2 p = s_.evaluate(u(z[0])), d = d_.evaluate(v(z[1]));
+    const double c = std::cos(z[4]), sn = std::sin(z[4]);
+    GraphSample s;
+    s.q = {d[0] - (c * p[0] - sn * p[1]), d[1] - (sn * p[0] + c * p[1]), wrap_pi(z[4]), t_star};
+    s.contacts = {{u(z[0]), obstacle, v(z[1])}, {u(z[2]), obstacle, v(z[3])}};
+    return s;
+  }
+
+ private:
+  const NurbsCurve& s_;
+  const NurbsCurve& d_;
+  double ulo_, uper_, vlo_, vhi_;
+  bool vclosed_;
+};
+
+Z tangent(const Eigen::Matrix<double, 4, 5>& J) {
+  Eigen::JacobiSVD<Eigen::Matrix<double, 4, 5>> svd(J, Eigen::ComputeFullV);
+  return svd.matrixV().col(4);
+}
+
+struct Trace {
+  std::vector<Z> points;
+  enum class End { Diagonal, LeftBand, ObstacleEnd, Failed } end = End::Failed;
+  std::string why;
+};
+
+/// Continues the curve from z0 into the band (|u2 - u1| decreasing) until the contacts are
+/// within `stop` of each other, the curve leaves the band or the obstacle, or Newton fails.
+Trace trace_into_band(const BandSystem& sys, Z z, double band, double stop) {
+  Trace tr;
+  Eigen::Matrix<double, 4, 1> f;
+  Eigen::Matrix<double, 4, 5> J;
+  auto sep = [&](const Z& x) { return std::remainder(x[2] - x[0], sys.period()); };
+  sys.eval(z, f, J);
+  Z t = tangent(J);
+  const double a0 = sep(z);
+  if ((a0 > 0 ? 1.0 : -1.0) * (t[2] - t[0]) > 0) t = -t;
+  tr.points.push_back(z);
+  double h = 0.02 * band;
+  for (int step = 0; step < 4000; ++step) {
+    const double a = sep(z);
+    if (std::abs(a) <= stop) {
+      tr.end = Trace::End::Diagonal;
+      return tr;
+    }
+    // Approach the diagonal geometrically: a step moves |a| by at most half of it.
+    const double rate = std::abs(t[2] - t[0]);
+    double hs = rate > 0 ? std::min(h, 0.5 * std::abs(a) / rate) : h;
+    bool ok = false;
+    Z zn = z, tn = t;
+    for (int tries = 0; tries < 30 && !ok; ++tries, hs *= 0.5) {
+      zn = z + hs * t;
+      const Z pred = zn;
+      int it = 0;
+      for (; it < 12; ++it) {
+        sys.eval(zn, f, J);
+        Eigen::Matrix<double, 5, 5> A;
+        A.topRows<4>() = J;
+        A.row(4) = t.transpose();
+        Eigen::Matrix<double, 5, 1> rhs;
+        rhs.head<4>() = -f;
+        rhs[4] = -t.dot(zn - pred);
+        const Z dz = A.fullPivLu().solve(rhs);
+        if (!dz.allFinite()) break;
+        zn += dz;
+        // Converged: the step is at the noise level, or (near the diagonal, where J's smallest
+        // singular value falls like |u2 - u1|^3 and the steps stay noisy) the residual is.
+        sys.eval(zn, f, J);
+        if (dz.norm() <= 1e-12 * (1 + zn.norm()) || (it >= 2 && f.norm() <= 1e-14 * (1 + J.norm()))) {
+          ok = true;
+          break;
+        }
+      }
+      if (ok) {
+        tn = tangent(J);
+        if (tn.dot(t) < 0) tn = -tn;
+        if (tn.dot(t) < 0.95) ok = false;  // turned too far: smaller step
+        if (ok && it <= 3) h = std::min(1.5 * h, 0.05 * band);
+      }
+    }
+    if (!ok) {
+      tr.why = "Newton did not converge inside the band at |u2 - u1| = " + std::to_string(std::abs(a));
+      return tr;
+    }
+    if (!sys.in_domain(zn)) {
+      tr.end = Trace::End::ObstacleEnd;
+      tr.why = "a contact reaches an end of the obstacle inside the band";
+      return tr;
+    }
+    z = zn;
+    t = tn;
+    tr.points.push_back(z);
+    if (std::abs(sep(z)) > band * (1 + 1e-3)) {
+      tr.end = Trace::End::LeftBand;
+      return tr;
+    }
+  }
+  tr.why = "the trace did not reach the diagonal in 4000 steps";
+  return tr;
+}
+
+}  // namespace
+
+void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder, double band,
+                           const std::function<bool(const GraphSample&, std::string*)>& free,
+                           const RigidGraphOptions& options, double seconds) {
+  std::vector<int> margins;
+  for (const auto& v : g.vertices)
+    if (v.kind == GraphVertexKind::DiagonalMargin) margins.push_back(v.id);
+  if (margins.empty()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  RigidGraphStats& st = g.stats;
+  CurvatureContactOptions co;
+  co.time_limit_seconds = seconds;
+  const CurvatureContactResult cc = find_curvature_contacts(builder, co);
+  st.curvature_contacts = cc.contacts.size();
+  st.curvature_undecided = cc.undecided.size();
+  if (cc.status != "complete")
+    g.notes.push_back("the order-4 (curvature-contact) search stopped at its budget: some diagonal-margin vertices may stay unjoined");
+  if (!cc.undecided.empty())
+    g.notes.push_back(std::to_string(cc.undecided.size()) + " order-4 candidates undecided, e.g. " + cc.undecided.front().reason);
+  const double P = builder.robot_period().to_double();
+  std::vector<int> vertex_of(cc.contacts.size(), -1);
+  std::vector<char> joined(g.vertices.size(), 0);  // margin vertices an earlier band edge ends at
+  for (int id : margins) {
+    if (joined[static_cast<std::size_t>(id)]) continue;
+    const GraphSample start = g.vertices[static_cast<std::size_t>(id)].at;
+    if (start.contacts.size() != 2 || start.contacts[0].obstacle != start.contacts[1].obstacle) continue;
+    const int k = start.contacts[0].obstacle;
+    const NurbsCurve& obstacle = builder.obstacles()[static_cast<std::size_t>(k)];
+    const BandSystem sys(builder.robot(), obstacle);
+    Z z;
+    z << start.contacts[0].u, start.contacts[0].v, start.contacts[1].u, start.contacts[1].v, start.q[2];
+    const Trace tr = trace_into_band(sys, z, band, 1e-3 * band);
+    auto unjoined = [&](const std::string& why) {
+      ++st.margins_unjoined;
+      g.vertices[static_cast<std::size_t>(id)].reason += "; continued into the band in double: " + why;
+    };
+    if (tr.end == Trace::End::Failed || tr.end == Trace::End::ObstacleEnd) {
+      unjoined(tr.why);
+      continue;
+    }
+    std::vector<GraphSample> samples;
+    for (const Z& p : tr.points) samples.push_back(sys.sample(p, k, options.t_star));
+    int to = -1, order4 = -1;
+    std::string how;
+    if (tr.end == Trace::End::Diagonal) {
+      // The order-4 contact this end approaches: the contacts' midpoint within 20 |u2 - u1|.
+      const Z& e = tr.points.back();
+      const double a = std::remainder(e[2] - e[0], P), b = e[3] - e[1];
+      const double um = sys.u(e[0] + 0.5 * a), vm = e[1] + 0.5 * b;
+      int best = -1;
+      double best_d = 0;
+      for (std::size_t i = 0; i < cc.contacts.size(); ++i) {
+        const CurvatureContact& o = cc.contacts[i];
+        if (o.obstacle.curve != k) continue;
+        const double du = std::abs(std::remainder(um - o.u, P));
+        const double dv = obstacle.closed() ? std::abs(std::remainder(vm - o.v, (obstacle.domain_hi() - obstacle.domain_lo()).to_double()))
+                                            : std::abs(vm - o.v);
+        const double dt = std::abs(wrap_pi(e[4] - o.q.theta));
+        if (du > 20 * std::abs(a) + 1e-9 * P || dv > 20 * std::abs(b) + 1e-9 * (1 + std::abs(o.v)) || dt > 0.05) continue;
+        if (best < 0 || du < best_d) best = static_cast<int>(i), best_d = du;
+      }
+      if (best < 0) {
+        unjoined("it reaches |u2 - u1| = " + std::to_string(std::abs(a)) + " at u = " + std::to_string(um) +
+                 " with no certified order-4 contact within 20 |u2 - u1|");
+        continue;
+      }
+      const CurvatureContact& o = cc.contacts[static_cast<std::size_t>(best)];
+      GraphSample at;
+      at.q = {o.q.x, o.q.y, o.q.theta, options.t_star};
+      at.contacts = {{o.u, k, o.v}, {o.u, k, o.v}};
+      samples.push_back(at);
+      order4 = best;
+      how = "ends at the order-4 contact it approaches (contacts within " + std::to_string(std::abs(a)) + " of each other)";
+    } else {
+      // Out of the band again: the margin vertex where it leaves.
+      const GraphSample& e = samples.back();
+      for (int other : margins) {
+        if (other == id) continue;
+        const GraphSample& o = g.vertices[static_cast<std::size_t>(other)].at;
+        if (o.contacts.size() != 2 || o.contacts[0].obstacle != k) continue;
+        const double dq = std::hypot(e.q[0] - o.q[0], e.q[1] - o.q[1]) + std::abs(wrap_pi(e.q[2] - o.q[2]));
+        if (dq <= 0.05 * band * (1 + std::abs(e.q[0]) + std::abs(e.q[1]))) to = other;
+      }
+      if (to < 0) {
+        unjoined("it leaves the band again where no margin vertex is");
+        continue;
+      }
+      samples.back() = g.vertices[static_cast<std::size_t>(to)].at;
+      how = "leaves the band again at diagonal-margin vertex " + std::to_string(to);
+    }
+    // Sampled free status along the trace.
+    std::size_t bad = samples.size();
+    std::string why;
+    for (std::size_t i = 0; i < samples.size() && bad == samples.size(); ++i)
+      if (!free(samples[i], &why)) bad = i;
+    if (bad < samples.size()) {
+      unjoined("sample " + std::to_string(bad) + " of the trace is not free (" + why + ")");
+      continue;
+    }
+    if (order4 >= 0 && vertex_of[static_cast<std::size_t>(order4)] < 0) {
+      const CurvatureContact& o = cc.contacts[static_cast<std::size_t>(order4)];
+      GraphVertex v;
+      v.id = static_cast<int>(g.vertices.size());
+      v.kind = GraphVertexKind::CurvatureContact;
+      v.at = samples.back();
+      v.certified = false;
+      v.reason = o.reason + "; kappa = " + std::to_string(o.kappa) + "; placement sampled (an order-4 contact has no strict "
+                 "curvature margin for the certified check)";
+      g.vertices.push_back(v);
+      vertex_of[static_cast<std::size_t>(order4)] = v.id;
+    }
+    if (order4 >= 0) to = vertex_of[static_cast<std::size_t>(order4)];
+    GraphEdge e;
+    e.id = static_cast<int>(g.edges.size());
+    e.from = id;
+    e.to = to;
+    e.samples = std::move(samples);
+    for (std::size_t i = 1; i < e.samples.size(); ++i) {
+      const auto& p = e.samples[i - 1].q;
+      const auto& q = e.samples[i].q;
+      const double dt = wrap_pi(q[2] - p[2]);
+      e.length += std::sqrt((q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) +
+                            options.theta_weight * options.theta_weight * dt * dt);
+    }
+    e.topology_certified = false;
+    e.certified = false;
+    e.reason = "inside the diagonal band: continued in double (pseudo-arclength, Newton-corrected), not certified; " + how;
+    g.edges.push_back(std::move(e));
+    g.vertices[static_cast<std::size_t>(id)].reason += "; joined into the band by edge " + std::to_string(g.edges.back().id);
+    ++st.band_edges;
+    // The other margin vertex is joined by the same edge: do not trace it again.
+    if (tr.end == Trace::End::LeftBand) joined[static_cast<std::size_t>(to)] = 1;
+  }
+  st.seconds_band = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace kc::detail

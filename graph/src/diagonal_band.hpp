@@ -1,0 +1,30 @@
+#pragma once
+// The rigid graph's diagonal band (private to graph/): joining the curves that end at
+// diagonal-margin vertices to the order-4 (curvature-derivative) contacts they lead to.
+//
+// Inside the band |u2 - u1| < 2 h the certified solver does not run (DESIGN.md section 3). From
+// each margin vertex the 2-contact curve is continued into the band in double (pseudo-arclength
+// predictor, Newton corrector on the four equations in (u1, v1, u2, v2, theta)) until the two
+// robot contacts are within 1e-3 of the band width of each other; the end is matched with a
+// certified order-4 contact of the same obstacle curve (contact/curvature_contact.hpp), which
+// becomes a curvature-contact vertex, and the traced samples become an edge. The edge is not
+// certified (its topology and its free status rest on the trace and on sampling); the vertex's
+// root is certified but its placement is only sampled. A trace that leaves the band again ends
+// at the margin vertex it reaches, when one matches; one that finds no order-4 contact, or
+// whose samples stop being free, leaves its margin vertex as it was and says why.
+#include <functional>
+#include <string>
+
+#include "kcontact/contact/rigid_two_contact.hpp"
+#include "kcontact/graph/rigid_graph.hpp"
+
+namespace kc::detail {
+
+/// Joins the diagonal-margin vertices of g (a parametric robot's graph). `band` is the band's
+/// width 2 h in robot parameter units; `free` is the graph's sampled free test; `seconds` bounds
+/// the order-4 search (0: none). Updates g's vertices, edges, notes and curvature stats.
+void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder, double band,
+                           const std::function<bool(const GraphSample&, std::string*)>& free,
+                           const RigidGraphOptions& options, double seconds);
+
+}  // namespace kc::detail

@@ -1,0 +1,97 @@
+// The rigid graph's diagonal band (graph/src/diagonal_band.cpp): curves that end at
+// diagonal-margin vertices are continued to the order-4 contacts they reach. Checked
+// independently of the graph code: the order-4 conditions in double (NurbsCurve's curvature),
+// the contacts of every band sample, and the approach of the two contacts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "kcontact/app/scene.hpp"
+#include "kcontact/graph/rigid_graph.hpp"
+
+namespace kc {
+namespace {
+
+double dkappa_ds(const NurbsCurve& c, double u) {
+  const auto d = c.derivatives(u, 1);
+  return c.curvature_derivative(u) / std::hypot(d[1][0], d[1][1]);
+}
+
+/// Placed robot point and tangent of contact (u, v) against the obstacle's: offset and the sine
+/// and cosine of the angle between the tangents.
+struct Touch {
+  double offset, sine, cosine;
+};
+Touch touch(const NurbsCurve& robot, const NurbsCurve& obstacle, const GraphSample& s, const GraphContact& c) {
+  const double ct = std::cos(s.q[2]), st = std::sin(s.q[2]);
+  const auto r = robot.derivatives(c.u, 1), o = obstacle.derivatives(c.v, 1);
+  const double px = ct * r[0][0] - st * r[0][1] + s.q[0], py = st * r[0][0] + ct * r[0][1] + s.q[1];
+  const double tx = ct * r[1][0] - st * r[1][1], ty = st * r[1][0] + ct * r[1][1];
+  const double n = std::hypot(tx, ty) * std::hypot(o[1][0], o[1][1]);
+  return {std::hypot(px - o[0][0], py - o[0][1]), (tx * o[1][1] - ty * o[1][0]) / n, (tx * o[1][0] + ty * o[1][1]) / n};
+}
+
+TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "a 20 s graph build in Release: too slow under the sanitizers";
+#endif
+  const Scene scene = read_scene(std::string(KCONTACT_TEST_DATA) + "/scenes/irit3-band.json");
+  const NurbsCurve robot = robot_curve_at(scene.robot, 0.0);
+  const RigidGraph g = build_rigid_graph(robot, scene.obstacles);
+  ASSERT_EQ(g.status, "complete");
+  const NurbsCurve& obstacle = scene.obstacles.at(0);
+  const double P = (robot.domain_hi() - robot.domain_lo()).to_double();
+  EXPECT_GE(g.stats.curvature_contacts, 1u);
+  EXPECT_EQ(g.stats.margins_unjoined, 0u);
+  EXPECT_GE(g.stats.band_edges, 2u);
+  std::size_t order4 = 0, band = 0;
+  for (const GraphVertex& v : g.vertices) {
+    EXPECT_NE(v.kind, GraphVertexKind::Unresolved) << v.reason;
+    if (v.kind != GraphVertexKind::CurvatureContact) continue;
+    ++order4;
+    EXPECT_FALSE(v.certified);  // the root is proved; the placement only sampled
+    ASSERT_EQ(v.at.contacts.size(), 2u);
+    const GraphContact& c = v.at.contacts[0];
+    EXPECT_DOUBLE_EQ(c.u, v.at.contacts[1].u);
+    // kappa_robot + kappa_obstacle = 0 and equal arc-length derivatives, in double.
+    const double kr = robot.curvature(c.u), ko = obstacle.curvature(c.v);
+    EXPECT_NEAR(kr + ko, 0, 1e-9 * (1 + std::abs(kr))) << "vertex " << v.id;
+    EXPECT_NEAR(dkappa_ds(robot, c.u) - dkappa_ds(obstacle, c.v), 0, 1e-8 * (1 + std::abs(dkappa_ds(robot, c.u))));
+    const Touch t = touch(robot, obstacle, v.at, c);
+    EXPECT_LT(t.offset, 1e-12);
+    EXPECT_LT(std::abs(t.sine), 1e-12);
+    EXPECT_LT(t.cosine, 0);  // anti-parallel
+  }
+  for (const GraphEdge& e : g.edges) {
+    if (e.reason.find("diagonal band") == std::string::npos) continue;
+    ++band;
+    EXPECT_FALSE(e.certified);
+    EXPECT_FALSE(e.topology_certified);
+    EXPECT_EQ(g.vertices.at(static_cast<std::size_t>(e.from)).kind, GraphVertexKind::DiagonalMargin);
+    EXPECT_EQ(g.vertices.at(static_cast<std::size_t>(e.to)).kind, GraphVertexKind::CurvatureContact);
+    ASSERT_GE(e.samples.size(), 3u);
+    double last_sep = 1e300;
+    for (std::size_t i = 0; i < e.samples.size(); ++i) {
+      const GraphSample& s = e.samples[i];
+      ASSERT_EQ(s.contacts.size(), 2u);
+      for (const GraphContact& c : s.contacts) {
+        const Touch t = touch(robot, obstacle, s, c);
+        EXPECT_LT(t.offset, 1e-10) << "edge " << e.id << " sample " << i;
+        EXPECT_LT(std::abs(t.sine), 1e-9) << "edge " << e.id << " sample " << i;
+        EXPECT_LT(t.cosine, 0);
+      }
+      const double sep = std::abs(std::remainder(s.contacts[1].u - s.contacts[0].u, P));
+      EXPECT_LE(sep, last_sep * (1 + 1e-9)) << "the contacts do not approach each other at sample " << i;
+      last_sep = sep;
+    }
+    EXPECT_EQ(last_sep, 0);  // the edge ends where the contacts merge
+  }
+  EXPECT_GE(order4, 1u);
+  EXPECT_EQ(band, g.stats.band_edges);
+}
+
+}  // namespace
+}  // namespace kc
