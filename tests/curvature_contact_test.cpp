@@ -247,6 +247,55 @@ TEST(CurvatureContact, CubicSplinesMatchNewtonInDouble) {
   EXPECT_FALSE(r.contacts.empty());
 }
 
+/// Theta-extreme points of the rigid 2-contact curves (RigidTwoContactBuilder::build_theta_extreme):
+/// the ellipse (2, 1) touching the line y = -3/2 (solid below) and the convex blob
+/// (x / 3)^2 + ((y - 7/2) / 2)^2 <= 1 above it. Theta is stationary where the blob's tangent is
+/// parallel to the line, at its bottom point (0, 3/2): there the robot's vertical width is 3, so
+/// 4 sin^2 theta + cos^2 theta = 9/4 (sin^2 theta = 5/12), y = 0, and the robot's top support
+/// point lies at x = 0: x = -(a^2 - b^2) sin theta cos theta / (3/2).
+TEST(ThetaExtreme, EllipseBetweenALineAndABlobMatchesTheClosedForm) {
+  const RigidTwoContactBuilder builder(ellipse(q(2), q(1)), {segment({q(6), q(-3, 2)}, {q(-6), q(-3, 2)}), ellipse(q(3), q(2), q(0), q(7, 2))});
+  struct Found {
+    double x, y, theta;
+  };
+  std::vector<Found> found;
+  std::size_t unresolved = 0;
+  for (const TwoContactTuple& t : builder.candidate_tuples()) {
+    if (t.obstacle_1.curve == t.obstacle_2.curve) continue;  // theta-extremes between the two obstacles
+    const PolySystem<Rational> sys = builder.build_theta_extreme(t);
+    SolverOptions o;
+    o.tolerance = 1e-12;
+    const SolveResult r = solve_zero_dim<Interval>(sys.cast<Interval>(), o);
+    ASSERT_EQ(r.status, SolveStatus::Complete) << to_string(t);
+    for (const RootBox& root : r.roots) {
+      if (root.status != RootStatus::CertifiedUnique) {
+        ++unresolved;
+        continue;
+      }
+      const RigidConfiguration c = builder.configuration(t, root.value);
+      bool dup = false;
+      for (const Found& f : found) dup = dup || (std::abs(f.x - c.x) + std::abs(f.y - c.y) + angle_distance(f.theta, c.theta) < 1e-9);
+      if (!dup) found.push_back({c.x, c.y, c.theta});
+    }
+  }
+  EXPECT_EQ(unresolved, 0u);
+  const double t0 = std::asin(std::sqrt(5.0 / 12.0));
+  std::vector<double> thetas = {t0, -t0, std::numbers::pi - t0, t0 - std::numbers::pi};
+  ASSERT_EQ(found.size(), thetas.size());
+  for (double th : thetas) {
+    const double x = -3 * std::sin(th) * std::cos(th) / 1.5;
+    bool matched = false;
+    for (const Found& f : found) matched = matched || (angle_distance(f.theta, th) < 1e-10 && std::abs(f.x - x) < 1e-10 && std::abs(f.y) < 1e-10);
+    EXPECT_TRUE(matched) << "theta " << th << ", x " << x;
+  }
+  // Two parallel segments: every point of their 2-contact curves is theta-extreme.
+  const RigidTwoContactBuilder lines(ellipse(q(2), q(1)), {segment({q(6), q(-3, 2)}, {q(-6), q(-3, 2)}), segment({q(-6), q(3, 2)}, {q(6), q(3, 2)})});
+  for (const TwoContactTuple& t : lines.candidate_tuples())
+    if (t.obstacle_1.curve != t.obstacle_2.curve) {
+      EXPECT_THROW(lines.build_theta_extreme(t), DomainError);
+    }
+}
+
 TEST(CurvatureContact, BadInput) {
   const RigidTwoContactBuilder builder(ellipse(q(2), q(1)), {ellipse(q(3), q(2), q(0), q(0), false)});
   CurvatureContactOptions o;

@@ -132,11 +132,16 @@ CurvatureContactResult find_curvature_contacts(const RigidTwoContactBuilder& bui
   auto add = [&](CurvatureContact c) {
     const NurbsCurve& obs = builder.obstacles()[static_cast<std::size_t>(c.obstacle.curve)];
     const double operiod = (obs.domain_hi() - obs.domain_lo()).to_double();
-    auto& list = c.certified ? out.contacts : out.undecided;
-    for (const auto& e : list) {
+    // A root on a knot shared by two pieces is found in both: listed once, certified when either
+    // proves it (an undecided box around a certified root is dropped).
+    auto same = [&](const CurvatureContact& e) {
       const double du = std::abs(std::remainder(e.u - c.u, robot_period));
-      if (e.obstacle.curve == c.obstacle.curve && du <= 1e-9 * robot_period && std::abs(e.v - c.v) <= 1e-9 * operiod) return;
-    }
+      return e.obstacle.curve == c.obstacle.curve && du <= 1e-9 * robot_period && std::abs(e.v - c.v) <= 1e-9 * operiod;
+    };
+    if (std::any_of(out.contacts.begin(), out.contacts.end(), same)) return;
+    if (c.certified) std::erase_if(out.undecided, same);
+    else if (std::any_of(out.undecided.begin(), out.undecided.end(), same)) return;
+    auto& list = c.certified ? out.contacts : out.undecided;
     const auto d = robot.derivatives(c.u, 1);
     c.q = touching_configuration(robot, c.u, obs, c.v);
     c.kappa = robot.curvature(c.u);

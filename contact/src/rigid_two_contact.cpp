@@ -382,6 +382,18 @@ PolySystem<Rational> RigidTwoContactBuilder::build(const TwoContactTuple& t) con
   return sys;
 }
 
+PolySystem<Rational> RigidTwoContactBuilder::build_theta_extreme(const TwoContactTuple& t) const {
+  PolySystem<Rational> sys = build(t);
+  const PiecePolys d1 = piece_polys(obstacle_piece(t.obstacle_1), kV1), d2 = piece_polys(obstacle_piece(t.obstacle_2), kV2);
+  RPoly g = (d1.dx * d2.dy - d1.dy * d2.dx).without_constant_axes();
+  if (g.sign() == Sign3::Zero)
+    throw DomainError("rigid 2-contact " + to_string(t) +
+                      ": the two obstacle pieces are parallel straight segments (every point of the curve is theta-extreme)");
+  sys.equations.push_back(std::move(g));
+  check_system(sys);
+  return sys;
+}
+
 std::vector<std::array<Rational, 2>> RigidTwoContactBuilder::rotation_ranges(int rpiece, const ObstaclePieceRef& obstacle,
                                                                              int chart, const Rational& cell,
                                                                              std::size_t max_boxes) const {

@@ -48,6 +48,24 @@ class BandSystem {
   double v(double x) const { return vclosed_ ? wrap_to(x, vlo_, vhi_ - vlo_) : x; }
   double period() const { return uper_; }
 
+  /// Distance in (u1, v1, u2, v2) from y to the segment [a, b] (robot parameters modulo the
+  /// period, obstacle parameters too when the obstacle is closed).
+  double segment_distance(const Z& a, const Z& b, const Z& y) const {
+    auto diff = [&](const Z& p, const Z& q) {
+      Eigen::Vector4d d;
+      for (int i = 0; i < 4; ++i) {
+        d[i] = p[i] - q[i];
+        if (i % 2 == 0) d[i] = std::remainder(d[i], uper_);
+        else if (vclosed_) d[i] = std::remainder(d[i], vhi_ - vlo_);
+      }
+      return d;
+    };
+    const Eigen::Vector4d D = diff(b, a), Y = diff(y, a);
+    const double dd = D.squaredNorm();
+    const double s = dd > 0 ? std::clamp(Y.dot(D) / dd, 0.0, 1.0) : 0.0;
+    return (Y - s * D).norm();
+  }
+
   void eval(const Z& z, Eigen::Matrix<double, 4, 1>& f, Eigen::Matrix<double, 4, 5>& J) const {
     const auto s1 = s_.derivatives(u(z[0]), 2), s2 = s_.derivatives(u(z[2]), 2);
     const auto d1 = d_.derivatives(v(z[1]), 2), d2 = d_.derivatives(v(z[3]), 2);
@@ -101,13 +119,16 @@ Z tangent(const Eigen::Matrix<double, 4, 5>& J) {
 
 struct Trace {
   std::vector<Z> points;
-  enum class End { Diagonal, LeftBand, ObstacleEnd, Failed } end = End::Failed;
+  enum class End { Diagonal, Margin, LeftBand, ObstacleEnd, Failed } end = End::Failed;
+  int target = -1;  ///< End::Margin: the index in `targets` passed
   std::string why;
 };
 
 /// Continues the curve from z0 into the band (|u2 - u1| decreasing) until the contacts are
-/// within `stop` of each other, the curve leaves the band or the obstacle, or Newton fails.
-Trace trace_into_band(const BandSystem& sys, Z z, double band, double stop) {
+/// within `stop` of each other, the curve passes through one of `targets` (other margin
+/// points, within 1e-6 of the robot's period in (u1, v1, u2, v2)), leaves the band or the
+/// obstacle, or Newton fails.
+Trace trace_into_band(const BandSystem& sys, Z z, double band, double stop, const std::vector<Z>& targets) {
   Trace tr;
   Eigen::Matrix<double, 4, 1> f;
   Eigen::Matrix<double, 4, 5> J;
@@ -168,6 +189,13 @@ Trace trace_into_band(const BandSystem& sys, Z z, double band, double stop) {
       tr.why = "a contact reaches an end of the obstacle inside the band";
       return tr;
     }
+    for (std::size_t i = 0; i < targets.size(); ++i)
+      if (sys.segment_distance(z, zn, targets[i]) <= 1e-6 * sys.period()) {
+        tr.points.push_back(targets[i]);
+        tr.end = Trace::End::Margin;
+        tr.target = static_cast<int>(i);
+        return tr;
+      }
     z = zn;
     t = tn;
     tr.points.push_back(z);
@@ -212,7 +240,24 @@ void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder,
     const BandSystem sys(builder.robot(), obstacle);
     Z z;
     z << start.contacts[0].u, start.contacts[0].v, start.contacts[1].u, start.contacts[1].v, start.q[2];
-    const Trace tr = trace_into_band(sys, z, band, 1e-3 * band);
+    // The other margin vertices on this obstacle, in both contact orders.
+    std::vector<Z> targets;
+    std::vector<int> target_vertex;
+    for (int other : margins) {
+      const GraphSample& o = g.vertices[static_cast<std::size_t>(other)].at;
+      if (other == id || joined[static_cast<std::size_t>(other)] || o.contacts.size() != 2 || o.contacts[0].obstacle != k ||
+          o.contacts[1].obstacle != k)
+        continue;
+      for (int order = 0; order < 2; ++order) {
+        const GraphContact& c1 = o.contacts[static_cast<std::size_t>(order)];
+        const GraphContact& c2 = o.contacts[static_cast<std::size_t>(1 - order)];
+        Z y;
+        y << c1.u, c1.v, c2.u, c2.v, o.q[2];
+        targets.push_back(y);
+        target_vertex.push_back(other);
+      }
+    }
+    const Trace tr = trace_into_band(sys, z, band, 1e-3 * band, targets);
     auto unjoined = [&](const std::string& why) {
       ++st.margins_unjoined;
       g.vertices[static_cast<std::size_t>(id)].reason += "; continued into the band in double: " + why;
@@ -254,22 +299,13 @@ void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder,
       samples.push_back(at);
       order4 = best;
       how = "ends at the order-4 contact it approaches (contacts within " + std::to_string(std::abs(a)) + " of each other)";
-    } else {
-      // Out of the band again: the margin vertex where it leaves.
-      const GraphSample& e = samples.back();
-      for (int other : margins) {
-        if (other == id) continue;
-        const GraphSample& o = g.vertices[static_cast<std::size_t>(other)].at;
-        if (o.contacts.size() != 2 || o.contacts[0].obstacle != k) continue;
-        const double dq = std::hypot(e.q[0] - o.q[0], e.q[1] - o.q[1]) + std::abs(wrap_pi(e.q[2] - o.q[2]));
-        if (dq <= 0.05 * band * (1 + std::abs(e.q[0]) + std::abs(e.q[1]))) to = other;
-      }
-      if (to < 0) {
-        unjoined("it leaves the band again where no margin vertex is");
-        continue;
-      }
+    } else if (tr.end == Trace::End::Margin) {
+      to = target_vertex[static_cast<std::size_t>(tr.target)];
       samples.back() = g.vertices[static_cast<std::size_t>(to)].at;
-      how = "leaves the band again at diagonal-margin vertex " + std::to_string(to);
+      how = "reaches diagonal-margin vertex " + std::to_string(to) + " (the curve turns back inside the band)";
+    } else {
+      unjoined("it leaves the band where no margin vertex is");
+      continue;
     }
     // Sampled free status along the trace.
     std::size_t bad = samples.size();
@@ -312,7 +348,10 @@ void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder,
     g.vertices[static_cast<std::size_t>(id)].reason += "; joined into the band by edge " + std::to_string(g.edges.back().id);
     ++st.band_edges;
     // The other margin vertex is joined by the same edge: do not trace it again.
-    if (tr.end == Trace::End::LeftBand) joined[static_cast<std::size_t>(to)] = 1;
+    if (tr.end == Trace::End::Margin) {
+      joined[static_cast<std::size_t>(to)] = 1;
+      g.vertices[static_cast<std::size_t>(to)].reason += "; joined through the band by edge " + std::to_string(g.edges.back().id);
+    }
   }
   st.seconds_band = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

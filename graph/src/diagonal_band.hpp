@@ -9,9 +9,10 @@
 // certified order-4 contact of the same obstacle curve (contact/curvature_contact.hpp), which
 // becomes a curvature-contact vertex, and the traced samples become an edge. The edge is not
 // certified (its topology and its free status rest on the trace and on sampling); the vertex's
-// root is certified but its placement is only sampled. A trace that leaves the band again ends
-// at the margin vertex it reaches, when one matches; one that finds no order-4 contact, or
-// whose samples stop being free, leaves its margin vertex as it was and says why.
+// root is certified but its placement is only sampled. A trace that turns back and passes
+// through another margin vertex ends there (one edge joins the two); one that leaves the band
+// elsewhere, finds no order-4 contact, or whose samples stop being free leaves its margin
+// vertex as it was and says why.
 #include <functional>
 #include <string>
 

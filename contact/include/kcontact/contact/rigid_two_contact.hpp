@@ -144,6 +144,14 @@ class RigidTwoContactBuilder {
   /// a tuple that touches the diagonal (use diagonal_cover).
   PolySystem<Rational> build(const TwoContactTuple& t) const;
 
+  /// The theta-extreme points of the tuple's 2-contact curves (DESIGN.md section 7, "loops"):
+  /// build(t) plus G = cross(D_k'(v1), D_l'(v2)) = 0 (tangent numerators), a square 5 x 5 system.
+  /// Along a 2-contact curve theta is stationary exactly where the translations at fixed theta
+  /// keep both contacts to first order, i.e. where the contact normals are parallel; with the
+  /// tangency equations that is G = 0. A curve with no theta-extreme point in a box is a graph
+  /// over theta there (no loop). Throws as build does.
+  PolySystem<Rational> build_theta_extreme(const TwoContactTuple& t) const;
+
   /// The rigid K-contact system (eqs. (7), K = contacts.size() >= 2) on whole pieces: unknowns
   /// u1 v1 u2 v2 ... uK vK s (u_i at index 2(i-1), v_i at 2(i-1)+1, s at 2K); equations chord x
   /// and chord y between contact 1 and contact i for i = 2..K, then F_1 .. F_K; conditions
