@@ -288,8 +288,19 @@ void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder,
         if (best < 0 || du < best_d) best = static_cast<int>(i), best_d = du;
       }
       if (best < 0) {
+        // Say when the contacts merge at a knot: a curvature jump there (a C^1 join) leaves no
+        // smooth order-4 contact to end at.
+        std::string knot;
+        auto near_knot = [&](const NurbsCurve& c, double t, double tol, const char* what) {
+          for (const Rational& kn : c.breakpoints())
+            if (std::abs(kn.to_double() - t) <= tol)
+              knot = std::string("; the contacts merge at a knot of the ") + what + " (" + std::to_string(kn.to_double()) +
+                     "), where its curvature may jump";
+        };
+        near_knot(builder.robot(), um, 20 * std::abs(a) + 1e-9 * P, "robot");
+        near_knot(obstacle, vm, 20 * std::abs(b) + 1e-9 * (1 + std::abs(vm)), "obstacle");
         unjoined("it reaches |u2 - u1| = " + std::to_string(std::abs(a)) + " at u = " + std::to_string(um) +
-                 " with no certified order-4 contact within 20 |u2 - u1|");
+                 ", v = " + std::to_string(vm) + " with no certified order-4 contact within 20 |u2 - u1|" + knot);
         continue;
       }
       const CurvatureContact& o = cc.contacts[static_cast<std::size_t>(best)];
