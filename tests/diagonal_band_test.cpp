@@ -40,7 +40,10 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
 #endif
   const Scene scene = read_scene(std::string(KCONTACT_TEST_DATA) + "/scenes/irit3-band.json");
   const NurbsCurve robot = robot_curve_at(scene.robot, 0.0);
-  const RigidGraph g = build_rigid_graph(robot, scene.obstacles);
+  // Box caps only (deterministic): a per-tuple time cap could stop a tuple on a loaded machine.
+  RigidGraphOptions options;
+  options.tuple_time_limit_seconds = 0;
+  const RigidGraph g = build_rigid_graph(robot, scene.obstacles, options);
   ASSERT_EQ(g.status, "complete");
   const NurbsCurve& obstacle = scene.obstacles.at(0);
   const double P = (robot.domain_hi() - robot.domain_lo()).to_double();
