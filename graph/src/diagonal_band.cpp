@@ -1,32 +1,21 @@
 #include "diagonal_band.hpp"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <numbers>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Dense>
 
+#include "graph_util.hpp"
 #include "kcontact/contact/curvature_contact.hpp"
 
 namespace kc::detail {
 namespace {
 
 using Z = Eigen::Matrix<double, 5, 1>;  // u1 v1 u2 v2 theta
-
-double wrap_to(double t, double lo, double period) {
-  const double r = std::fmod(t - lo, period);
-  return lo + (r < 0 ? r + period : r);
-}
-
-double wrap_pi(double a) {
-  a = std::remainder(a, 2 * std::numbers::pi);
-  return a <= -std::numbers::pi ? a + 2 * std::numbers::pi : a;
-}
 
 double cross(const Vec2& a, const Vec2& b) { return a[0] * b[1] - a[1] * b[0]; }
 
@@ -100,7 +89,7 @@ class BandSystem {
     const Vec2 p = s_.evaluate(u(z[0])), d = d_.evaluate(v(z[1]));
     const double c = std::cos(z[4]), sn = std::sin(z[4]);
     GraphSample s;
-    s.q = {d[0] - (c * p[0] - sn * p[1]), d[1] - (sn * p[0] + c * p[1]), wrap_pi(z[4]), t_star};
+    s.q = {d[0] - (c * p[0] - sn * p[1]), d[1] - (sn * p[0] + c * p[1]), wrap_angle(z[4]), t_star};
     s.contacts = {{u(z[0]), obstacle, v(z[1])}, {u(z[2]), obstacle, v(z[3])}};
     return s;
   }
@@ -283,7 +272,7 @@ void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder,
         const double du = std::abs(std::remainder(um - o.u, P));
         const double dv = obstacle.closed() ? std::abs(std::remainder(vm - o.v, (obstacle.domain_hi() - obstacle.domain_lo()).to_double()))
                                             : std::abs(vm - o.v);
-        const double dt = std::abs(wrap_pi(e[4] - o.q.theta));
+        const double dt = std::abs(wrap_angle(e[4] - o.q.theta));
         if (du > 20 * std::abs(a) + 1e-9 * P || dv > 20 * std::abs(b) + 1e-9 * (1 + std::abs(o.v)) || dt > 0.05) continue;
         if (best < 0 || du < best_d) best = static_cast<int>(i), best_d = du;
       }
@@ -345,13 +334,7 @@ void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder,
     e.from = id;
     e.to = to;
     e.samples = std::move(samples);
-    for (std::size_t i = 1; i < e.samples.size(); ++i) {
-      const auto& p = e.samples[i - 1].q;
-      const auto& q = e.samples[i].q;
-      const double dt = wrap_pi(q[2] - p[2]);
-      e.length += std::sqrt((q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) +
-                            options.theta_weight * options.theta_weight * dt * dt);
-    }
+    for (std::size_t i = 1; i < e.samples.size(); ++i) e.length += distance(e.samples[i - 1], e.samples[i], options.theta_weight);
     e.topology_certified = false;
     e.certified = false;
     e.reason = "inside the diagonal band: continued in double (pseudo-arclength, Newton-corrected), not certified; " + how;

@@ -23,6 +23,7 @@
 #include "kcontact/contact/placement.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "diagonal_band.hpp"
+#include "graph_util.hpp"
 #include "kcontact/kernel/error.hpp"
 #include "kcontact/kernel/interval.hpp"
 #include "kcontact/solver/zero_dim_solver.hpp"
@@ -49,18 +50,14 @@ const char* to_string(GraphVertexKind k) {
 
 namespace {
 
+using detail::distance;
+using detail::wrap_angle;
+using detail::wrap_to;
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 /// s-resolution of the certified rotation pruning (rotation_ranges' cell).
 const Rational kRotationCell(1, 32);
-
-double wrap_angle(double a) {
-  a = std::fmod(a, 2 * std::numbers::pi);
-  if (a > std::numbers::pi) a -= 2 * std::numbers::pi;
-  if (a <= -std::numbers::pi) a += 2 * std::numbers::pi;
-  return a;
-}
 
 /// A solver edge mapped to configurations.
 struct Piece {
@@ -135,11 +132,6 @@ int winding(const std::vector<Pt>& poly, const Pt& p) {
     }
   }
   return w;
-}
-
-double wrap_to(double t, double lo, double period) {
-  const double r = std::fmod(t - lo, period);
-  return lo + (r < 0 ? r + period : r);
 }
 
 /// Sampled free test of a configuration (double arithmetic: no claims).
@@ -389,11 +381,6 @@ bool proved_empty(const PolySystem<Interval>& sys, std::size_t max_boxes) {
     stack.push_back(std::move(hi));
   }
   return true;
-}
-
-double distance(const GraphSample& a, const GraphSample& b, double wt) {
-  const double dx = a.q[0] - b.q[0], dy = a.q[1] - b.q[1], dt = wrap_angle(a.q[2] - b.q[2]);
-  return std::sqrt(dx * dx + dy * dy + wt * wt * dt * dt);
 }
 
 /// Same contacts as unordered pairs, parameters equal up to tol (modulo the periods of closed curves);
@@ -1086,7 +1073,7 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
       e.from = i == 0 ? ch.from : end_vertex(i, i - 1, false);
       e.to = j + 1 == n ? ch.to : end_vertex(j, j + 1, true);
       if (e.closed) e.to = e.from;
-      e.reason = ch.certified ? "the free status is decided by sampling (no certified penetration check yet)"
+      e.reason = ch.certified ? "the free status is decided by sampling (certified placement checks at a few samples only)"
                               : "topology not certified: " + ch.reason;
       for (std::size_t k = 1; k < e.samples.size(); ++k)
         e.length += distance(e.samples[k - 1], e.samples[k], options.theta_weight);

@@ -8,9 +8,12 @@
 // - an edge's solver part: its topology (one smooth arc per certified box, joined through proved
 //   boundary points) and its samples (Newton-corrected, relative residual <= 1e-12);
 // - the free / in-collision classification of an edge is decided by sampling (the robot and the
-//   obstacles are sampled densely at every edge sample); an edge is therefore reported with
-//   certified = false and free_status "sampled" until the certified penetration check exists.
-//   The topology flag stays available as topology_certified;
+//   obstacles are sampled densely at every edge sample; where two contacts on one obstacle merge,
+//   by depth at Newton foot points); the certified placement check below covers only a few
+//   samples, so an edge is reported with certified = false and free_status "sampled". The
+//   topology flag stays available as topology_certified;
+// - curves entering the diagonal band are continued in double to the order-4 contacts they reach
+//   (graph/src/diagonal_band.hpp): those edges are not certified, their topology neither;
 // - a 3-contact vertex (where a free part ends because a third piece crosses) is a root of the
 //   rigid 7 x 7 system proved unique in a tiny box; that it is the first penetration along the
 //   edge rests on the sampling (proofs/rigid_two_contact.md);

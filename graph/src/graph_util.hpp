@@ -1,0 +1,30 @@
+#pragma once
+// Small helpers shared by the graph's translation units (private to graph/).
+#include <cmath>
+#include <numbers>
+
+#include "kcontact/graph/rigid_graph.hpp"
+
+namespace kc::detail {
+
+/// t moved into [lo, lo + period) by whole periods.
+inline double wrap_to(double t, double lo, double period) {
+  const double r = std::fmod(t - lo, period);
+  return lo + (r < 0 ? r + period : r);
+}
+
+/// An angle moved into (-pi, pi].
+inline double wrap_angle(double a) {
+  a = std::fmod(a, 2 * std::numbers::pi);
+  if (a > std::numbers::pi) a -= 2 * std::numbers::pi;
+  if (a <= -std::numbers::pi) a += 2 * std::numbers::pi;
+  return a;
+}
+
+/// Distance of two configurations in (x, y, wt * theta), theta modulo 2 pi: the metric of edge lengths.
+inline double distance(const GraphSample& a, const GraphSample& b, double wt) {
+  const double dx = a.q[0] - b.q[0], dy = a.q[1] - b.q[1], dt = wrap_angle(a.q[2] - b.q[2]);
+  return std::sqrt(dx * dx + dy * dy + wt * wt * dt * dt);
+}
+
+}  // namespace kc::detail
