@@ -2,6 +2,7 @@
 #include "kcontact/app/scene.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -242,6 +243,37 @@ NurbsCurve robot_curve_at(const Robot& robot, const Rational& t) {
 }
 
 NurbsCurve robot_curve_at(const Robot& robot, double t) { return robot_curve_at(robot, Rational(t)); }
+
+std::vector<RobotPatch> robot_patches(const Robot& robot) {
+  switch (robot.kind) {
+    case RobotKind::ParametricBlend:
+      if (robot.curves.size() != 2) throw DomainError("robot_patches: a parametric blend needs two curves");
+      return blend_patches(robot.curves[0], robot.curves[1]);
+    case RobotKind::ParametricSurface: return surface_patches(robot.surface);
+    default: throw DomainError(std::string("robot_patches: the robot kind ") + to_string(robot.kind) + " is implicit");
+  }
+}
+
+ImplicitRobotFamily implicit_family_exact(const Robot& robot) {
+  std::map<std::array<int, 3>, Rational> c;
+  if (robot.kind == RobotKind::ImplicitBlend) {
+    if (robot.polys.size() != 2) throw DomainError("implicit_family_exact: an implicit blend needs two polynomials");
+    for (const auto& m : robot.polys[0].terms) {  // (1 - t) P1
+      c[{m.i, m.j, 0}] += m.c;
+      c[{m.i, m.j, 1}] -= m.c;
+    }
+    for (const auto& m : robot.polys[1].terms) c[{m.i, m.j, 1}] += m.c;  // t P2
+  } else if (robot.kind == RobotKind::ImplicitVolume) {
+    for (const auto& m : robot.poly.terms) c[{m.i, m.j, m.k}] += m.c;
+  } else {
+    throw DomainError("implicit_family_exact: not an implicit robot");
+  }
+  ImplicitRobotFamily out;
+  for (const auto& [e, v] : c)
+    if (!v.is_zero()) out.terms.push_back({e[0], e[1], e[2], v});
+  out.box = robot.box;
+  return out;
+}
 
 NurbsSurface reversed_in_u(const NurbsSurface& s) {
   const auto deg = s.degree();

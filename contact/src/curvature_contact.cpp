@@ -15,30 +15,14 @@
 namespace kc {
 namespace {
 
-using detail::PiecePolys;
 using detail::piece_polys;
-using detail::trim_degrees;
 using RPoly = BernsteinPoly<Rational>;
 using IPoly = BernsteinPoly<Interval>;
 
-/// k, n, m of the file comment for one piece in unknown `var`.
-struct CurvaturePolys {
-  RPoly k, n, m;
-  bool straight = false;  ///< k is identically 0
-};
+using detail::CurvaturePolys;
 
-CurvaturePolys curvature_polys(const RationalBezierPiece& piece, int var) {
-  const PiecePolys p = piece_polys(piece, var);
-  const RPoly ddx = p.dx.derivative(var), ddy = p.dy.derivative(var);
-  const RPoly cross = p.dx * ddy - p.dy * ddx;
-  CurvaturePolys r;
-  r.k = trim_degrees(p.polynomial ? cross : p.w * p.w * cross);
-  r.n = trim_degrees(p.dx * p.dx + p.dy * p.dy);
-  r.straight = r.k.sign() == Sign3::Zero;
-  const RPoly inner = r.k.derivative(var) * r.n * RPoly::constant(Rational(2)) - r.k * r.n.derivative(var) * RPoly::constant(Rational(3));
-  r.m = trim_degrees(p.polynomial ? inner : p.w * p.w * inner);
-  return r;
-}
+/// k, n, m of the file comment for one piece in unknown `var`.
+CurvaturePolys curvature_polys(const RationalBezierPiece& piece, int var) { return detail::curvature_polys(piece_polys(piece, var), var); }
 
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -9,6 +9,7 @@
 
 #include "kcontact/bezier/rotation.hpp"
 #include "kcontact/kernel/error.hpp"
+#include "implicit_polys.hpp"
 #include "piece_polys.hpp"
 
 namespace kc {
@@ -26,6 +27,66 @@ std::vector<RPoly> powers(const RPoly& p, int n) {
 }
 
 }  // namespace
+
+namespace detail {
+
+void append_implicit_contact_equations(const std::vector<ImplicitCoefficient>& terms, const std::array<Rational, 4>& box,
+                                       const std::vector<PiecePolys>& dps, const RPoly& X1, const RPoly& Y1,
+                                       const std::array<RPoly, 3>& rot, PolySystem<Rational>& sys,
+                                       std::vector<std::string>& what) {
+  const std::size_t k = dps.size();
+  const RPoly& c = rot[0];
+  const RPoly& sn = rot[1];
+  const RPoly& w = rot[2];
+  int d = 0;
+  for (const auto& term : terms) d = std::max(d, term.i + term.j);
+  std::vector<RPoly> tangency;
+  const PiecePolys& d1 = dps[0];
+  for (std::size_t i = 0; i < k; ++i) {
+    const PiecePolys& dp = dps[i];
+    // The robot point of contact i as (P, Q) / den.
+    RPoly P = X1, Q = Y1, den = RPoly::constant(Rational(1));
+    if (i > 0) {
+      const RPoly A = detail::times_weight(dp.x, d1) - detail::times_weight(d1.x, dp);
+      const RPoly B = detail::times_weight(dp.y, d1) - detail::times_weight(d1.y, dp);
+      den = detail::times_weight(detail::times_weight(w, d1), dp);
+      P = den * X1 + c * A + sn * B;
+      Q = den * Y1 + c * B - sn * A;
+    }
+    const auto Pp = powers(P, d), Qp = powers(Q, d), Dp = powers(den, d);
+    RPoly G = RPoly::constant(Rational(0)), Gx = G, Gy = G;
+    for (const auto& term : terms) {
+      const int e = d - term.i - term.j;
+      const auto ii = static_cast<std::size_t>(term.i), jj = static_cast<std::size_t>(term.j), ee = static_cast<std::size_t>(e);
+      // A constant coefficient (the rigid slice) scales; a polynomial one (in t) multiplies.
+      const bool constant = term.c.axes().empty();
+      auto times = [&](const RPoly& p, int factor) {
+        return constant ? p.scale(term.c.coefficients().front() * Rational(factor)) : (p * term.c).scale(Rational(factor));
+      };
+      G = G + times(Pp[ii] * Qp[jj] * Dp[ee], 1);
+      if (term.i >= 1) Gx = Gx + times(Pp[ii - 1] * Qp[jj] * Dp[ee], term.i);
+      if (term.j >= 1) Gy = Gy + times(Pp[ii] * Qp[jj - 1] * Dp[ee], term.j);
+    }
+    // R^-1 D' (times w, and Wo^2 for a rational piece).
+    const RPoly U = c * dp.dx + sn * dp.dy, V = c * dp.dy - sn * dp.dx;
+    sys.equations.push_back(G.without_constant_axes());
+    what.push_back("G_" + std::to_string(i + 1) + " (the contact point lies on the robot)");
+    tangency.push_back((Gx * U + Gy * V).without_constant_axes());
+    sys.conditions.push_back({(Gx * V - Gy * U).without_constant_axes(), -1});
+    if (i > 0) {
+      sys.conditions.push_back({(P - den.scale(box[0])).without_constant_axes(), 1});
+      sys.conditions.push_back({(den.scale(box[2]) - P).without_constant_axes(), 1});
+      sys.conditions.push_back({(Q - den.scale(box[1])).without_constant_axes(), 1});
+      sys.conditions.push_back({(den.scale(box[3]) - Q).without_constant_axes(), 1});
+    }
+  }
+  for (std::size_t i = 0; i < k; ++i) {
+    sys.equations.push_back(std::move(tangency[i]));
+    what.push_back("L_" + std::to_string(i + 1) + " (tangency)");
+  }
+}
+
+}  // namespace detail
 
 double ImplicitRobotSlice::value(double x, double y) const { return jet(x, y)[0]; }
 
@@ -284,66 +345,12 @@ PolySystem<Rational> ImplicitContactBuilder::build(const ImplicitContactTuple& t
   sys.box[static_cast<std::size_t>(sv)] = {Rational(-1), Rational(1)};
   const RPoly X1 = RPoly::variable(1, box[0], box[2]), Y1 = RPoly::variable(2, box[1], box[3]);
   const auto rot = rotation_polys<Rational>(t.chart, sv);
-  const RPoly& c = rot[0];
-  const RPoly& sn = rot[1];
-  const RPoly& w = rot[2];
-  const int d = robot_.degree();
   std::vector<std::string> what;
-  std::vector<RPoly> tangency;
-  std::vector<PiecePolys> dps;
-  for (std::size_t i = 0; i < k; ++i) {
-    PiecePolys dp = piece_polys(obstacle_piece(t.obstacles[i]), v_index(i));
-    // Exact degrees (a straight segment stored as a quadratic is linear): G_i's degree in v is
-    // d times the degree of the point.
-    if (dp.polynomial) {
-      dp.x = detail::trim_degrees(dp.x);
-      dp.y = detail::trim_degrees(dp.y);
-    }
-    const auto sp = span(t, i);
-    if (!(sp[0] == dp.x.axes().front().lo) || !(sp[1] == dp.x.axes().front().hi)) {
-      for (RPoly* p : {&dp.x, &dp.y, &dp.w, &dp.dx, &dp.dy}) *p = p->restrict_to_box(sys.box);
-    }
-    dps.push_back(std::move(dp));
-  }
-  const PiecePolys& d1 = dps[0];
-  for (std::size_t i = 0; i < k; ++i) {
-    const PiecePolys& dp = dps[i];
-    // The robot point of contact i as (P, Q) / den.
-    RPoly P = X1, Q = Y1, den = RPoly::constant(Rational(1));
-    if (i > 0) {
-      const RPoly A = detail::times_weight(dp.x, d1) - detail::times_weight(d1.x, dp);
-      const RPoly B = detail::times_weight(dp.y, d1) - detail::times_weight(d1.y, dp);
-      den = detail::times_weight(detail::times_weight(w, d1), dp);
-      P = den * X1 + c * A + sn * B;
-      Q = den * Y1 + c * B - sn * A;
-    }
-    const auto Pp = powers(P, d), Qp = powers(Q, d), Dp = powers(den, d);
-    RPoly G = RPoly::constant(Rational(0)), Gx = G, Gy = G;
-    for (const auto& term : robot_.terms) {
-      if (term.c.is_zero()) continue;
-      const int e = d - term.i - term.j;
-      const auto ii = static_cast<std::size_t>(term.i), jj = static_cast<std::size_t>(term.j), ee = static_cast<std::size_t>(e);
-      G = G + (Pp[ii] * Qp[jj] * Dp[ee]).scale(term.c);
-      if (term.i >= 1) Gx = Gx + (Pp[ii - 1] * Qp[jj] * Dp[ee]).scale(term.c * Rational(term.i));
-      if (term.j >= 1) Gy = Gy + (Pp[ii] * Qp[jj - 1] * Dp[ee]).scale(term.c * Rational(term.j));
-    }
-    // R^-1 D' (times w, and Wo^2 for a rational piece).
-    const RPoly U = c * dp.dx + sn * dp.dy, V = c * dp.dy - sn * dp.dx;
-    sys.equations.push_back(G.without_constant_axes());
-    what.push_back("G_" + std::to_string(i + 1) + " (the contact point lies on the robot)");
-    tangency.push_back((Gx * U + Gy * V).without_constant_axes());
-    sys.conditions.push_back({(Gx * V - Gy * U).without_constant_axes(), -1});
-    if (i > 0) {
-      sys.conditions.push_back({(P - den.scale(box[0])).without_constant_axes(), 1});
-      sys.conditions.push_back({(den.scale(box[2]) - P).without_constant_axes(), 1});
-      sys.conditions.push_back({(Q - den.scale(box[1])).without_constant_axes(), 1});
-      sys.conditions.push_back({(den.scale(box[3]) - Q).without_constant_axes(), 1});
-    }
-  }
-  for (std::size_t i = 0; i < k; ++i) {
-    sys.equations.push_back(std::move(tangency[i]));
-    what.push_back("L_" + std::to_string(i + 1) + " (tangency)");
-  }
+  const auto dps = detail::implicit_obstacle_polys(*this, t, sys.box);
+  std::vector<detail::ImplicitCoefficient> coefficients;
+  for (const auto& term : robot_.terms)
+    if (!term.c.is_zero()) coefficients.push_back({term.i, term.j, RPoly::constant(term.c)});
+  detail::append_implicit_contact_equations(coefficients, box, dps, X1, Y1, rot, sys, what);
   for (std::size_t e = 0; e < sys.equations.size(); ++e)
     if (sys.equations[e].sign() == Sign3::Zero)
       throw DomainError("implicit contact " + to_string(t) + ": equation " + what[e] + " vanishes identically");

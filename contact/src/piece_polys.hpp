@@ -1,5 +1,7 @@
 #pragma once
 // Bezier pieces as exact Bernstein polynomials for the contact builders (private to contact/).
+#include <array>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -66,6 +68,70 @@ inline PiecePolys piece_polys(const RationalBezierPiece& piece, int var) {
 
 /// p * (weight of the piece), skipping the product for a polynomial piece (weight 1).
 inline RPoly times_weight(const RPoly& p, const PiecePolys& piece) { return piece.polynomial ? p : p * piece.w; }
+
+/// The curvature polynomials of a piece in unknown `var` (curvature_contact.hpp's file comment):
+/// with N = (dx, dy) the tangent numerator, k = W^2 cross(N, N'), n = |N|^2 and
+/// m = W^2 (2 k' n - 3 k n'), so kappa = k / n^(3/2) and dkappa/dsigma = m / (2 n^3). Other axes
+/// (the deformation t of a robot patch) are carried along: derivatives are taken along var only.
+struct CurvaturePolys {
+  RPoly k, n, m;
+  bool straight = false;  ///< k is identically 0
+};
+
+inline CurvaturePolys curvature_polys(const PiecePolys& p, int var) {
+  const RPoly ddx = p.dx.derivative(var), ddy = p.dy.derivative(var);
+  const RPoly cross = p.dx * ddy - p.dy * ddx;
+  CurvaturePolys r;
+  r.k = trim_degrees(p.polynomial ? cross : p.w * p.w * cross);
+  r.n = trim_degrees(p.dx * p.dx + p.dy * p.dy);
+  r.straight = r.k.sign() == Sign3::Zero;
+  const RPoly inner = r.k.derivative(var) * r.n * RPoly::constant(Rational(2)) - r.k * r.n.derivative(var) * RPoly::constant(Rational(3));
+  r.m = trim_degrees(p.polynomial ? inner : p.w * p.w * inner);
+  return r;
+}
+
+/// Appends the parametric robot's K-contact equations (eqs. (7), K = robot.size() >= 2) to sys:
+/// chord x and y between contact 1 and contact i (i = 2..K), then the tangencies F_1 .. F_K, and
+/// the anti-parallel conditions dot_i < 0. robot[i] / obstacle[i] are the contact's pieces as
+/// polynomials in their unknowns; rot = {c, sn, w} (rotation.hpp). The chord is multiplied by
+/// w W1 Wi Wo1 Woi > 0:
+///   (Wi [R S1 numerator] - W1 [R Si numerator]) Wo1 Woi - w W1 Wi (Xo1 Woi - Xoi Wo1).
+/// `what` gets one name per equation (for messages).
+inline void append_contact_equations(const std::vector<PiecePolys>& robot, const std::vector<PiecePolys>& obstacle,
+                                     const std::array<RPoly, 3>& rot, std::vector<RPoly>& equations,
+                                     std::vector<std::pair<RPoly, int>>& conditions, std::vector<std::string>& what) {
+  const std::size_t k = robot.size();
+  const RPoly& c = rot[0];
+  const RPoly& sn = rot[1];
+  const RPoly& w = rot[2];
+  const PiecePolys& s1 = robot[0];
+  const PiecePolys& d1 = obstacle[0];
+  const RPoly r1x = c * s1.x - sn * s1.y, r1y = sn * s1.x + c * s1.y;
+  for (std::size_t i = 1; i < k; ++i) {
+    const PiecePolys& si = robot[i];
+    const PiecePolys& di = obstacle[i];
+    const RPoly rix = c * si.x - sn * si.y, riy = sn * si.x + c * si.y;
+    const RPoly w1i = times_weight(times_weight(w, s1), si);
+    auto chord = [&](const RPoly& a1, const RPoly& ai, const RPoly& o1, const RPoly& oi) {
+      const RPoly robot_part = times_weight(times_weight(times_weight(a1, si) - times_weight(ai, s1), d1), di);
+      const RPoly obstacle_part = w1i * (times_weight(o1, di) - times_weight(oi, d1));
+      return (robot_part - obstacle_part).without_constant_axes();
+    };
+    equations.push_back(chord(r1x, rix, d1.x, di.x));
+    equations.push_back(chord(r1y, riy, d1.y, di.y));
+    what.push_back("chord x (contacts 1, " + std::to_string(i + 1) + ")");
+    what.push_back("chord y (contacts 1, " + std::to_string(i + 1) + ")");
+  }
+  // Tangency and the anti-parallel side-condition per contact: R S' against D'.
+  for (std::size_t i = 0; i < k; ++i) {
+    const PiecePolys& si = robot[i];
+    const PiecePolys& di = obstacle[i];
+    const RPoly tx = c * si.dx - sn * si.dy, ty = sn * si.dx + c * si.dy;
+    equations.push_back((tx * di.dy - ty * di.dx).without_constant_axes());
+    conditions.push_back({(tx * di.dx + ty * di.dy).without_constant_axes(), -1});
+    what.push_back("tangency F_" + std::to_string(i + 1));
+  }
+}
 
 
 }  // namespace kc::detail

@@ -493,39 +493,10 @@ PolySystem<Rational> RigidTwoContactBuilder::build_rigid(const std::vector<Rigid
   sys.names.push_back("s");
   sys.box.push_back({Rational(-1), Rational(1)});
   const auto rot = rotation_polys<Rational>(chart, s_var);
-  const RPoly& c = rot[0];
-  const RPoly& sn = rot[1];
-  const RPoly& w = rot[2];
-  // Chord between contacts 1 and i, times w W1 Wi Wk Wl:
-  //   (Wi [R S1 numerator] - W1 [R Si numerator]) Wk Wl - w W1 Wi (Xk Wl - Xl Wk).
-  const PiecePolys& s1 = sp[0];
-  const PiecePolys& d1 = dp[0];
-  const RPoly r1x = c * s1.x - sn * s1.y, r1y = sn * s1.x + c * s1.y;
   std::vector<std::string> what;
-  for (int i = 1; i < k; ++i) {
-    const PiecePolys& si = sp[static_cast<std::size_t>(i)];
-    const PiecePolys& di = dp[static_cast<std::size_t>(i)];
-    const RPoly rix = c * si.x - sn * si.y, riy = sn * si.x + c * si.y;
-    const RPoly w1i = times_weight(times_weight(w, s1), si);
-    auto chord = [&](const RPoly& a1, const RPoly& ai, const RPoly& o1, const RPoly& oi) {
-      const RPoly robot_part = times_weight(times_weight(times_weight(a1, si) - times_weight(ai, s1), d1), di);
-      const RPoly obstacle_part = w1i * (times_weight(o1, di) - times_weight(oi, d1));
-      return (robot_part - obstacle_part).without_constant_axes();
-    };
-    sys.equations.push_back(chord(r1x, rix, d1.x, di.x));
-    sys.equations.push_back(chord(r1y, riy, d1.y, di.y));
-    what.push_back("chord x (contacts 1, " + std::to_string(i + 1) + ")");
-    what.push_back("chord y (contacts 1, " + std::to_string(i + 1) + ")");
-  }
-  // Tangency and the anti-parallel side-condition per contact: R S' against D'.
-  for (int i = 0; i < k; ++i) {
-    const PiecePolys& si = sp[static_cast<std::size_t>(i)];
-    const PiecePolys& di = dp[static_cast<std::size_t>(i)];
-    const RPoly tx = c * si.dx - sn * si.dy, ty = sn * si.dx + c * si.dy;
-    sys.equations.push_back((tx * di.dy - ty * di.dx).without_constant_axes());
-    sys.conditions.push_back({(tx * di.dx + ty * di.dy).without_constant_axes(), -1});
-    what.push_back("tangency F_" + std::to_string(i + 1));
-  }
+  std::vector<std::pair<RPoly, int>> conditions;
+  detail::append_contact_equations(sp, dp, rot, sys.equations, conditions, what);
+  for (auto& [poly, sign] : conditions) sys.conditions.push_back({std::move(poly), sign});
   for (std::size_t e = 0; e < sys.equations.size(); ++e)
     if (sys.equations[e].sign() == Sign3::Zero)
       throw DomainError("rigid contact system: equation " + what[e] + " vanishes identically (a degenerate piece)");

@@ -37,6 +37,7 @@
 
 #include "kcontact/bezier/nurbs_curve.hpp"
 #include "kcontact/bezier/nurbs_surface.hpp"
+#include "kcontact/contact/deformable_contact.hpp"
 #include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/kernel/rational.hpp"
 
@@ -156,6 +157,14 @@ std::string write_scene(const Scene& scene);
 /// result is the exact product form, of twice the degree, as joined rational Bezier pieces.
 NurbsCurve robot_curve_at(const Robot& robot, double t);
 NurbsCurve robot_curve_at(const Robot& robot, const Rational& t);
+
+/// The robot's boundary family as exact rational Bezier patches in (u, t) (parametric kinds
+/// only; DomainError otherwise): surface_patches of the surface, or blend_patches of the two
+/// curves. What the deformable contact systems (deformable_contact.hpp) are built from.
+std::vector<RobotPatch> robot_patches(const Robot& robot);
+/// The implicit robot's V(x, y, t) as one family (implicit kinds only; DomainError otherwise):
+/// implicit-blend (1 - t) P1 + t P2 expanded into monomials x^i y^j t^k, with the robot's box.
+ImplicitRobotFamily implicit_family_exact(const Robot& robot);
 
 /// The surface traversed backwards in u (same point set at every t; orientation reversed).
 NurbsSurface reversed_in_u(const NurbsSurface& s);

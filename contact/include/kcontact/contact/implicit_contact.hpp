@@ -113,9 +113,13 @@ class ImplicitContactBuilder {
   /// The robot point R(theta)^-1 (P - (x, y)) of a world point P.
   static std::array<double, 2> robot_point(const RigidConfiguration& q, const std::array<double, 2>& world);
 
- private:
+  /// Throws DomainError on an empty tuple, a bad chart or piece, or a span that is not a
+  /// non-empty sub-range of its piece.
   void check_tuple(const ImplicitContactTuple& t) const;
+  /// The v range of contact i: its span, else its piece's knot span.
   std::array<Rational, 2> span(const ImplicitContactTuple& t, std::size_t i) const;
+
+ private:
   ImplicitRobotSlice robot_;
   std::vector<NurbsCurve> obstacles_;
   std::vector<std::vector<RationalBezierPiece>> obstacle_pieces_;
