@@ -15,19 +15,12 @@
 namespace kc {
 namespace {
 
+using test_curves::ell_dkappa;
+using test_curves::ell_kappa;
 using test_curves::ellipse;
 using test_curves::q;
 using test_curves::segment;
 
-/// The ellipse (a cos phi, b sin phi): curvature and its arc-length derivative (counter-clockwise).
-double ell_kappa(double a, double b, double phi) {
-  const double s = std::sin(phi), c = std::cos(phi);
-  return a * b / std::pow(a * a * s * s + b * b * c * c, 1.5);
-}
-double ell_dkappa(double a, double b, double phi) {
-  const double s = std::sin(phi), c = std::cos(phi);
-  return -3 * a * b * (a * a - b * b) * s * c / std::pow(a * a * s * s + b * b * c * c, 3);
-}
 
 double wrap2pi(double a) {
   a = std::fmod(a, 2 * std::numbers::pi);
@@ -311,6 +304,70 @@ TEST(CurvatureContact, BadInput) {
   o.max_boxes = 5;
   const CurvatureContactResult r = find_curvature_contacts(builder, o);
   EXPECT_EQ(r.status, "budget");
+}
+
+// ---- implicit robots ------------------------------------------------------------------------
+
+/// x^2 / a^2 + y^2 / b^2 - 1 times a^2 b^2, in the box [-3, 3]^2.
+ImplicitRobotSlice implicit_ellipse(long a, long b) {
+  ImplicitRobotSlice r;
+  r.terms = {{2, 0, q(b * b)}, {0, 2, q(a * a)}, {0, 0, q(-a * a * b * b)}};
+  r.box = {q(-3), q(-3), q(3), q(3)};
+  return r;
+}
+
+TEST(ImplicitCurvatureContact, EllipseInsideAnEllipticWallMatchesTheClosedForm) {
+  // The implicit ellipse (2, 1) has the same order-4 contacts with the wall as the parametric one:
+  // the reference's eccentric anomalies, its curvature and d kappa / d sigma.
+  const double a = 2, b = 1, A = 3, B = 2;
+  const NurbsCurve wall = ellipse(q(3), q(2), q(0), q(0), /*ccw=*/false);
+  const ImplicitContactBuilder builder(implicit_ellipse(2, 1), {wall});
+  const ImplicitCurvatureContactResult r = find_implicit_curvature_contacts(builder);
+  EXPECT_EQ(r.status, "complete");
+  EXPECT_TRUE(r.undecided.empty()) << r.undecided.front().reason;
+  const auto ref = ellipse_reference(a, b, A, B);
+  ASSERT_EQ(r.contacts.size(), ref.size());
+  for (const ImplicitCurvatureContact& c : r.contacts) {
+    EXPECT_TRUE(c.certified) << c.reason;
+    EXPECT_NEAR(c.X * c.X / (a * a) + c.Y * c.Y / (b * b), 1, 1e-12);
+    const Vec2 d = wall.evaluate(c.v);
+    const double phi = wrap2pi(std::atan2(c.Y / b, c.X / a)), psi = wrap2pi(std::atan2(d[1] / B, d[0] / A));
+    bool matched = false;
+    for (const AnglePair& e : ref)
+      matched = matched || (angle_distance(e.phi, phi) < 1e-8 && angle_distance(e.psi, psi) < 1e-8);
+    EXPECT_TRUE(matched) << "order-4 contact at phi " << phi << ", psi " << psi << " is not in the reference";
+    EXPECT_NEAR(c.kappa, ell_kappa(a, b, phi), 1e-9);
+    EXPECT_NEAR(c.dkappa, ell_dkappa(a, b, phi), 1e-8);
+    EXPECT_NEAR(c.kappa, -wall.curvature(c.v), 1e-9);
+    // The configuration touches with anti-parallel tangents.
+    const double ct = std::cos(c.q.theta), st = std::sin(c.q.theta);
+    EXPECT_NEAR(ct * c.X - st * c.Y + c.q.x, d[0], 1e-12);
+    EXPECT_NEAR(st * c.X + ct * c.Y + c.q.y, d[1], 1e-12);
+    const double tx = -c.Y / (b * b), ty = c.X / (a * a);  // (-F_Y, F_X) / 2
+    const double rx = ct * tx - st * ty, ry = st * tx + ct * ty;
+    const auto td = wall.derivatives(c.v, 1)[1];
+    EXPECT_LT(rx * td[0] + ry * td[1], 0);
+    EXPECT_NEAR((rx * td[1] - ry * td[0]) / (std::hypot(rx, ry) * std::hypot(td[0], td[1])), 0, 1e-12);
+  }
+}
+
+TEST(ImplicitCurvatureContact, StraightPiecesAndConvexBlobsHaveNone) {
+  // A segment needs a flat point of the ellipse (none: excluded); a convex blob outside has no
+  // kappa_F = -kappa_D.
+  const ImplicitContactBuilder builder(implicit_ellipse(2, 1),
+                                       {segment({q(-4), q(-2)}, {q(4), q(-2)}), ellipse(q(3), q(2), q(10), q(0))});
+  const ImplicitCurvatureContactResult r = find_implicit_curvature_contacts(builder);
+  EXPECT_EQ(r.status, "complete");
+  EXPECT_TRUE(r.contacts.empty());
+  EXPECT_TRUE(r.undecided.empty()) << r.undecided.front().reason;
+  EXPECT_EQ(r.pieces, 5u);
+  EXPECT_EQ(r.pieces_straight, 1u);
+  EXPECT_THROW(build_implicit_curvature_contact(builder.robot(), builder.obstacle_piece({0, 0})), DomainError);
+  // A budget of 5 boxes stops the search.
+  CurvatureContactOptions o;
+  o.max_boxes = 5;
+  const ImplicitContactBuilder walled(implicit_ellipse(2, 1), {ellipse(q(3), q(2), q(0), q(0), false)});
+  EXPECT_EQ(find_implicit_curvature_contacts(walled, o).status, "budget");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // the contacts of every band sample, and the approach of the two contacts.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -11,9 +12,13 @@
 
 #include "kcontact/app/scene.hpp"
 #include "kcontact/graph/rigid_graph.hpp"
+#include "test_curves.hpp"
 
 namespace kc {
 namespace {
+
+using test_curves::ell_dkappa;
+using test_curves::ell_kappa;
 
 double dkappa_ds(const NurbsCurve& c, double u) {
   const auto d = c.derivatives(u, 1);
@@ -93,6 +98,84 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
     EXPECT_EQ(last_sep, 0);  // the edge ends where the contacts merge
   }
   EXPECT_GE(order4, 1u);
+  EXPECT_EQ(band, g.stats.band_edges);
+}
+
+
+TEST(DiagonalBand, ImplicitRobotCurvesEndAtOrderFourContacts) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "a 15 s graph build in Release: too slow under the sanitizers";
+#endif
+  // The implicit ellipse x^2 + 4 y^2 < 4 inside the elliptic wall (3, 2): checked with the
+  // ellipse's closed-form curvature, not with the implicit formulas the graph uses.
+  const Scene scene = read_scene(std::string(KCONTACT_TEST_DATA) + "/scenes/implicit-ellipse-wall.json");
+  const ImplicitRobotSlice robot = implicit_slice_exact(scene.robot, Rational(0));
+  const NurbsCurve& wall = scene.obstacles.at(0);
+  RigidGraphOptions options;
+  options.diagonal_margin = 0.125;
+  options.tuple_max_boxes = 2000;  // box caps only (deterministic)
+  options.tuple_time_limit_seconds = 0;
+  const RigidGraph g = build_rigid_graph(robot, scene.obstacles, options);
+  const double a = 2, b = 1;
+  const double P = (wall.domain_hi() - wall.domain_lo()).to_double();
+  EXPECT_EQ(g.stats.curvature_contacts, 8u);  // the parametric reference's count (curvature_contact_test)
+  EXPECT_EQ(g.stats.margins_unjoined, 0u);
+  ASSERT_GE(g.stats.band_edges, 2u);
+  auto phi_of = [&](const std::array<double, 2>& p) { return std::atan2(p[1] / b, p[0] / a); };
+  // Placed robot point vs wall point, and the angle between the robot's tangent (-F_Y, F_X) and D'.
+  auto touch_at = [&](const GraphSample& s, std::size_t i) {
+    const double ct = std::cos(s.q[2]), st = std::sin(s.q[2]);
+    const auto& p = s.robot_points.at(i);
+    const auto o = wall.derivatives(s.contacts.at(i).v, 1);
+    const double px = ct * p[0] - st * p[1] + s.q[0], py = st * p[0] + ct * p[1] + s.q[1];
+    const double lx = -p[1] / (b * b), ly = p[0] / (a * a);  // (-F_Y, F_X) / 2 for F = x^2 / a^2 + y^2 / b^2 - 1
+    const double tx = ct * lx - st * ly, ty = st * lx + ct * ly;
+    const double n = std::hypot(tx, ty) * std::hypot(o[1][0], o[1][1]);
+    return Touch{std::hypot(px - o[0][0], py - o[0][1]), (tx * o[1][1] - ty * o[1][0]) / n, (tx * o[1][0] + ty * o[1][1]) / n};
+  };
+  std::size_t order4 = 0, band = 0;
+  for (const GraphVertex& v : g.vertices) {
+    if (v.kind != GraphVertexKind::CurvatureContact) continue;
+    ++order4;
+    EXPECT_FALSE(v.certified);
+    ASSERT_EQ(v.at.robot_points.size(), 2u);
+    const auto& p = v.at.robot_points[0];
+    EXPECT_NEAR(p[0] * p[0] / (a * a) + p[1] * p[1] / (b * b), 1, 1e-12);
+    const double phi = phi_of(p), vv = v.at.contacts[0].v;
+    const auto o = wall.derivatives(vv, 1);
+    EXPECT_NEAR(ell_kappa(a, b, phi) + wall.curvature(vv), 0, 1e-9) << "vertex " << v.id;
+    EXPECT_NEAR(ell_dkappa(a, b, phi) - wall.curvature_derivative(vv) / std::hypot(o[1][0], o[1][1]), 0, 1e-8);
+    const Touch t = touch_at(v.at, 0);
+    EXPECT_LT(t.offset, 1e-12);
+    EXPECT_LT(std::abs(t.sine), 1e-12);
+    EXPECT_LT(t.cosine, 0);
+  }
+  for (const GraphEdge& e : g.edges) {
+    if (e.reason.find("diagonal band") == std::string::npos) continue;
+    ++band;
+    EXPECT_FALSE(e.certified);
+    EXPECT_EQ(g.vertices.at(static_cast<std::size_t>(e.from)).kind, GraphVertexKind::DiagonalMargin);
+    EXPECT_EQ(g.vertices.at(static_cast<std::size_t>(e.to)).kind, GraphVertexKind::CurvatureContact);
+    ASSERT_GE(e.samples.size(), 3u);
+    double last_sep = 1e300;
+    for (std::size_t i = 0; i < e.samples.size(); ++i) {
+      const GraphSample& s = e.samples[i];
+      ASSERT_EQ(s.robot_points.size(), 2u);
+      for (std::size_t c = 0; c < 2; ++c) {
+        const auto& p = s.robot_points[c];
+        EXPECT_NEAR(p[0] * p[0] / (a * a) + p[1] * p[1] / (b * b), 1, 1e-10) << "edge " << e.id << " sample " << i;
+        const Touch t = touch_at(s, c);
+        EXPECT_LT(t.offset, 1e-10) << "edge " << e.id << " sample " << i;
+        EXPECT_LT(std::abs(t.sine), 1e-9) << "edge " << e.id << " sample " << i;
+        EXPECT_LT(t.cosine, 0);
+      }
+      const double sep = std::abs(std::remainder(s.contacts[1].v - s.contacts[0].v, P));
+      EXPECT_LE(sep, last_sep * (1 + 1e-9)) << "the contacts do not approach each other at sample " << i;
+      last_sep = sep;
+    }
+    EXPECT_EQ(last_sep, 0);
+  }
+  EXPECT_GE(order4, 2u);
   EXPECT_EQ(band, g.stats.band_edges);
 }
 

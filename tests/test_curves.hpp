@@ -1,6 +1,7 @@
 #pragma once
 // Exact test curves shared by the tests: ellipses as rational quadratic NURBS and segments.
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "kcontact/bezier/nurbs_curve.hpp"
@@ -31,6 +32,16 @@ inline NurbsCurve ellipse(const Rational& a, const Rational& b, const Rational& 
 inline NurbsCurve segment(const RPoint& p, const RPoint& r) {
   const RPoint m = {(p[0] + r[0]) / Rational(2), (p[1] + r[1]) / Rational(2)};
   return NurbsCurve(2, {q(0), q(0), q(0), q(1), q(1), q(1)}, {p, m, r}, {}, false);
+}
+
+/// The ellipse (a cos phi, b sin phi): curvature and its arc-length derivative (counter-clockwise).
+inline double ell_kappa(double a, double b, double phi) {
+  const double s = std::sin(phi), c = std::cos(phi);
+  return a * b / std::pow(a * a * s * s + b * b * c * c, 1.5);
+}
+inline double ell_dkappa(double a, double b, double phi) {
+  const double s = std::sin(phi), c = std::cos(phi);
+  return -3 * a * b * (a * a - b * b) * s * c / std::pow(a * a * s * s + b * b * c * c, 3);
 }
 
 }  // namespace kc::test_curves

@@ -233,3 +233,223 @@ CurvatureContactResult find_curvature_contacts(const RigidTwoContactBuilder& bui
 }
 
 }  // namespace kc
+
+// ---- implicit robots ------------------------------------------------------------------------
+
+namespace kc {
+namespace {
+
+/// F and the curvature polynomials g, N, m of the file comment, in (X, Y) over the robot box.
+struct ImplicitCurvaturePolys {
+  RPoly F, g, N, m;
+};
+
+ImplicitCurvaturePolys implicit_curvature_polys(const ImplicitRobotSlice& robot) {
+  const auto& b = robot.box;
+  std::vector<MonomialTerm<Rational>> terms;
+  for (const auto& t : robot.terms)
+    if (!t.c.is_zero()) terms.push_back({{t.i, t.j}, t.c});
+  if (terms.empty()) throw DomainError("implicit curvature contact: the robot polynomial is 0");
+  ImplicitCurvaturePolys r;
+  r.F = RPoly::from_monomials({kCurvX, kCurvY}, {{b[0], b[2]}, {b[1], b[3]}}, terms);
+  const RPoly fx = r.F.derivative(kCurvX), fy = r.F.derivative(kCurvY);
+  const RPoly fxx = fx.derivative(kCurvX), fxy = fx.derivative(kCurvY), fyy = fy.derivative(kCurvY);
+  const RPoly two = RPoly::constant(Rational(2)), three = RPoly::constant(Rational(3));
+  r.g = detail::trim_degrees(fx * fx + fy * fy);
+  r.N = detail::trim_degrees(fy * fy * fxx - two * fx * fy * fxy + fx * fx * fyy);
+  // Derivatives along T = (-F_Y, F_X).
+  auto along = [&](const RPoly& p) { return fx * p.derivative(kCurvY) - fy * p.derivative(kCurvX); };
+  r.m = detail::trim_degrees(two * along(r.N) * r.g - three * r.N * along(r.g));
+  return r;
+}
+
+/// True when F, N and m have no common zero in the box (no flat point of the robot's boundary),
+/// proved by subdividing (X, Y).
+bool no_implicit_flat_point(const ImplicitCurvaturePolys& p, const std::array<Rational, 4>& box, std::size_t max_boxes,
+                            std::size_t* boxes) {
+  struct Cell {
+    std::array<Rational, 4> b;
+  };
+  std::vector<Cell> stack{{box}};
+  const std::array<IPoly, 3> polys{p.F.cast<Interval>(), p.N.cast<Interval>(), p.m.cast<Interval>()};
+  std::size_t count = 0;
+  while (!stack.empty()) {
+    const Cell c = stack.back();
+    stack.pop_back();
+    ++*boxes;
+    const std::vector<std::pair<Rational, Rational>> rb{{c.b[0], c.b[2]}, {c.b[1], c.b[3]}};
+    bool excluded = false;
+    for (const IPoly& q : polys) {
+      const IPoly r = q.axes().empty() ? q : q.restrict_to_box(rb);
+      const Sign3 s = r.sign();
+      if (s == Sign3::Positive || s == Sign3::Negative) {
+        excluded = true;
+        break;
+      }
+    }
+    if (excluded) continue;
+    if (++count > max_boxes) return false;
+    const Rational mx = (c.b[0] + c.b[2]) / Rational(2), my = (c.b[1] + c.b[3]) / Rational(2);
+    stack.push_back({{c.b[0], c.b[1], mx, my}});
+    stack.push_back({{mx, c.b[1], c.b[2], my}});
+    stack.push_back({{c.b[0], my, mx, c.b[3]}});
+    stack.push_back({{mx, my, c.b[2], c.b[3]}});
+  }
+  return true;
+}
+
+PolySystem<Rational> implicit_system(const ImplicitCurvaturePolys& rp, const std::array<Rational, 4>& box,
+                                     const RationalBezierPiece& obstacle, const detail::CurvaturePolys& d) {
+  const RPoly g3 = rp.g * rp.g * rp.g, nd3 = d.n * d.n * d.n;
+  PolySystem<Rational> sys;
+  sys.names = {"X", "Y", "v"};
+  sys.box = {{box[0], box[2]}, {box[1], box[3]}, {obstacle.u0, obstacle.u1}};
+  sys.equations.push_back(rp.F.without_constant_axes());
+  sys.equations.push_back((rp.N * rp.N * nd3 - d.k * d.k * g3).without_constant_axes());
+  sys.equations.push_back((rp.m * nd3 - d.m * g3).without_constant_axes());
+  for (const auto& e : sys.equations)
+    if (e.sign() == Sign3::Zero)
+      throw DomainError("implicit curvature contact: an equation vanishes identically (equal constant curvatures)");
+  check_system(sys);
+  return sys;
+}
+
+}  // namespace
+
+PolySystem<Rational> build_implicit_curvature_contact(const ImplicitRobotSlice& robot, const RationalBezierPiece& obstacle) {
+  if (robot.degree() < 2) throw DomainError("implicit curvature contact: the robot must have degree >= 2");
+  const detail::CurvaturePolys d = detail::curvature_polys(piece_polys(obstacle, kCurvObstacle), kCurvObstacle);
+  if (d.straight)
+    throw DomainError("implicit curvature contact: a straight obstacle piece has no isolated order-4 contact system");
+  return implicit_system(implicit_curvature_polys(robot), robot.box, obstacle, d);
+}
+
+ImplicitCurvatureContactResult find_implicit_curvature_contacts(const ImplicitContactBuilder& builder,
+                                                                const CurvatureContactOptions& options) {
+  if (!(options.time_limit_seconds >= 0)) throw DomainError("curvature contacts: the time limit must be >= 0");
+  if (options.max_boxes == 0) throw DomainError("curvature contacts: max_boxes must be > 0");
+  const auto t0 = std::chrono::steady_clock::now();
+  ImplicitCurvatureContactResult out;
+  const ImplicitRobotSlice& robot = builder.robot();
+  if (robot.degree() < 2) throw DomainError("implicit curvature contact: the robot must have degree >= 2");
+  const ImplicitCurvaturePolys rp = implicit_curvature_polys(robot);
+  const auto& box = robot.box;
+  const double size = std::max((box[2] - box[0]).to_double(), (box[3] - box[1]).to_double());
+  const BernsteinPoly<double> md = rp.m.cast<double>(), gd = rp.g.cast<double>();
+  int flat = -1;  // -1: not examined; 0: excluded; 1: not excluded
+  auto out_of_budget = [&]() {
+    return out.boxes >= options.max_boxes || (options.time_limit_seconds > 0 && since(t0) >= options.time_limit_seconds);
+  };
+  auto describe = [](const ObstaclePieceRef& o) {
+    return "obstacle " + std::to_string(o.curve) + " piece " + std::to_string(o.piece);
+  };
+  auto add = [&](ImplicitCurvatureContact c) {
+    const NurbsCurve& obs = builder.obstacles()[static_cast<std::size_t>(c.obstacle.curve)];
+    const double operiod = (obs.domain_hi() - obs.domain_lo()).to_double();
+    auto same = [&](const ImplicitCurvatureContact& e) {
+      return e.obstacle.curve == c.obstacle.curve && std::abs(e.v - c.v) <= 1e-9 * operiod &&
+             std::abs(e.X - c.X) <= 1e-9 * size && std::abs(e.Y - c.Y) <= 1e-9 * size;
+    };
+    if (std::any_of(out.contacts.begin(), out.contacts.end(), same)) return;
+    if (c.certified) std::erase_if(out.undecided, same);
+    else if (std::any_of(out.undecided.begin(), out.undecided.end(), same)) return;
+    // The touching configuration: the robot's tangent (-F_Y, F_X) opposite to D'(v).
+    const auto f = robot.jet(c.X, c.Y);
+    const auto dd = obs.derivatives(c.v, 1);
+    const double theta = wrap_pi(std::atan2(dd[1][1], dd[1][0]) + std::numbers::pi - std::atan2(f[1], -f[2]));
+    const double ct = std::cos(theta), st = std::sin(theta);
+    c.q.theta = theta;
+    c.q.x = dd[0][0] - (ct * c.X - st * c.Y);
+    c.q.y = dd[0][1] - (st * c.X + ct * c.Y);
+    c.kappa = robot.curvature(c.X, c.Y);
+    const double g = gd.evaluate({c.X, c.Y});
+    c.dkappa = md.evaluate({c.X, c.Y}) / (2 * g * g * g);
+    (c.certified ? out.contacts : out.undecided).push_back(std::move(c));
+  };
+  bool stopped = false;
+  for (int k = 0; k < builder.obstacle_count() && !stopped; ++k)
+    for (int l = 0; l < builder.obstacle_piece_count(k); ++l) {
+      const ObstaclePieceRef ref{k, l};
+      if (out_of_budget()) {
+        out.status = "budget";
+        stopped = true;
+        out.notes.push_back("the order-4 search stopped at " + describe(ref) + " (box or time budget)");
+        break;
+      }
+      const RationalBezierPiece& op = builder.obstacle_piece(ref);
+      const detail::CurvaturePolys dc = detail::curvature_polys(piece_polys(op, kCurvObstacle), kCurvObstacle);
+      ++out.pieces;
+      if (dc.straight) {
+        // An order-4 contact with a straight piece needs a flat point of the robot.
+        ++out.pieces_straight;
+        if (flat < 0) flat = no_implicit_flat_point(rp, box, options.flat_point_boxes, &out.boxes) ? 0 : 1;
+        if (flat == 1) {
+          ImplicitCurvatureContact c;
+          c.obstacle = ref;
+          c.X = ((box[0] + box[2]) / Rational(2)).to_double();
+          c.Y = ((box[1] + box[3]) / Rational(2)).to_double();
+          c.v = ((op.u0 + op.u1) / Rational(2)).to_double();
+          c.box = {{{box[0].to_double(), box[2].to_double()}, {box[1].to_double(), box[3].to_double()},
+                    {op.u0.to_double(), op.u1.to_double()}}};
+          c.reason = describe(ref) + " is straight and a flat point (kappa = dkappa/dsigma = 0) of the robot could not be excluded";
+          add(std::move(c));
+        }
+        continue;
+      }
+      const PolySystem<Rational> sys = implicit_system(rp, box, op, dc);
+      SolverOptions so = options.solver;
+      so.max_boxes = std::min(so.max_boxes, options.max_boxes - out.boxes);
+      if (options.time_limit_seconds > 0) {
+        const double left = std::max(1e-3, options.time_limit_seconds - since(t0));
+        so.time_limit_seconds = so.time_limit_seconds > 0 ? std::min(so.time_limit_seconds, left) : left;
+      }
+      const SolveResult r = solve_zero_dim<Interval>(sys.cast<Interval>(), so);
+      out.boxes += r.stats.boxes;
+      if (r.status == SolveStatus::Budget) {
+        out.status = "budget";
+        out.notes.push_back(describe(ref) + ": the solver stopped at its budget; its unexamined boxes are listed as undecided");
+      }
+      for (const RootBox& root : r.roots) {
+        ImplicitCurvatureContact c;
+        c.obstacle = ref;
+        c.X = root.value.at(0);
+        c.Y = root.value.at(1);
+        c.v = root.value.at(2);
+        c.box = {{root.box.at(0), root.box.at(1), root.box.at(2)}};
+        if (root.status != RootStatus::CertifiedUnique) {
+          c.reason = describe(ref) + ": solver box not decided (" + root.reason + ")";
+          add(std::move(c));
+          continue;
+        }
+        auto widen = [](const std::array<double, 2>& b) {
+          return b[0] < b[1] ? std::pair<Rational, Rational>{Rational(b[0]), Rational(b[1])}
+                             : std::pair<Rational, Rational>{Rational(std::nextafter(b[0], -INFINITY)),
+                                                             Rational(std::nextafter(b[1], INFINITY))};
+        };
+        const Sign3 a = rp.N.restrict_to_box({widen(c.box[0]), widen(c.box[1])}).cast<Interval>().sign();
+        const Sign3 b = sign_on(dc.k, kCurvObstacle, c.box[2][0], c.box[2][1]);
+        const bool da = a == Sign3::Positive || a == Sign3::Negative, db = b == Sign3::Positive || b == Sign3::Negative;
+        if (da && db && a == b) {
+          ++out.spurious;
+          continue;
+        }
+        if (da && db) {
+          c.certified = true;
+          c.reason = "order-4 contact: the root of F = K = M = 0 is proved unique in its box (" + root.reason +
+                     ") and kappa_F kappa_D < 0 is proved there";
+        } else {
+          c.reason = describe(ref) + ": a root of F = K = M = 0 where both curvatures are near 0";
+        }
+        add(std::move(c));
+      }
+    }
+  auto by_position = [](const ImplicitCurvatureContact& a, const ImplicitCurvatureContact& b) {
+    if (a.obstacle.curve != b.obstacle.curve) return a.obstacle.curve < b.obstacle.curve;
+    return a.v < b.v;
+  };
+  std::sort(out.contacts.begin(), out.contacts.end(), by_position);
+  std::sort(out.undecided.begin(), out.undecided.end(), by_position);
+  return out;
+}
+
+}  // namespace kc

@@ -11,6 +11,7 @@
 
 #include "graph_util.hpp"
 #include "kcontact/contact/curvature_contact.hpp"
+#include "kcontact/contact/implicit_contact.hpp"
 
 namespace kc::detail {
 namespace {
@@ -36,6 +37,11 @@ class BandSystem {
   double u(double x) const { return wrap_to(x, ulo_, uper_); }
   double v(double x) const { return vclosed_ ? wrap_to(x, vlo_, vhi_ - vlo_) : x; }
   double period() const { return uper_; }
+  /// The contacts' separation u2 - u1 (modulo the period) and its rate along a tangent t.
+  double sep(const Z& z) const { return std::remainder(z[2] - z[0], uper_); }
+  double sep_rate(const Z& t) const { return t[2] - t[0]; }
+  /// Unit of the target distance test (the robot's period).
+  double scale() const { return uper_; }
 
   /// Distance in (u1, v1, u2, v2) from y to the segment [a, b] (robot parameters modulo the
   /// period, obstacle parameters too when the obstacle is closed).
@@ -101,6 +107,98 @@ class BandSystem {
   bool vclosed_;
 };
 
+/// The implicit robot's 2-contact equations in z = (v1, X1, Y1, v2, theta), both contacts on
+/// obstacle curve D: with p1 = (X1, Y1) and p2 = p1 + R(-theta) (D(v2) - D(v1)),
+/// F(p1) = 0, F(p2) = 0, grad F(p_i) . R(-theta) D'(v_i) = 0, and their Jacobian, in double.
+class ImplicitBandSystem {
+ public:
+  ImplicitBandSystem(const ImplicitRobotSlice& robot, const NurbsCurve& obstacle)
+      : f_(robot), d_(obstacle), vlo_(obstacle.domain_lo().to_double()), vhi_(obstacle.domain_hi().to_double()),
+        vclosed_(obstacle.closed()) {}
+
+  bool in_domain(const Z& z) const {
+    if (vclosed_) return true;
+    return z[0] >= vlo_ && z[0] <= vhi_ && z[3] >= vlo_ && z[3] <= vhi_;
+  }
+  double v(double x) const { return vclosed_ ? wrap_to(x, vlo_, vhi_ - vlo_) : x; }
+  double sep(const Z& z) const { return vclosed_ ? std::remainder(z[3] - z[0], vhi_ - vlo_) : z[3] - z[0]; }
+  double sep_rate(const Z& t) const { return t[3] - t[0]; }
+  double scale() const { return vhi_ - vlo_; }
+
+  double segment_distance(const Z& a, const Z& b, const Z& y) const {
+    auto diff = [&](const Z& p, const Z& q) {
+      Eigen::Vector4d d;
+      for (int i = 0; i < 4; ++i) {
+        d[i] = p[i] - q[i];
+        if ((i == 0 || i == 3) && vclosed_) d[i] = std::remainder(d[i], vhi_ - vlo_);
+      }
+      return d;
+    };
+    const Eigen::Vector4d D = diff(b, a), Y = diff(y, a);
+    const double dd = D.squaredNorm();
+    const double s = dd > 0 ? std::clamp(Y.dot(D) / dd, 0.0, 1.0) : 0.0;
+    return (Y - s * D).norm();
+  }
+
+  /// The second contact's robot point.
+  Vec2 p2(const Z& z) const {
+    const Vec2 d1 = d_.evaluate(v(z[0])), d2 = d_.evaluate(v(z[3]));
+    const double c = std::cos(z[4]), sn = std::sin(z[4]);
+    const double ex = d2[0] - d1[0], ey = d2[1] - d1[1];
+    return {z[1] + c * ex + sn * ey, z[2] - sn * ex + c * ey};
+  }
+
+  void eval(const Z& z, Eigen::Matrix<double, 4, 1>& f, Eigen::Matrix<double, 4, 5>& J) const {
+    const auto d1 = d_.derivatives(v(z[0]), 2), d2 = d_.derivatives(v(z[3]), 2);
+    const double c = std::cos(z[4]), sn = std::sin(z[4]);
+    // R(-theta) and its theta-derivative.
+    auto rinv = [&](const Vec2& p) { return Vec2{c * p[0] + sn * p[1], -sn * p[0] + c * p[1]}; };
+    auto drinv = [&](const Vec2& p) { return Vec2{-sn * p[0] + c * p[1], -c * p[0] - sn * p[1]}; };
+    const Vec2 chord{d2[0][0] - d1[0][0], d2[0][1] - d1[0][1]};
+    const Vec2 rc = rinv(chord), drc = drinv(chord);
+    const Vec2 q1{z[1], z[2]}, q2{z[1] + rc[0], z[2] + rc[1]};
+    const auto j1 = f_.jet(q1[0], q1[1]), j2 = f_.jet(q2[0], q2[1]);
+    const Vec2 w1 = rinv(d1[1]), w2 = rinv(d2[1]);
+    // d p2 / d (v1, X1, Y1, v2, theta).
+    const std::array<Vec2, 5> dp2{Vec2{-w1[0], -w1[1]}, Vec2{1, 0}, Vec2{0, 1}, w2, drc};
+    auto grad_dot = [](const std::array<double, 6>& j, const Vec2& a) { return j[1] * a[0] + j[2] * a[1]; };
+    auto hess = [](const std::array<double, 6>& j, const Vec2& a, const Vec2& b) {
+      return a[0] * (j[3] * b[0] + j[4] * b[1]) + a[1] * (j[4] * b[0] + j[5] * b[1]);
+    };
+    J.setZero();
+    f[0] = j1[0];
+    J(0, 1) = j1[1];
+    J(0, 2) = j1[2];
+    f[1] = j2[0];
+    for (int k = 0; k < 5; ++k) J(1, k) = grad_dot(j2, dp2[static_cast<std::size_t>(k)]);
+    f[2] = grad_dot(j1, w1);
+    J(2, 0) = grad_dot(j1, rinv(d1[2]));
+    J(2, 1) = hess(j1, Vec2{1, 0}, w1);
+    J(2, 2) = hess(j1, Vec2{0, 1}, w1);
+    J(2, 4) = grad_dot(j1, drinv(d1[1]));
+    f[3] = grad_dot(j2, w2);
+    for (int k = 0; k < 5; ++k) J(3, k) = hess(j2, dp2[static_cast<std::size_t>(k)], w2);
+    J(3, 3) += grad_dot(j2, rinv(d2[2]));
+    J(3, 4) += grad_dot(j2, drinv(d2[1]));
+  }
+
+  GraphSample sample(const Z& z, int obstacle, double t_star) const {
+    const Vec2 d = d_.evaluate(v(z[0]));
+    const double c = std::cos(z[4]), sn = std::sin(z[4]);
+    GraphSample s;
+    s.q = {d[0] - (c * z[1] - sn * z[2]), d[1] - (sn * z[1] + c * z[2]), wrap_angle(z[4]), t_star};
+    s.contacts = {{0, obstacle, v(z[0])}, {0, obstacle, v(z[3])}};
+    s.robot_points = {{z[1], z[2]}, p2(z)};
+    return s;
+  }
+
+ private:
+  const ImplicitRobotSlice& f_;
+  const NurbsCurve& d_;
+  double vlo_, vhi_;
+  bool vclosed_;
+};
+
 Z tangent(const Eigen::Matrix<double, 4, 5>& J) {
   Eigen::JacobiSVD<Eigen::Matrix<double, 4, 5>> svd(J, Eigen::ComputeFullV);
   return svd.matrixV().col(4);
@@ -117,15 +215,16 @@ struct Trace {
 /// within `stop` of each other, the curve passes through one of `targets` (other margin
 /// points, within 1e-6 of the robot's period in (u1, v1, u2, v2)), leaves the band or the
 /// obstacle, or Newton fails.
-Trace trace_into_band(const BandSystem& sys, Z z, double band, double stop, const std::vector<Z>& targets) {
+template <class System>
+Trace trace_into_band(const System& sys, Z z, double band, double stop, const std::vector<Z>& targets) {
   Trace tr;
   Eigen::Matrix<double, 4, 1> f;
   Eigen::Matrix<double, 4, 5> J;
-  auto sep = [&](const Z& x) { return std::remainder(x[2] - x[0], sys.period()); };
+  auto sep = [&](const Z& x) { return sys.sep(x); };
   sys.eval(z, f, J);
   Z t = tangent(J);
   const double a0 = sep(z);
-  if ((a0 > 0 ? 1.0 : -1.0) * (t[2] - t[0]) > 0) t = -t;
+  if ((a0 > 0 ? 1.0 : -1.0) * sys.sep_rate(t) > 0) t = -t;
   tr.points.push_back(z);
   double h = 0.02 * band;
   for (int step = 0; step < 4000; ++step) {
@@ -135,7 +234,7 @@ Trace trace_into_band(const BandSystem& sys, Z z, double band, double stop, cons
       return tr;
     }
     // Approach the diagonal geometrically: a step moves |a| by at most half of it.
-    const double rate = std::abs(t[2] - t[0]);
+    const double rate = std::abs(sys.sep_rate(t));
     double hs = rate > 0 ? std::min(h, 0.5 * std::abs(a) / rate) : h;
     bool ok = false;
     Z zn = z, tn = t;
@@ -170,7 +269,7 @@ Trace trace_into_band(const BandSystem& sys, Z z, double band, double stop, cons
       }
     }
     if (!ok) {
-      tr.why = "Newton did not converge inside the band at |u2 - u1| = " + std::to_string(std::abs(a));
+      tr.why = "Newton did not converge inside the band at a separation of " + std::to_string(std::abs(a));
       return tr;
     }
     if (!sys.in_domain(zn)) {
@@ -179,7 +278,7 @@ Trace trace_into_band(const BandSystem& sys, Z z, double band, double stop, cons
       return tr;
     }
     for (std::size_t i = 0; i < targets.size(); ++i)
-      if (sys.segment_distance(z, zn, targets[i]) <= 1e-6 * sys.period()) {
+      if (sys.segment_distance(z, zn, targets[i]) <= 1e-6 * sys.scale()) {
         tr.points.push_back(targets[i]);
         tr.end = Trace::End::Margin;
         tr.target = static_cast<int>(i);
@@ -197,26 +296,92 @@ Trace trace_into_band(const BandSystem& sys, Z z, double band, double stop, cons
   return tr;
 }
 
+/// What a band trace ends at (for add_band_edge).
+struct BandEnd {
+  int to = -1;                    ///< a margin vertex (the curve turned back inside the band), or -1
+  int* order4_vertex = nullptr;   ///< else: the order-4 contact's vertex id (created when < 0)
+  std::string order4_reason;      ///< that vertex's reason when created
+  std::string how;                ///< for the edge's reason
+};
+
+/// The sampled free test along the trace, then the curvature-contact vertex (once per order-4
+/// contact) and the uncertified band edge from margin vertex `id`. False, with *why, when a
+/// sample is not free (nothing is added).
+bool add_band_edge(RigidGraph& g, int id, std::vector<GraphSample> samples, const BandEnd& end,
+                   const std::function<bool(const GraphSample&, std::string*)>& free, double theta_weight,
+                   std::vector<char>& joined, std::string* why) {
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    std::string w;
+    if (!free(samples[i], &w)) {
+      *why = "sample " + std::to_string(i) + " of the trace is not free (" + w + ")";
+      return false;
+    }
+  }
+  int to = end.to;
+  if (end.order4_vertex) {
+    if (*end.order4_vertex < 0) {
+      GraphVertex v;
+      v.id = static_cast<int>(g.vertices.size());
+      v.kind = GraphVertexKind::CurvatureContact;
+      v.at = samples.back();
+      v.certified = false;
+      v.reason = end.order4_reason;
+      g.vertices.push_back(v);
+      *end.order4_vertex = v.id;
+    }
+    to = *end.order4_vertex;
+  }
+  GraphEdge e;
+  e.id = static_cast<int>(g.edges.size());
+  e.from = id;
+  e.to = to;
+  e.samples = std::move(samples);
+  for (std::size_t i = 1; i < e.samples.size(); ++i) e.length += distance(e.samples[i - 1], e.samples[i], theta_weight);
+  e.topology_certified = false;
+  e.certified = false;
+  e.reason = "inside the diagonal band: continued in double (pseudo-arclength, Newton-corrected), not certified; " + end.how;
+  g.edges.push_back(std::move(e));
+  g.vertices[static_cast<std::size_t>(id)].reason += "; joined into the band by edge " + std::to_string(g.edges.back().id);
+  ++g.stats.band_edges;
+  // The other margin vertex is joined by the same edge: do not trace it again.
+  if (!end.order4_vertex) {
+    joined[static_cast<std::size_t>(to)] = 1;
+    g.vertices[static_cast<std::size_t>(to)].reason += "; joined through the band by edge " + std::to_string(g.edges.back().id);
+  }
+  return true;
+}
+
+std::vector<int> margin_vertices(const RigidGraph& g) {
+  std::vector<int> margins;
+  for (const auto& v : g.vertices)
+    if (v.kind == GraphVertexKind::DiagonalMargin) margins.push_back(v.id);
+  return margins;
+}
+
+/// The order-4 search's counts and caveats, into the graph's stats and notes.
+template <class Result>
+void note_order4_search(RigidGraph& g, const Result& cc) {
+  g.stats.curvature_contacts = cc.contacts.size();
+  g.stats.curvature_undecided = cc.undecided.size();
+  if (cc.status != "complete")
+    g.notes.push_back("the order-4 (curvature-contact) search stopped at its budget: some diagonal-margin vertices may stay unjoined");
+  if (!cc.undecided.empty())
+    g.notes.push_back(std::to_string(cc.undecided.size()) + " order-4 candidates undecided, e.g. " + cc.undecided.front().reason);
+}
+
 }  // namespace
 
 void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder, double band,
                            const std::function<bool(const GraphSample&, std::string*)>& free,
                            const RigidGraphOptions& options, double seconds) {
-  std::vector<int> margins;
-  for (const auto& v : g.vertices)
-    if (v.kind == GraphVertexKind::DiagonalMargin) margins.push_back(v.id);
+  const std::vector<int> margins = margin_vertices(g);
   if (margins.empty()) return;
   const auto t0 = std::chrono::steady_clock::now();
   RigidGraphStats& st = g.stats;
   CurvatureContactOptions co;
   co.time_limit_seconds = seconds;
   const CurvatureContactResult cc = find_curvature_contacts(builder, co);
-  st.curvature_contacts = cc.contacts.size();
-  st.curvature_undecided = cc.undecided.size();
-  if (cc.status != "complete")
-    g.notes.push_back("the order-4 (curvature-contact) search stopped at its budget: some diagonal-margin vertices may stay unjoined");
-  if (!cc.undecided.empty())
-    g.notes.push_back(std::to_string(cc.undecided.size()) + " order-4 candidates undecided, e.g. " + cc.undecided.front().reason);
+  note_order4_search(g, cc);
   const double P = builder.robot_period().to_double();
   std::vector<int> vertex_of(cc.contacts.size(), -1);
   std::vector<char> joined(g.vertices.size(), 0);  // margin vertices an earlier band edge ends at
@@ -307,45 +472,127 @@ void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder,
       unjoined("it leaves the band where no margin vertex is");
       continue;
     }
-    // Sampled free status along the trace.
-    std::size_t bad = samples.size();
+    BandEnd end;
+    end.how = how;
+    if (order4 >= 0) {
+      const CurvatureContact& o = cc.contacts[static_cast<std::size_t>(order4)];
+      end.order4_vertex = &vertex_of[static_cast<std::size_t>(order4)];
+      end.order4_reason = o.reason + "; kappa = " + std::to_string(o.kappa) + "; placement sampled (an order-4 contact has "
+                          "no strict curvature margin for the certified check)";
+    } else {
+      end.to = to;
+    }
     std::string why;
-    for (std::size_t i = 0; i < samples.size() && bad == samples.size(); ++i)
-      if (!free(samples[i], &why)) bad = i;
-    if (bad < samples.size()) {
-      unjoined("sample " + std::to_string(bad) + " of the trace is not free (" + why + ")");
+    if (!add_band_edge(g, id, std::move(samples), end, free, options.theta_weight, joined, &why)) unjoined(why);
+  }
+  st.seconds_band = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void join_implicit_diagonal_margins(RigidGraph& g, const ImplicitContactBuilder& builder, double band_fraction,
+                                    const std::function<bool(const GraphSample&, std::string*)>& free,
+                                    const RigidGraphOptions& options, double seconds) {
+  const std::vector<int> margins = margin_vertices(g);
+  if (margins.empty()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  RigidGraphStats& st = g.stats;
+  CurvatureContactOptions co;
+  co.time_limit_seconds = seconds;
+  const ImplicitCurvatureContactResult cc = find_implicit_curvature_contacts(builder, co);
+  note_order4_search(g, cc);
+  const auto& box = builder.robot().box;
+  const double size = std::max((box[2] - box[0]).to_double(), (box[3] - box[1]).to_double());
+  std::vector<int> vertex_of(cc.contacts.size(), -1);
+  std::vector<char> joined(g.vertices.size(), 0);
+  for (int id : margins) {
+    if (joined[static_cast<std::size_t>(id)]) continue;
+    const GraphSample start = g.vertices[static_cast<std::size_t>(id)].at;
+    if (start.contacts.size() != 2 || start.robot_points.size() != 2 || start.contacts[0].obstacle != start.contacts[1].obstacle)
+      continue;
+    const int k = start.contacts[0].obstacle;
+    const NurbsCurve& obstacle = builder.obstacles()[static_cast<std::size_t>(k)];
+    const double P = (obstacle.domain_hi() - obstacle.domain_lo()).to_double();
+    const double band = band_fraction * P;
+    const ImplicitBandSystem sys(builder.robot(), obstacle);
+    auto point = [](const GraphSample& s, std::size_t a) {
+      Z z;
+      z << s.contacts[a].v, s.robot_points[a][0], s.robot_points[a][1], s.contacts[1 - a].v, s.q[2];
+      return z;
+    };
+    const Z z = point(start, 0);
+    std::vector<Z> targets;
+    std::vector<int> target_vertex;
+    for (int other : margins) {
+      const GraphSample& o = g.vertices[static_cast<std::size_t>(other)].at;
+      if (other == id || joined[static_cast<std::size_t>(other)] || o.contacts.size() != 2 || o.robot_points.size() != 2 ||
+          o.contacts[0].obstacle != k || o.contacts[1].obstacle != k)
+        continue;
+      for (std::size_t order = 0; order < 2; ++order) {
+        targets.push_back(point(o, order));
+        target_vertex.push_back(other);
+      }
+    }
+    const Trace tr = trace_into_band(sys, z, band, 1e-3 * band, targets);
+    auto unjoined = [&](const std::string& why) {
+      ++st.margins_unjoined;
+      g.vertices[static_cast<std::size_t>(id)].reason += "; continued into the band in double: " + why;
+    };
+    if (tr.end == Trace::End::Failed || tr.end == Trace::End::ObstacleEnd) {
+      unjoined(tr.why);
       continue;
     }
-    if (order4 >= 0 && vertex_of[static_cast<std::size_t>(order4)] < 0) {
-      const CurvatureContact& o = cc.contacts[static_cast<std::size_t>(order4)];
-      GraphVertex v;
-      v.id = static_cast<int>(g.vertices.size());
-      v.kind = GraphVertexKind::CurvatureContact;
-      v.at = samples.back();
-      v.certified = false;
-      v.reason = o.reason + "; kappa = " + std::to_string(o.kappa) + "; placement sampled (an order-4 contact has no strict "
-                 "curvature margin for the certified check)";
-      g.vertices.push_back(v);
-      vertex_of[static_cast<std::size_t>(order4)] = v.id;
+    std::vector<GraphSample> samples;
+    for (const Z& p : tr.points) samples.push_back(sys.sample(p, k, options.t_star));
+    BandEnd end;
+    if (tr.end == Trace::End::Diagonal) {
+      // The order-4 contact this end approaches: the contacts' midpoint within 20 times their
+      // separation (in v and in the robot point).
+      const Z& e = tr.points.back();
+      const double a = sys.sep(e), vm = sys.v(e[0] + 0.5 * a);
+      const Vec2 q2 = sys.p2(e);
+      const double gap = std::hypot(q2[0] - e[1], q2[1] - e[2]);
+      const double xm = 0.5 * (e[1] + q2[0]), ym = 0.5 * (e[2] + q2[1]);
+      int best = -1;
+      double best_d = 0;
+      for (std::size_t i = 0; i < cc.contacts.size(); ++i) {
+        const ImplicitCurvatureContact& o = cc.contacts[i];
+        if (o.obstacle.curve != k) continue;
+        const double dv = obstacle.closed() ? std::abs(std::remainder(vm - o.v, P)) : std::abs(vm - o.v);
+        const double dp = std::hypot(xm - o.X, ym - o.Y);
+        const double dt = std::abs(wrap_angle(e[4] - o.q.theta));
+        if (dv > 20 * std::abs(a) + 1e-9 * P || dp > 20 * gap + 1e-9 * size || dt > 0.05) continue;
+        if (best < 0 || dv < best_d) best = static_cast<int>(i), best_d = dv;
+      }
+      if (best < 0) {
+        std::string knot;
+        for (const Rational& kn : obstacle.breakpoints())
+          if (std::abs(kn.to_double() - vm) <= 20 * std::abs(a) + 1e-9 * P)
+            knot = "; the contacts merge at a knot of the obstacle (" + std::to_string(kn.to_double()) +
+                   "), where its curvature may jump";
+        unjoined("it reaches |v2 - v1| = " + std::to_string(std::abs(a)) + " at v = " + std::to_string(vm) +
+                 " with no certified order-4 contact within 20 |v2 - v1|" + knot);
+        continue;
+      }
+      const ImplicitCurvatureContact& o = cc.contacts[static_cast<std::size_t>(best)];
+      GraphSample at;
+      at.q = {o.q.x, o.q.y, o.q.theta, options.t_star};
+      at.contacts = {{0, k, o.v}, {0, k, o.v}};
+      at.robot_points = {{o.X, o.Y}, {o.X, o.Y}};
+      samples.push_back(at);
+      end.order4_vertex = &vertex_of[static_cast<std::size_t>(best)];
+      end.order4_reason = o.reason + "; kappa = " + std::to_string(o.kappa) + "; placement sampled (an order-4 contact has "
+                          "no strict curvature margin for the certified check)";
+      end.how = "ends at the order-4 contact it approaches (contacts within " + std::to_string(std::abs(a)) +
+                " of each other in v)";
+    } else if (tr.end == Trace::End::Margin) {
+      end.to = target_vertex[static_cast<std::size_t>(tr.target)];
+      samples.back() = g.vertices[static_cast<std::size_t>(end.to)].at;
+      end.how = "reaches diagonal-margin vertex " + std::to_string(end.to) + " (the curve turns back inside the band)";
+    } else {
+      unjoined("it leaves the band where no margin vertex is");
+      continue;
     }
-    if (order4 >= 0) to = vertex_of[static_cast<std::size_t>(order4)];
-    GraphEdge e;
-    e.id = static_cast<int>(g.edges.size());
-    e.from = id;
-    e.to = to;
-    e.samples = std::move(samples);
-    for (std::size_t i = 1; i < e.samples.size(); ++i) e.length += distance(e.samples[i - 1], e.samples[i], options.theta_weight);
-    e.topology_certified = false;
-    e.certified = false;
-    e.reason = "inside the diagonal band: continued in double (pseudo-arclength, Newton-corrected), not certified; " + how;
-    g.edges.push_back(std::move(e));
-    g.vertices[static_cast<std::size_t>(id)].reason += "; joined into the band by edge " + std::to_string(g.edges.back().id);
-    ++st.band_edges;
-    // The other margin vertex is joined by the same edge: do not trace it again.
-    if (tr.end == Trace::End::Margin) {
-      joined[static_cast<std::size_t>(to)] = 1;
-      g.vertices[static_cast<std::size_t>(to)].reason += "; joined through the band by edge " + std::to_string(g.edges.back().id);
-    }
+    std::string why;
+    if (!add_band_edge(g, id, std::move(samples), end, free, options.theta_weight, joined, &why)) unjoined(why);
   }
   st.seconds_band = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

@@ -2,20 +2,22 @@
 // The rigid graph's diagonal band (private to graph/): joining the curves that end at
 // diagonal-margin vertices to the order-4 (curvature-derivative) contacts they lead to.
 //
-// Inside the band |u2 - u1| < 2 h the certified solver does not run (DESIGN.md section 3). From
-// each margin vertex the 2-contact curve is continued into the band in double (pseudo-arclength
-// predictor, Newton corrector on the four equations in (u1, v1, u2, v2, theta)) until the two
-// robot contacts are within 1e-3 of the band width of each other; the end is matched with a
-// certified order-4 contact of the same obstacle curve (contact/curvature_contact.hpp), which
-// becomes a curvature-contact vertex, and the traced samples become an edge. The edge is not
-// certified (its topology and its free status rest on the trace and on sampling); the vertex's
-// root is certified but its placement is only sampled. A trace that turns back and passes
-// through another margin vertex ends there (one edge joins the two); one that leaves the band
-// elsewhere, finds no order-4 contact, or whose samples stop being free leaves its margin
-// vertex as it was and says why.
+// Inside the band (|u2 - u1| < 2 h; for an implicit robot |v2 - v1| < 2 h) the certified solver
+// does not run (DESIGN.md section 3). From each margin vertex the 2-contact curve is continued
+// into the band in double (pseudo-arclength predictor, Newton corrector on the four equations in
+// (u1, v1, u2, v2, theta), or (v1, X1, Y1, v2, theta) for an implicit robot) until the two
+// contacts are within 1e-3 of the band width of each other; the end is matched with a certified
+// order-4 contact of the same obstacle curve (contact/curvature_contact.hpp), which becomes a
+// curvature-contact vertex, and the traced samples become an edge. The edge is not certified
+// (its topology and its free status rest on the trace and on sampling); the vertex's root is
+// certified but its placement is only sampled. A trace that turns back and passes through
+// another margin vertex ends there (one edge joins the two); one that leaves the band
+// elsewhere, finds no order-4 contact, or whose samples stop being free leaves its margin vertex
+// as it was and says why.
 #include <functional>
 #include <string>
 
+#include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "kcontact/graph/rigid_graph.hpp"
 
@@ -27,5 +29,12 @@ namespace kc::detail {
 void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder, double band,
                            const std::function<bool(const GraphSample&, std::string*)>& free,
                            const RigidGraphOptions& options, double seconds);
+
+/// The same for an implicit robot's graph: traces in (v1, X1, Y1, v2, theta) until |v2 - v1| is
+/// 1e-3 of the band (band_fraction = 2 h times the obstacle's domain), matched with the implicit
+/// robot's certified order-4 contacts (find_implicit_curvature_contacts).
+void join_implicit_diagonal_margins(RigidGraph& g, const ImplicitContactBuilder& builder, double band_fraction,
+                                    const std::function<bool(const GraphSample&, std::string*)>& free,
+                                    const RigidGraphOptions& options, double seconds);
 
 }  // namespace kc::detail

@@ -1537,7 +1537,7 @@ RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<
   };
   m.band_reason = "the two contacts come within the diagonal band on one obstacle (|v2 - v1| < 2 h, h = " +
                   std::to_string(options.diagonal_margin) +
-                  " of the obstacle's domain); the curve continues towards a curvature contact, not analysed";
+                  " of the obstacle's domain); the curve continues towards a curvature contact (not certified there)";
   m.compare_u = false;
   m.robot_period = 1;
   m.unknown_names = {"v1", "X1", "Y1", "v2", "s"};
@@ -1607,7 +1607,17 @@ RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<
     *how = "3-contact root proved unique (Krawczyk) in a box of half-width 1e-6 of its pieces' domains";
     return out;
   };
-  return assemble(m, obstacles, options, t_start, std::move(g));
+  RigidGraph out = assemble(m, obstacles, options, t_start, std::move(g));
+  // Curves that end at the diagonal band: continued to the order-4 contacts they reach.
+  const double left = options.time_limit_seconds > 0 ? std::max(1.0, options.time_limit_seconds - since(t_start)) : 0.0;
+  detail::join_implicit_diagonal_margins(
+      out, builder, 2 * options.diagonal_margin,
+      [&](const GraphSample& s, std::string* why) {
+        FreeHit hit;
+        return checker.free(s, why, &hit);
+      },
+      options, left);
+  return out;
 }
 
 }  // namespace kc

@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "kcontact/solver/zero_dim_solver.hpp"
 
@@ -93,5 +94,51 @@ CurvatureContactResult find_curvature_contacts(const RigidTwoContactBuilder& bui
 /// The configuration in which robot point u touches obstacle point v with anti-parallel tangents
 /// (theta = angle(D'(v)) + pi - angle(S'(u)), translation D(v) - R S(u)), in double.
 RigidConfiguration touching_configuration(const NurbsCurve& robot, double u, const NurbsCurve& obstacle, double v);
+
+// ---- implicit robots ------------------------------------------------------------------------
+// The robot at a slice is the region F < 0 (implicit_contact.hpp); its boundary F = 0 runs
+// counter-clockwise along T = (-F_Y, F_X). With g = |grad F|^2 and
+//   N = F_Y^2 F_XX - 2 F_X F_Y F_XY + F_X^2 F_YY,   m = 2 (grad N . T) g - 3 N (grad g . T),
+// kappa_F = N / g^(3/2) and dkappa_F/dsigma = m / (2 g^3) (the parametric k, n, m with the
+// derivative along T for the derivative in u: proofs/rigid_two_contact.md section 5c). The
+// order-4 conditions are those of the parametric robot, with the robot point (X, Y) on F = 0:
+//   F = 0,   K = N^2 n_D^3 - k_D^2 g^3 = 0,   M = m n_D^3 - m_D g^3 = 0,
+// a 3 x 3 system in (X, Y, v) over the robot box and the obstacle piece; a certified root is an
+// order-4 contact when N k_D < 0 is proved on its box (as for parametric robots).
+
+/// Unknown indices of the implicit order-4 system.
+enum ImplicitCurvatureUnknown : int { kCurvX = 0, kCurvY = 1, kCurvObstacle = 2 };
+
+/// The exact 3 x 3 system above. Throws DomainError when the obstacle piece is straight (use
+/// find_implicit_curvature_contacts) or the robot has degree < 2.
+PolySystem<Rational> build_implicit_curvature_contact(const ImplicitRobotSlice& robot, const RationalBezierPiece& obstacle);
+
+/// One order-4 contact of an implicit robot, or an undecided candidate.
+struct ImplicitCurvatureContact {
+  ObstaclePieceRef obstacle;
+  double X = 0, Y = 0, v = 0;                  ///< robot point (robot frame) and obstacle parameter
+  std::array<std::array<double, 2>, 3> box{};  ///< enclosure in (X, Y, v)
+  RigidConfiguration q;                        ///< the robot touching the obstacle there
+  double kappa = 0, dkappa = 0;                ///< the robot's curvature and d kappa / d sigma there
+  bool certified = false;                      ///< as CurvatureContact::certified
+  std::string reason;
+};
+
+struct ImplicitCurvatureContactResult {
+  std::string status = "complete";  ///< "complete" or "budget"
+  std::vector<ImplicitCurvatureContact> contacts;   ///< certified, by (obstacle, v)
+  std::vector<ImplicitCurvatureContact> undecided;
+  std::size_t pieces = 0;           ///< obstacle pieces examined
+  std::size_t pieces_straight = 0;  ///< straight pieces (flat-point exclusion on the robot)
+  std::size_t spurious = 0;         ///< certified roots of the kappa_F = kappa_D branch (dropped)
+  std::size_t boxes = 0;
+  std::vector<std::string> notes;
+};
+
+/// Every order-4 contact of the implicit robot against every obstacle piece, each listed once.
+/// A straight piece needs a flat point of the robot (F = N = m = 0), excluded by subdivision
+/// of the box (else one undecided entry). Budgets as find_curvature_contacts.
+ImplicitCurvatureContactResult find_implicit_curvature_contacts(const ImplicitContactBuilder& builder,
+                                                                const CurvatureContactOptions& options = {});
 
 }  // namespace kc

@@ -13,7 +13,8 @@
 //   samples, so an edge is reported with certified = false and free_status "sampled". The
 //   topology flag stays available as topology_certified;
 // - curves entering the diagonal band are continued in double to the order-4 contacts they reach
-//   (graph/src/diagonal_band.hpp): those edges are not certified, their topology neither;
+//   (graph/src/diagonal_band.hpp; parametric and implicit robots): those edges are not
+//   certified, their topology neither;
 // - a 3-contact vertex (where a free part ends because a third piece crosses) is a root of the
 //   rigid 7 x 7 system proved unique in a tiny box; that it is the first penetration along the
 //   edge rests on the sampling (proofs/rigid_two_contact.md);
