@@ -382,6 +382,82 @@ TEST(DeformableContact, MergedTerminalAddsTheRigidOrderFourConditions) {
   EXPECT_THROW(def.build_merged_terminal({{3, {1, 0}}, {1, {0, 2}}}, 0), DomainError);
 }
 
+TEST(DeformableContact, MergedTerminalWhereAnOrderFourContactMeetsALine) {
+  // Reference in closed form: at each t, the growing ellipse's order-4 contact with the elliptic
+  // wall (3, 2) nearest the wall's top right (test_curves::ellipse_reference), the robot placed
+  // there, and its lowest point y_min(t). The line y = y_min(1/8) then touches it at t = 1/8 (the
+  // order-4 contacts exist for t below about 0.22): the 6 x 6 terminal system has its root there.
+  const double tm = 0.125;
+  const double A = 3, B = 2;
+  struct Placed {
+    double phi, psi, theta, cx, cy, ymin;
+  };
+  auto placed = [&](double t) {
+    const double a = a_of(t), b = b_of(t);
+    const auto ref = test_curves::ellipse_reference(a, b, A, B);
+    Placed p{};
+    double best = -2;
+    for (const auto& e : ref)
+      if (std::cos(e.psi) > 0 && std::sin(e.psi) > best) best = std::sin(e.psi), p.phi = e.phi, p.psi = e.psi;
+    EXPECT_GT(best, -2) << "no order-4 contact at t = " << t;
+    const double sx = -a * std::sin(p.phi), sy = b * std::cos(p.phi);      // robot tangent (counter-clockwise)
+    const double dx = A * std::sin(p.psi), dy = -B * std::cos(p.psi);      // wall tangent (clockwise)
+    p.theta = std::remainder(std::atan2(dy, dx) + std::numbers::pi - std::atan2(sy, sx), 2 * std::numbers::pi);
+    const double c = std::cos(p.theta), sn = std::sin(p.theta);
+    const double px = a * std::cos(p.phi), py = b * std::sin(p.phi);
+    p.cx = A * std::cos(p.psi) - (c * px - sn * py);
+    p.cy = B * std::sin(p.psi) - (sn * px + c * py);
+    p.ymin = p.cy - std::sqrt(a * a * sn * sn + b * b * c * c);
+    return p;
+  };
+  const Placed p = placed(tm);
+  const Rational y_line(p.ymin);
+  const NurbsCurve wall = ellipse(q(3), q(2), q(0), q(0), false);
+  const NurbsCurve line = segment({q(3), y_line}, {q(-3), y_line});
+  const DeformableContactBuilder def(blend_patches(ellipse(q(2), q(1)), ellipse(q(3), q(3, 2))), {wall, line});
+  const auto rpieces = ellipse(q(2), q(1)).bezier_pieces();
+  const auto wpieces = wall.bezier_pieces();
+  auto piece_of = [](const std::vector<RationalBezierPiece>& ps, double u) {
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      if (u >= ps[i].u0.to_double() && u <= ps[i].u1.to_double()) return static_cast<int>(i);
+    return -1;
+  };
+  const NurbsCurve robot = ellipse_at(tm);
+  const double a = a_of(tm), b = b_of(tm), c = std::cos(p.theta), sn = std::sin(p.theta);
+  const double u1 = robot_parameter(robot, {a * std::cos(p.phi), b * std::sin(p.phi)});
+  const double v1 = robot_parameter(wall, {A * std::cos(p.psi), B * std::sin(p.psi)});
+  // The lowest point: outward normal R(-theta) (0, -1) in the robot's frame.
+  const double lx = -sn, ly = -c, den = std::sqrt(a * a * lx * lx + b * b * ly * ly);
+  const std::array<double, 2> low{a * a * lx / den, b * b * ly / den};
+  const double u2 = robot_parameter(robot, low);
+  const double wx = p.cx + c * low[0] - sn * low[1];
+  const double v2 = (3 - wx) / 6;
+  const ChartPoint cp = theta_to_chart(p.theta);
+  const std::vector<DeformableContactRef> contacts = {{piece_of(rpieces, u1), {0, piece_of(wpieces, v1)}},
+                                                      {piece_of(rpieces, u2), {1, 0}}};
+  ASSERT_GE(contacts[0].patch, 0);
+  ASSERT_GE(contacts[0].obstacle.piece, 0);
+  ASSERT_GE(contacts[1].patch, 0);
+  const PolySystem<Rational> sys =
+      restricted(def.build_merged_terminal(contacts, cp.chart), around({u1, v1, u2, v2, cp.s, tm}, 1e-5));
+  const SolveResult r = solve_zero_dim(sys.cast<Interval>());
+  ASSERT_EQ(r.status, SolveStatus::Complete);
+  ASSERT_EQ(r.roots.size(), 1u);
+  const RootBox& root = r.roots.front();
+  EXPECT_EQ(root.status, RootStatus::CertifiedUnique) << root.reason;
+  EXPECT_NEAR(root.value[5], tm, 1e-9);
+  EXPECT_NEAR(chart_to_theta(cp.chart, root.value[4]), p.theta, 1e-9);
+  EXPECT_NEAR(root.value[0], u1, 1e-8);
+  EXPECT_NEAR(root.value[1], v1, 1e-8);
+  EXPECT_NEAR(root.value[2], u2, 1e-8);
+  const DeformableConfiguration q4 = def.configuration(contacts, cp.chart, root.value);
+  EXPECT_NEAR(q4.x, p.cx, 1e-9);
+  EXPECT_NEAR(q4.y, p.cy, 1e-9);
+  // The same box without the order-4 conditions is a 2-contact family (4 equations, 6 unknowns):
+  // the terminal is what pins it.
+  EXPECT_EQ(def.build(contacts, cp.chart).equations.size(), 4u);
+}
+
 TEST(DeformableContact, BadInputIsRejected) {
   const DeformableContactBuilder def(blend_patches(ellipse(q(2), q(1)), ellipse(q(3), q(3, 2))), box_walls());
   EXPECT_THROW(def.build({{0, {0, 0}}}, 0), DomainError);                    // one contact

@@ -2,6 +2,7 @@
 // Exact test curves shared by the tests: ellipses as rational quadratic NURBS and segments.
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "kcontact/bezier/nurbs_curve.hpp"
@@ -42,6 +43,54 @@ inline double ell_kappa(double a, double b, double phi) {
 inline double ell_dkappa(double a, double b, double phi) {
   const double s = std::sin(phi), c = std::cos(phi);
   return -3 * a * b * (a * a - b * b) * s * c / std::pow(a * a * s * s + b * b * c * c, 3);
+}
+
+struct AnglePair {
+  double phi, psi;
+};
+
+/// Reference order-4 contacts of the ellipse robot (a, b) against the wall ellipse (A, B) seen
+/// from inside (kappa_D = -kappa_E, dkappa_D = dkappa_E): kappa_e(phi) = kappa_E(psi) and
+/// dkappa_e(phi) = dkappa_E(psi), with psi from kappa in closed form on its four branches and
+/// phi by bisection on a fine grid.
+inline std::vector<AnglePair> ellipse_reference(double a, double b, double A, double B) {
+  std::vector<AnglePair> out;
+  const double kmin = B / (A * A), kmax = A / (B * B);
+  auto psi_of = [&](double phi, int branch, double* psi) {
+    const double k = ell_kappa(a, b, phi);
+    if (!(k > kmin && k < kmax)) return false;
+    const double s2 = (std::pow(A * B / k, 2.0 / 3.0) - B * B) / (A * A - B * B);
+    if (!(s2 > 0 && s2 < 1)) return false;
+    const double p1 = std::asin(std::sqrt(s2));
+    const double branches[4] = {p1, std::numbers::pi - p1, std::numbers::pi + p1, 2 * std::numbers::pi - p1};
+    *psi = branches[branch];
+    return true;
+  };
+  auto g = [&](double phi, int branch, bool* ok) {
+    double psi = 0;
+    *ok = psi_of(phi, branch, &psi);
+    return *ok ? ell_dkappa(a, b, phi) - ell_dkappa(A, B, psi) : 0.0;
+  };
+  const int n = 200000;
+  for (int branch = 0; branch < 4; ++branch)
+    for (int i = 0; i < n; ++i) {
+      double lo = 2 * std::numbers::pi * i / n, hi = 2 * std::numbers::pi * (i + 1) / n;
+      bool ok1 = false, ok2 = false;
+      double glo = g(lo, branch, &ok1);
+      const double ghi = g(hi, branch, &ok2);
+      if (!ok1 || !ok2 || (glo > 0) == (ghi > 0)) continue;
+      for (int it = 0; it < 100; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        bool ok = false;
+        const double gm = g(mid, branch, &ok);
+        if ((gm > 0) == (glo > 0)) lo = mid, glo = gm;
+        else hi = mid;
+      }
+      double psi = 0;
+      psi_of(0.5 * (lo + hi), branch, &psi);
+      out.push_back({0.5 * (lo + hi), psi});
+    }
+  return out;
 }
 
 }  // namespace kc::test_curves
