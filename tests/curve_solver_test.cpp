@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "curve_fixtures.hpp"
+#include "test_support.hpp"
 #include "kcontact/kernel/error.hpp"
 #include "kcontact/solver/curve_solver.hpp"
 
@@ -36,6 +37,7 @@ using kc::CurveSolverOptions;
 using kc::CurveStatus;
 using kc::CurveVertexKind;
 using kc::Rational;
+using kc::test::check_property;
 using kc::test::CurveFixture;
 using kc::test::Point;
 
@@ -472,23 +474,6 @@ CheckedRun expect_fixture(const CurveFixture& fx, const CurveSolverOptions& opt 
   CheckedRun run = run_and_check<T>(fx, opt);
   EXPECT_RUN_OK(T, run, fx);
   return run;
-}
-
-template <class F>
-void check_property(const std::string& name, int cases, F&& property) {
-  // rc::check with an explicit case count: the solver is too slow for RC_PARAMS' max_success;
-  // the seed still comes from RC_PARAMS (deterministic under CTest). No shrinking: every step
-  // of it would be a full solve.
-  rc::detail::TestParams params = rc::detail::configuration().testParams;
-  params.maxSuccess = cases;
-  params.disableShrinking = true;
-  rc::detail::TestMetadata md;
-  md.id = name;
-  md.description = name;
-  const auto result = rc::detail::checkTestable(std::forward<F>(property), md, params);
-  std::ostringstream os;
-  rc::detail::printResultMessage(result, os);
-  EXPECT_TRUE(result.template is<rc::detail::SuccessResult>()) << os.str();
 }
 
 /// Embedded curves: finer sampling (the y box is larger than the curve), and a box budget far

@@ -18,6 +18,7 @@
 #include "kcontact/solver/curve_solver.hpp"
 #include "kcontact/solver/zero_dim_solver.hpp"
 #include "test_curves.hpp"
+#include "test_support.hpp"
 
 namespace kc {
 namespace {
@@ -260,6 +261,51 @@ TEST(DeformableContact, AtAFixedTTheSystemIsTheRigidOneExactly) {
     }
   }
   EXPECT_EQ(compared, 560);
+}
+
+/// At a random rational point x of the rigid system's box: every equation and condition of the
+/// deformable system at (x, t) equals the rigid one at x (rapidcheck assertions).
+void same_at_random_point(const PolySystem<Rational>& ds, const PolySystem<Rational>& rs, const Rational& t) {
+  RC_ASSERT(ds.equations.size() == rs.equations.size());
+  RC_ASSERT(ds.conditions.size() == rs.conditions.size());
+  std::vector<Rational> x;
+  for (const auto& b : rs.box) x.push_back(b.first + (b.second - b.first) * *test::gen_unit_rational());
+  std::vector<Rational> xt = x;
+  xt.push_back(t);
+  for (std::size_t e = 0; e < rs.equations.size(); ++e) RC_ASSERT(ds.equations[e].evaluate(xt) == rs.equations[e].evaluate(x));
+  for (std::size_t c = 0; c < rs.conditions.size(); ++c)
+    RC_ASSERT(ds.conditions[c].poly.evaluate(xt) == rs.conditions[c].poly.evaluate(x));
+}
+
+// Random blends (ellipses of random axes and centres, equal weights), random t, pieces,
+// charts and points: the deformable system at t equals the rigid one of the robot at t.
+TEST(DeformableContact, PropertyAtRandomTTheSystemIsTheRigidOne) {
+  const auto walls = box_walls();
+  test::check_property("deformable = rigid at t", 200, [&] {
+    auto dim = [](int code) { return q(4 + code % 9, 4); };  // 1 .. 3
+    const int codes = *rc::gen::inRange(0, 1 << 20);
+    const Rational a0 = dim(codes), b0 = dim(codes >> 4), a1 = dim(codes >> 8), b1 = dim(codes >> 12);
+    const Rational cx = q((codes >> 16) % 5 - 2, 4);
+    const NurbsCurve e0 = ellipse(a0, b0, cx), e1 = ellipse(a1, b1, -cx);
+    const Rational t = *test::gen_open_unit_rational();
+    std::vector<RPoint> pts;
+    for (std::size_t i = 0; i < e0.points().size(); ++i)
+      pts.push_back({(Rational(1) - t) * e0.points()[i][0] + t * e1.points()[i][0],
+                     (Rational(1) - t) * e0.points()[i][1] + t * e1.points()[i][1]});
+    const NurbsCurve at_t(2, e0.knots(), pts, e0.weights(), true);
+    const DeformableContactBuilder def(blend_patches(e0, e1), walls);
+    const RigidTwoContactBuilder rigid(at_t, walls);
+    const int chart = *rc::gen::inRange(0, 2);
+    std::vector<DeformableContactRef> dc;
+    std::vector<RigidTwoContactBuilder::RigidContactRef> rc_;
+    for (int i = 0; i < 3; ++i) {
+      const int piece = *rc::gen::inRange(0, 4), wall = *rc::gen::inRange(0, 4);
+      dc.push_back({piece, {wall, 0}});
+      rc_.push_back({piece, {wall, 0}});
+    }
+    const PolySystem<Rational> ds = def.build(dc, chart), rs = rigid.build_rigid(rc_, chart);
+    same_at_random_point(ds, rs, t);
+  });
 }
 
 TEST(DeformableContact, TheGrowingEllipseTouchesAllFourWallsWhereTheClosedFormSays) {
@@ -523,6 +569,45 @@ TEST(ImplicitDeformable, AtAFixedTTheSystemIsTheRigidOneExactly) {
     }
   }
   EXPECT_EQ(compared, 480);
+}
+
+// Random families V = sum c x^i y^j t^k (total degree <= 3 in x, y; degree <= 2 in t) with a
+// negative constant, random t, obstacles, charts and points: the deformable system at t equals
+// the rigid one of the slice at t.
+TEST(ImplicitDeformable, PropertyAtRandomTTheSystemIsTheRigidOne) {
+  const auto walls = box_walls();
+  test::check_property("implicit deformable = rigid at t", 100, [&] {
+    ImplicitRobotFamily f;
+    f.box = {q(-4), q(-4), q(4), q(4)};
+    f.terms.push_back({0, 0, 0, q(-4)});
+    f.terms.push_back({2, 0, 0, q(1)});  // degree 2 in (x, y) at every t
+    for (int n = 0; n < 5; ++n) {
+      const int i = *rc::gen::inRange(0, 4), j = *rc::gen::inRange(0, 4 - i), k = *rc::gen::inRange(0, 3);
+      if (i + j == 0 || (i == 2 && j == 0 && k == 0)) continue;
+      bool dup = false;
+      for (const auto& e : f.terms) dup = dup || (e.i == i && e.j == j && e.k == k);
+      if (!dup) f.terms.push_back({i, j, k, *test::gen_small_rational()});
+    }
+    const Rational t = *test::gen_open_unit_rational();
+    const ImplicitRobotSlice slice = f.slice(t);
+    RC_PRE(slice.degree() == [&] {
+      int d = 0;
+      for (const auto& e : f.terms) d = std::max(d, e.i + e.j);
+      return d;
+    }());  // the slice keeps the family's degree (else the homogenising powers differ)
+    const ImplicitDeformableBuilder def(f, walls);
+    const ImplicitContactBuilder rigid(slice, walls);
+    ImplicitContactTuple tuple;
+    tuple.chart = *rc::gen::inRange(0, 2);
+    // Three distinct walls, in a random cyclic order.
+    const int first = *rc::gen::inRange(0, 4), skip = *rc::gen::inRange(1, 4);
+    for (int c = 0, w = first; c < 3; ++c, w = (w + 1) % 4) {
+      if (w == (first + skip) % 4) w = (w + 1) % 4;
+      tuple.obstacles.push_back({w, 0});
+    }
+    const PolySystem<Rational> ds = def.build(tuple), rs = rigid.build(tuple);
+    same_at_random_point(ds, rs, t);
+  });
 }
 
 TEST(ImplicitDeformable, TheGrowingEllipseTouchesAllFourWallsWhereTheClosedFormSays) {

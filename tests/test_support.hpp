@@ -6,12 +6,14 @@
 // Rational, independently of the code under test: a Bernstein polynomial is evaluated by its
 // defining sum  sum_I c_I prod_k C(d_k, i_k) t_k^i_k (1 - t_k)^(d_k - i_k)  and a monomial
 // polynomial term by term.
+#include <gtest/gtest.h>
 #include <rapidcheck.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <ostream>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -300,6 +302,23 @@ std::vector<T> to_kernel(const std::vector<Rational>& x) {
   r.reserve(x.size());
   for (const auto& v : x) r.push_back(from_rational<T>(v));
   return r;
+}
+
+/// rapidcheck with an explicit case count, for properties too slow for RC_PARAMS' max_success:
+/// the seed still comes from RC_PARAMS (deterministic under CTest); no shrinking (every step of
+/// it would repeat the slow case). Reports a failure through EXPECT_TRUE with the counterexample.
+template <class F>
+inline void check_property(const std::string& name, int cases, F&& property) {
+  rc::detail::TestParams params = rc::detail::configuration().testParams;
+  params.maxSuccess = cases;
+  params.disableShrinking = true;
+  rc::detail::TestMetadata md;
+  md.id = name;
+  md.description = name;
+  const auto result = rc::detail::checkTestable(std::forward<F>(property), md, params);
+  std::ostringstream os;
+  rc::detail::printResultMessage(result, os);
+  EXPECT_TRUE(result.template is<rc::detail::SuccessResult>()) << os.str();
 }
 
 }  // namespace kc::test

@@ -61,6 +61,10 @@ bool no_flat_point(const CurvaturePolys& c, int var, const Rational& lo, const R
   return true;
 }
 
+bool wanted(const CurvatureContactOptions& o, int obstacle) {
+  return o.obstacles.empty() || std::find(o.obstacles.begin(), o.obstacles.end(), obstacle) != o.obstacles.end();
+}
+
 double wrap_pi(double a) {
   a = std::remainder(a, 2 * std::numbers::pi);
   if (a <= -std::numbers::pi) a += 2 * std::numbers::pi;
@@ -134,6 +138,7 @@ CurvatureContactResult find_curvature_contacts(const RigidTwoContactBuilder& bui
   };
   bool stopped = false;
   for (int k = 0; k < builder.obstacle_count() && !stopped; ++k) {
+    if (!wanted(options, k)) continue;
     for (int l = 0; l < builder.obstacle_piece_count(k) && !stopped; ++l) {
       const ObstaclePieceRef ref{k, l};
       const RationalBezierPiece& op = builder.obstacle_piece(ref);
@@ -368,7 +373,7 @@ ImplicitCurvatureContactResult find_implicit_curvature_contacts(const ImplicitCo
   };
   bool stopped = false;
   for (int k = 0; k < builder.obstacle_count() && !stopped; ++k)
-    for (int l = 0; l < builder.obstacle_piece_count(k); ++l) {
+    for (int l = 0; l < builder.obstacle_piece_count(k) && wanted(options, k); ++l) {
       const ObstaclePieceRef ref{k, l};
       if (out_of_budget()) {
         out.status = "budget";

@@ -358,6 +358,17 @@ std::vector<int> margin_vertices(const RigidGraph& g) {
   return margins;
 }
 
+/// The obstacles on which some margin vertex has both contacts (where the order-4 search runs).
+std::vector<int> margin_obstacles(const RigidGraph& g, const std::vector<int>& margins) {
+  std::vector<int> out;
+  for (int id : margins) {
+    const auto& c = g.vertices[static_cast<std::size_t>(id)].at.contacts;
+    if (c.size() == 2 && c[0].obstacle == c[1].obstacle && std::find(out.begin(), out.end(), c[0].obstacle) == out.end())
+      out.push_back(c[0].obstacle);
+  }
+  return out;
+}
+
 /// The order-4 search's counts and caveats, into the graph's stats and notes.
 template <class Result>
 void note_order4_search(RigidGraph& g, const Result& cc) {
@@ -380,6 +391,7 @@ void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder,
   RigidGraphStats& st = g.stats;
   CurvatureContactOptions co;
   co.time_limit_seconds = seconds;
+  co.obstacles = margin_obstacles(g, margins);
   const CurvatureContactResult cc = find_curvature_contacts(builder, co);
   note_order4_search(g, cc);
   const double P = builder.robot_period().to_double();
@@ -497,6 +509,7 @@ void join_implicit_diagonal_margins(RigidGraph& g, const ImplicitContactBuilder&
   RigidGraphStats& st = g.stats;
   CurvatureContactOptions co;
   co.time_limit_seconds = seconds;
+  co.obstacles = margin_obstacles(g, margins);
   const ImplicitCurvatureContactResult cc = find_implicit_curvature_contacts(builder, co);
   note_order4_search(g, cc);
   const auto& box = builder.robot().box;

@@ -72,6 +72,9 @@ struct CurvatureContactOptions {
   std::size_t max_boxes = 400'000;  ///< over all pairs; then the search stops (status budget)
   double time_limit_seconds = 0;    ///< 0: none
   std::size_t flat_point_boxes = 2'000;  ///< per straight-piece pair, for the flat-point exclusion
+  /// Only these obstacle curves (indices; empty: all). The graph searches only the obstacles
+  /// where two contacts entered the diagonal band.
+  std::vector<int> obstacles;
 };
 
 struct CurvatureContactResult {
