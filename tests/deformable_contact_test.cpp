@@ -511,6 +511,7 @@ TEST(DeformableContact, BadInputIsRejected) {
   EXPECT_THROW(def.build({{0, {0, 0}}, {9, {1, 0}}}, 0), DomainError);       // patch
   EXPECT_THROW(def.build({{0, {0, 0}}, {1, {7, 0}}}, 0), DomainError);       // obstacle
   EXPECT_THROW(def.build({{0, {0, 0}}, {1, {1, 0}}}, 0, q(2), q(3)), DomainError);  // t range outside
+  EXPECT_THROW(def.build({{0, {0, 0}}, {1, {1, 0}}}, 0, q(3, 4), q(1, 4)), DomainError);  // reversed
   EXPECT_THROW(def.configuration({{0, {0, 0}}, {1, {1, 0}}}, 0, {0, 0, 0}), DomainError);
   EXPECT_THROW(DeformableContactBuilder({}, box_walls()), DomainError);
   RobotPatch bad;

@@ -238,6 +238,7 @@ PolySystem<Rational> DeformableContactBuilder::build_impl(const std::vector<Defo
     tl = std::max(tl, patch(c.patch).t0);
     th = std::min(th, patch(c.patch).t1);
   }
+  if (t_hi < t_lo) throw DomainError("deformable contact system: the t range is reversed (t_lo > t_hi)");
   if (t_lo < t_hi) {
     tl = std::max(tl, t_lo);
     th = std::min(th, t_hi);

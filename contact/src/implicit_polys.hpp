@@ -18,11 +18,6 @@ struct ImplicitCoefficient {
   RPoly c;
 };
 
-/// Appends, for the K = dps.size() contacts of implicit_contact.hpp's file comment (obstacle
-/// pieces dps as polynomials in their v unknowns, robot point p1 = (X1, Y1), rot = {c, sn, w}):
-/// the equations G_1 .. G_K, then L_1 .. L_K, and the conditions (anti-parallel per contact; for
-/// i > 1 also p_i inside the robot box). d, the degree used for homogenising, is the largest
-/// i + j. `what` gets one name per equation.
 /// The obstacle pieces of a tuple as polynomials in their v unknowns (v_index), at their exact
 /// degrees (a straight segment stored as a quadratic is linear: G_i's degree in v is d times the
 /// degree of the point), restricted to the box's v spans.
@@ -45,6 +40,11 @@ inline std::vector<PiecePolys> implicit_obstacle_polys(const ImplicitContactBuil
   return dps;
 }
 
+/// Appends, for the K = dps.size() contacts of implicit_contact.hpp's file comment (obstacle
+/// pieces dps as polynomials in their v unknowns, robot point p1 = (X1, Y1), rot = {c, sn, w}):
+/// the equations G_1 .. G_K, then L_1 .. L_K, and the conditions (anti-parallel per contact; for
+/// i > 1 also p_i inside the robot box). d, the degree used for homogenising, is the largest
+/// i + j. `what` gets one name per equation.
 void append_implicit_contact_equations(const std::vector<ImplicitCoefficient>& terms, const std::array<Rational, 4>& box,
                                        const std::vector<PiecePolys>& dps, const RPoly& X1, const RPoly& Y1,
                                        const std::array<RPoly, 3>& rot, PolySystem<Rational>& sys,

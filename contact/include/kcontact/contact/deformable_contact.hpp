@@ -93,9 +93,9 @@ class DeformableContactBuilder {
   const RationalBezierPiece& obstacle_piece(const ObstaclePieceRef& ref) const;
 
   /// The exact K-contact system (file comment), K = contacts.size() >= 2, chart 0 or 1. t lies
-  /// in the intersection of the patches' t-spans, cut to [t_lo, t_hi] when t_lo < t_hi is given.
-  /// Throws DomainError on a bad chart, patch or piece, an empty t range, or an equation that
-  /// vanishes identically.
+  /// in the intersection of the patches' t-spans, cut to [t_lo, t_hi] when t_lo < t_hi (t_lo =
+  /// t_hi: no cut). Throws DomainError on a bad chart, patch or piece, t_lo > t_hi, an empty t
+  /// range, or an equation that vanishes identically.
   PolySystem<Rational> build(const std::vector<DeformableContactRef>& contacts, int chart,
                              const Rational& t_lo = Rational(0), const Rational& t_hi = Rational(0)) const;
 
