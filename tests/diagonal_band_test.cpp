@@ -55,7 +55,7 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
   EXPECT_GE(g.stats.curvature_contacts, 1u);
   EXPECT_EQ(g.stats.margins_unjoined, 0u);
   EXPECT_GE(g.stats.band_edges, 2u);
-  std::size_t order4 = 0, band = 0;
+  std::size_t order4 = 0, band = 0, proved = 0;
   for (const GraphVertex& v : g.vertices) {
     EXPECT_NE(v.kind, GraphVertexKind::Unresolved) << v.reason;
     if (v.kind != GraphVertexKind::CurvatureContact) continue;
@@ -96,9 +96,14 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
       last_sep = sep;
     }
     EXPECT_EQ(last_sep, 0);  // the edge ends where the contacts merge
+    // The certified placement check at the middle sample: never a collision on a free edge.
+    ASSERT_EQ(e.placement.size(), 1u);
+    EXPECT_NE(e.placement[0].status, "collision") << e.placement[0].reason;
+    proved += e.placement[0].status == "contact";
   }
   EXPECT_GE(order4, 1u);
   EXPECT_EQ(band, g.stats.band_edges);
+  EXPECT_GE(proved, 1u);
 }
 
 
@@ -133,7 +138,7 @@ TEST(DiagonalBand, ImplicitRobotCurvesEndAtOrderFourContacts) {
     const double n = std::hypot(tx, ty) * std::hypot(o[1][0], o[1][1]);
     return Touch{std::hypot(px - o[0][0], py - o[0][1]), (tx * o[1][1] - ty * o[1][0]) / n, (tx * o[1][0] + ty * o[1][1]) / n};
   };
-  std::size_t order4 = 0, band = 0;
+  std::size_t order4 = 0, band = 0, proved = 0;
   for (const GraphVertex& v : g.vertices) {
     if (v.kind != GraphVertexKind::CurvatureContact) continue;
     ++order4;
@@ -174,9 +179,13 @@ TEST(DiagonalBand, ImplicitRobotCurvesEndAtOrderFourContacts) {
       last_sep = sep;
     }
     EXPECT_EQ(last_sep, 0);
+    ASSERT_EQ(e.placement.size(), 1u);
+    EXPECT_NE(e.placement[0].status, "collision") << e.placement[0].reason;
+    proved += e.placement[0].status == "contact";
   }
   EXPECT_GE(order4, 2u);
   EXPECT_EQ(band, g.stats.band_edges);
+  EXPECT_GE(proved, 1u);
 }
 
 }  // namespace

@@ -308,7 +308,8 @@ struct BandEnd {
 /// contact) and the uncertified band edge from margin vertex `id`. False, with *why, when a
 /// sample is not free (nothing is added).
 bool add_band_edge(RigidGraph& g, int id, std::vector<GraphSample> samples, const BandEnd& end,
-                   const std::function<bool(const GraphSample&, std::string*)>& free, double theta_weight,
+                   const std::function<bool(const GraphSample&, std::string*)>& free,
+                   const std::function<PlacementResult(const GraphSample&)>& certify, double theta_weight,
                    std::vector<char>& joined, std::string* why) {
   for (std::size_t i = 0; i < samples.size(); ++i) {
     std::string w;
@@ -340,6 +341,21 @@ bool add_band_edge(RigidGraph& g, int id, std::vector<GraphSample> samples, cons
   e.topology_certified = false;
   e.certified = false;
   e.reason = "inside the diagonal band: continued in double (pseudo-arclength, Newton-corrected), not certified; " + end.how;
+  // The certified placement check at the middle sample (the ends are the margin vertex, checked
+  // with the edge it ends, and the order-4 contact, which has no strict curvature margin).
+  if (certify && e.samples.size() >= 3) {
+    const std::size_t mid = e.samples.size() / 2;
+    const PlacementResult r = certify(e.samples[mid]);
+    ++g.stats.placement_checks;
+    e.placement.push_back({static_cast<int>(mid), to_string(r.status), r.reason});
+    if (r.status == PlacementStatus::Collision) {
+      ++g.stats.placement_collisions;
+      e.free_status = "collision";
+      g.notes.push_back("edge " + std::to_string(e.id) +
+                        ": the certified placement check proves a collision at a band sample the sampled free test passed; "
+                        "do not use this edge");
+    }
+  }
   g.edges.push_back(std::move(e));
   g.vertices[static_cast<std::size_t>(id)].reason += "; joined into the band by edge " + std::to_string(g.edges.back().id);
   ++g.stats.band_edges;
@@ -384,6 +400,7 @@ void note_order4_search(RigidGraph& g, const Result& cc) {
 
 void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder, double band,
                            const std::function<bool(const GraphSample&, std::string*)>& free,
+                           const std::function<PlacementResult(const GraphSample&)>& certify,
                            const RigidGraphOptions& options, double seconds) {
   const std::vector<int> margins = margin_vertices(g);
   if (margins.empty()) return;
@@ -495,13 +512,14 @@ void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder,
       end.to = to;
     }
     std::string why;
-    if (!add_band_edge(g, id, std::move(samples), end, free, options.theta_weight, joined, &why)) unjoined(why);
+    if (!add_band_edge(g, id, std::move(samples), end, free, certify, options.theta_weight, joined, &why)) unjoined(why);
   }
   st.seconds_band = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void join_implicit_diagonal_margins(RigidGraph& g, const ImplicitContactBuilder& builder, double band_fraction,
                                     const std::function<bool(const GraphSample&, std::string*)>& free,
+                                    const std::function<PlacementResult(const GraphSample&)>& certify,
                                     const RigidGraphOptions& options, double seconds) {
   const std::vector<int> margins = margin_vertices(g);
   if (margins.empty()) return;
@@ -605,7 +623,7 @@ void join_implicit_diagonal_margins(RigidGraph& g, const ImplicitContactBuilder&
       continue;
     }
     std::string why;
-    if (!add_band_edge(g, id, std::move(samples), end, free, options.theta_weight, joined, &why)) unjoined(why);
+    if (!add_band_edge(g, id, std::move(samples), end, free, certify, options.theta_weight, joined, &why)) unjoined(why);
   }
   st.seconds_band = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

@@ -18,16 +18,20 @@
 #include <string>
 
 #include "kcontact/contact/implicit_contact.hpp"
+#include "kcontact/contact/placement.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "kcontact/graph/rigid_graph.hpp"
 
 namespace kc::detail {
 
 /// Joins the diagonal-margin vertices of g (a parametric robot's graph). `band` is the band's
-/// width 2 h in robot parameter units; `free` is the graph's sampled free test; `seconds` bounds
+/// width 2 h in robot parameter units; `free` is the graph's sampled free test; `certify` (may be
+/// empty) the certified placement check, run at the middle sample of every band edge (edge field
+/// `placement`; a proved collision marks the edge free_status "collision"); `seconds` bounds
 /// the order-4 search (0: none). Updates g's vertices, edges, notes and curvature stats.
 void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder, double band,
                            const std::function<bool(const GraphSample&, std::string*)>& free,
+                           const std::function<PlacementResult(const GraphSample&)>& certify,
                            const RigidGraphOptions& options, double seconds);
 
 /// The same for an implicit robot's graph: traces in (v1, X1, Y1, v2, theta) until |v2 - v1| is
@@ -35,6 +39,7 @@ void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder,
 /// robot's certified order-4 contacts (find_implicit_curvature_contacts).
 void join_implicit_diagonal_margins(RigidGraph& g, const ImplicitContactBuilder& builder, double band_fraction,
                                     const std::function<bool(const GraphSample&, std::string*)>& free,
+                                    const std::function<PlacementResult(const GraphSample&)>& certify,
                                     const RigidGraphOptions& options, double seconds);
 
 }  // namespace kc::detail

@@ -1474,7 +1474,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
         FreeHit hit;
         return checker.free(s, why, &hit);
       },
-      options, left);
+      options.certified_checks_per_edge > 0 ? m.certify : std::function<PlacementResult(const GraphSample&)>{}, options, left);
   return out;
 }
 
@@ -1616,7 +1616,7 @@ RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<
         FreeHit hit;
         return checker.free(s, why, &hit);
       },
-      options, left);
+      options.certified_checks_per_edge > 0 ? m.certify : std::function<PlacementResult(const GraphSample&)>{}, options, left);
   return out;
 }
 
