@@ -372,8 +372,9 @@ ImplicitCurvatureContactResult find_implicit_curvature_contacts(const ImplicitCo
     (c.certified ? out.contacts : out.undecided).push_back(std::move(c));
   };
   bool stopped = false;
-  for (int k = 0; k < builder.obstacle_count() && !stopped; ++k)
-    for (int l = 0; l < builder.obstacle_piece_count(k) && wanted(options, k); ++l) {
+  for (int k = 0; k < builder.obstacle_count() && !stopped; ++k) {
+    if (!wanted(options, k)) continue;
+    for (int l = 0; l < builder.obstacle_piece_count(k); ++l) {
       const ObstaclePieceRef ref{k, l};
       if (out_of_budget()) {
         out.status = "budget";
@@ -448,6 +449,7 @@ ImplicitCurvatureContactResult find_implicit_curvature_contacts(const ImplicitCo
         add(std::move(c));
       }
     }
+  }
   auto by_position = [](const ImplicitCurvatureContact& a, const ImplicitCurvatureContact& b) {
     if (a.obstacle.curve != b.obstacle.curve) return a.obstacle.curve < b.obstacle.curve;
     return a.v < b.v;

@@ -46,18 +46,6 @@ PiecePolys patch_polys(const RobotPatch& p, int u_var, int t_var, const Rational
   return r;
 }
 
-double binomial(int n, int k) {
-  double r = 1;
-  for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
-  return r;
-}
-
-std::vector<double> bernstein_basis(int n, double x) {
-  std::vector<double> b(static_cast<std::size_t>(n + 1));
-  for (int i = 0; i <= n; ++i) b[static_cast<std::size_t>(i)] = binomial(n, i) * std::pow(x, i) * std::pow(1 - x, n - i);
-  return b;
-}
-
 }  // namespace
 
 // ---- patches --------------------------------------------------------------------------------
@@ -182,12 +170,7 @@ DeformableContactBuilder::DeformableContactBuilder(std::vector<RobotPatch> patch
       if (!(h[2] > Rational(0))) throw DomainError(name + " has a weight <= 0");
   }
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
-    const auto issues = obstacles_[k].validate(1);
-    if (!issues.empty()) {
-      const auto& i = issues.front();
-      throw DomainError("deformable contact: obstacles[" + std::to_string(k) + "]" + (i.path.empty() ? "" : "." + i.path) +
-                        ": " + i.message);
-    }
+    detail::check_curve(obstacles_[k], "deformable contact: obstacles[" + std::to_string(k) + "]");
     obstacle_pieces_.push_back(obstacles_[k].bezier_pieces());
   }
 }
@@ -292,18 +275,10 @@ DeformableConfiguration DeformableContactBuilder::configuration(const std::vecto
   const std::size_t k = contacts.size();
   if (x.size() != 2 * k + 2)
     throw DomainError("deformable contact: a solution point has " + std::to_string(2 * k + 2) + " coordinates (u1 v1 .. s t)");
-  const RobotPatch& p = patch(contacts.front().patch);
   const double u = x[0], t = x[2 * k + 1];
-  const auto bu = bernstein_basis(p.degree_u, (u - p.u0.to_double()) / (p.u1 - p.u0).to_double());
-  const auto bt = bernstein_basis(p.degree_t, (t - p.t0.to_double()) / (p.t1 - p.t0).to_double());
-  double h[3] = {0, 0, 0};
-  for (int a = 0; a <= p.degree_u; ++a)
-    for (int b = 0; b <= p.degree_t; ++b) {
-      const double f = bu[static_cast<std::size_t>(a)] * bt[static_cast<std::size_t>(b)];
-      const auto& hp = p.hpoints[static_cast<std::size_t>(a * (p.degree_t + 1) + b)];
-      for (std::size_t c = 0; c < 3; ++c) h[c] += f * hp[c].to_double();
-    }
-  const double sx = h[0] / h[2], sy = h[1] / h[2];
+  const auto h = patch(contacts.front().patch).to_bernstein(0, 1);
+  auto at = [&](const BernsteinPoly<Rational>& p) { return p.cast<double>().evaluate({u, t}); };
+  const double w = at(h[2]), sx = at(h[0]) / w, sy = at(h[1]) / w;
   DeformableConfiguration q;
   q.theta = chart_to_theta(chart, x[2 * k]);
   q.t = t;

@@ -142,12 +142,7 @@ ImplicitContactBuilder::ImplicitContactBuilder(ImplicitRobotSlice robot, std::ve
   radius_ = Rational(std::sqrt(r2.to_double()) * (1 + 1e-12) + 1e-300);
   while (radius_ * radius_ < r2) radius_ = radius_ * Rational(1000001, 1000000);
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
-    const auto issues = obstacles_[k].validate(1);
-    if (!issues.empty()) {
-      const auto& i = issues.front();
-      throw DomainError("implicit contact: obstacles[" + std::to_string(k) + "]" + (i.path.empty() ? "" : "." + i.path) +
-                        ": " + i.message);
-    }
+    detail::check_curve(obstacles_[k], "implicit contact: obstacles[" + std::to_string(k) + "]");
     const NurbsCurve& o = obstacles_[k];
     obstacle_pieces_.push_back(o.bezier_pieces());
     std::vector<std::array<Rational, 4>> hulls;

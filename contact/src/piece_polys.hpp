@@ -7,6 +7,7 @@
 
 #include "kcontact/bezier/bernstein_poly.hpp"
 #include "kcontact/bezier/nurbs_curve.hpp"
+#include "kcontact/kernel/error.hpp"
 #include "kcontact/kernel/rational.hpp"
 
 namespace kc::detail {
@@ -28,6 +29,14 @@ inline RPoly trim_degrees(const RPoly& p) {
     if (!t.coefficient.is_zero()) terms.push_back(std::move(t));
   if (terms.empty()) return RPoly::constant(Rational(0));
   return RPoly::from_monomials(vars, domains, terms).without_constant_axes();
+}
+
+/// Throws DomainError "NAME.PATH: problem" unless c validates (any degree >= 1).
+inline void check_curve(const NurbsCurve& c, const std::string& name) {
+  const auto issues = c.validate(1);
+  if (issues.empty()) return;
+  const auto& i = issues.front();
+  throw DomainError(name + (i.path.empty() ? "" : "." + i.path) + ": " + i.message);
 }
 
 /// A Bezier piece as polynomials in unknown `var`: the point (x, y) / w and the tangent

@@ -176,13 +176,7 @@ std::array<double, 2> chord_length(const Disc& p, const Disc& q) {
   return {std::max(0.0, (d - r).lower()), (d + r).upper()};
 }
 
-void check_curve(const NurbsCurve& c, const std::string& name) {
-  const auto issues = c.validate(1);
-  if (!issues.empty()) {
-    const auto& i = issues.front();
-    throw DomainError("rigid 2-contact: " + name + (i.path.empty() ? "" : "." + i.path) + ": " + i.message);
-  }
-}
+void check_curve(const NurbsCurve& c, const std::string& name) { detail::check_curve(c, "rigid 2-contact: " + name); }
 
 }  // namespace
 

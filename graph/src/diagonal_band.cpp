@@ -36,7 +36,6 @@ class BandSystem {
   }
   double u(double x) const { return wrap_to(x, ulo_, uper_); }
   double v(double x) const { return vclosed_ ? wrap_to(x, vlo_, vhi_ - vlo_) : x; }
-  double period() const { return uper_; }
   /// The contacts' separation u2 - u1 (modulo the period) and its rate along a tangent t.
   double sep(const Z& z) const { return std::remainder(z[2] - z[0], uper_); }
   double sep_rate(const Z& t) const { return t[2] - t[0]; }
@@ -398,173 +397,175 @@ void note_order4_search(RigidGraph& g, const Result& cc) {
 
 }  // namespace
 
-void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder, double band,
-                           const std::function<bool(const GraphSample&, std::string*)>& free,
-                           const std::function<PlacementResult(const GraphSample&)>& certify,
-                           const RigidGraphOptions& options, double seconds) {
-  const std::vector<int> margins = margin_vertices(g);
-  if (margins.empty()) return;
-  const auto t0 = std::chrono::steady_clock::now();
-  RigidGraphStats& st = g.stats;
-  CurvatureContactOptions co;
-  co.time_limit_seconds = seconds;
-  co.obstacles = margin_obstacles(g, margins);
-  const CurvatureContactResult cc = find_curvature_contacts(builder, co);
-  note_order4_search(g, cc);
-  const double P = builder.robot_period().to_double();
-  std::vector<int> vertex_of(cc.contacts.size(), -1);
+namespace {
+
+using FreeTest = std::function<bool(const GraphSample&, std::string*)>;
+using CertifyCheck = std::function<PlacementResult(const GraphSample&)>;
+
+std::string order4_vertex_reason(const std::string& root_reason, double kappa) {
+  return root_reason + "; kappa = " + std::to_string(kappa) + "; placement sampled (an order-4 contact has no strict "
+         "curvature margin for the certified check)";
+}
+
+/// A knot of c within tol of t: the contacts merge there, where the curvature may jump (a C^1
+/// join) and no smooth order-4 contact exists.
+std::string knot_note(const NurbsCurve& c, double t, double tol, const char* what) {
+  std::string knot;
+  for (const Rational& kn : c.breakpoints())
+    if (std::abs(kn.to_double() - t) <= tol)
+      knot = std::string("; the contacts merge at a knot of the ") + what + " (" + std::to_string(kn.to_double()) +
+             "), where its curvature may jump";
+  return knot;
+}
+
+/// The parametric robot's side of the join: traces in (u1, v1, u2, v2, theta), the band in
+/// robot parameter units.
+struct ParametricBand {
+  const RigidTwoContactBuilder& builder;
+  const CurvatureContactResult& cc;
+  double band_width;
+  double t_star;
+  static constexpr const char* sep_what = " of each other";
+
+  const NurbsCurve& obstacle(int k) const { return builder.obstacles()[static_cast<std::size_t>(k)]; }
+  BandSystem system(const NurbsCurve& o) const { return BandSystem(builder.robot(), o); }
+  double band(const NurbsCurve&) const { return band_width; }
+  static bool usable(const GraphSample& s) { return s.contacts.size() == 2 && s.contacts[0].obstacle == s.contacts[1].obstacle; }
+  /// The sample as z, contact `first` as contact 1.
+  static Z point(const GraphSample& s, std::size_t first) {
+    const GraphContact& c1 = s.contacts[first];
+    const GraphContact& c2 = s.contacts[1 - first];
+    Z z;
+    z << c1.u, c1.v, c2.u, c2.v, s.q[2];
+    return z;
+  }
+  /// The order-4 contact a trace end e approaches: the contacts' midpoint within 20 |u2 - u1|
+  /// (20 |v2 - v1|) and theta within 0.05; -1 with *why otherwise.
+  int match(const BandSystem& sys, const Z& e, int k, const NurbsCurve& o, std::string* why) const {
+    const double P = builder.robot_period().to_double();
+    const double a = sys.sep(e), b = e[3] - e[1];
+    const double um = sys.u(e[0] + 0.5 * a), vm = e[1] + 0.5 * b;
+    int best = -1;
+    double best_d = 0;
+    for (std::size_t i = 0; i < cc.contacts.size(); ++i) {
+      const CurvatureContact& c = cc.contacts[i];
+      if (c.obstacle.curve != k) continue;
+      const double du = std::abs(std::remainder(um - c.u, P));
+      const double dv = o.closed() ? std::abs(std::remainder(vm - c.v, (o.domain_hi() - o.domain_lo()).to_double()))
+                                   : std::abs(vm - c.v);
+      const double dt = std::abs(wrap_angle(e[4] - c.q.theta));
+      if (du > 20 * std::abs(a) + 1e-9 * P || dv > 20 * std::abs(b) + 1e-9 * (1 + std::abs(c.v)) || dt > 0.05) continue;
+      if (best < 0 || du < best_d) best = static_cast<int>(i), best_d = du;
+    }
+    if (best < 0)
+      *why = "it reaches |u2 - u1| = " + std::to_string(std::abs(a)) + " at u = " + std::to_string(um) + ", v = " +
+             std::to_string(vm) + " with no certified order-4 contact within 20 |u2 - u1|" +
+             knot_note(builder.robot(), um, 20 * std::abs(a) + 1e-9 * P, "robot") +
+             knot_note(o, vm, 20 * std::abs(b) + 1e-9 * (1 + std::abs(vm)), "obstacle");
+    return best;
+  }
+  GraphSample order4_sample(int i, int k) const {
+    const CurvatureContact& c = cc.contacts[static_cast<std::size_t>(i)];
+    GraphSample at;
+    at.q = {c.q.x, c.q.y, c.q.theta, t_star};
+    at.contacts = {{c.u, k, c.v}, {c.u, k, c.v}};
+    return at;
+  }
+  std::string order4_reason(int i) const {
+    const CurvatureContact& c = cc.contacts[static_cast<std::size_t>(i)];
+    return order4_vertex_reason(c.reason, c.kappa);
+  }
+};
+
+/// The implicit robot's side: traces in (v1, X1, Y1, v2, theta), the band a fraction of each
+/// obstacle's domain.
+struct ImplicitBand {
+  const ImplicitContactBuilder& builder;
+  const ImplicitCurvatureContactResult& cc;
+  double band_fraction;
+  double t_star;
+  static constexpr const char* sep_what = " of each other in v";
+
+  const NurbsCurve& obstacle(int k) const { return builder.obstacles()[static_cast<std::size_t>(k)]; }
+  ImplicitBandSystem system(const NurbsCurve& o) const { return ImplicitBandSystem(builder.robot(), o); }
+  double band(const NurbsCurve& o) const { return band_fraction * (o.domain_hi() - o.domain_lo()).to_double(); }
+  static bool usable(const GraphSample& s) {
+    return s.contacts.size() == 2 && s.robot_points.size() == 2 && s.contacts[0].obstacle == s.contacts[1].obstacle;
+  }
+  static Z point(const GraphSample& s, std::size_t first) {
+    Z z;
+    z << s.contacts[first].v, s.robot_points[first][0], s.robot_points[first][1], s.contacts[1 - first].v, s.q[2];
+    return z;
+  }
+  /// The order-4 contact a trace end e approaches: v and the robot point within 20 times the
+  /// contacts' separation, theta within 0.05; -1 with *why otherwise.
+  int match(const ImplicitBandSystem& sys, const Z& e, int k, const NurbsCurve& o, std::string* why) const {
+    const auto& box = builder.robot().box;
+    const double size = std::max((box[2] - box[0]).to_double(), (box[3] - box[1]).to_double());
+    const double P = (o.domain_hi() - o.domain_lo()).to_double();
+    const double a = sys.sep(e), vm = sys.v(e[0] + 0.5 * a);
+    const Vec2 q2 = sys.p2(e);
+    const double gap = std::hypot(q2[0] - e[1], q2[1] - e[2]);
+    const double xm = 0.5 * (e[1] + q2[0]), ym = 0.5 * (e[2] + q2[1]);
+    int best = -1;
+    double best_d = 0;
+    for (std::size_t i = 0; i < cc.contacts.size(); ++i) {
+      const ImplicitCurvatureContact& c = cc.contacts[i];
+      if (c.obstacle.curve != k) continue;
+      const double dv = o.closed() ? std::abs(std::remainder(vm - c.v, P)) : std::abs(vm - c.v);
+      const double dp = std::hypot(xm - c.X, ym - c.Y);
+      const double dt = std::abs(wrap_angle(e[4] - c.q.theta));
+      if (dv > 20 * std::abs(a) + 1e-9 * P || dp > 20 * gap + 1e-9 * size || dt > 0.05) continue;
+      if (best < 0 || dv < best_d) best = static_cast<int>(i), best_d = dv;
+    }
+    if (best < 0)
+      *why = "it reaches |v2 - v1| = " + std::to_string(std::abs(a)) + " at v = " + std::to_string(vm) +
+             " with no certified order-4 contact within 20 |v2 - v1|" +
+             knot_note(o, vm, 20 * std::abs(a) + 1e-9 * P, "obstacle");
+    return best;
+  }
+  GraphSample order4_sample(int i, int k) const {
+    const ImplicitCurvatureContact& c = cc.contacts[static_cast<std::size_t>(i)];
+    GraphSample at;
+    at.q = {c.q.x, c.q.y, c.q.theta, t_star};
+    at.contacts = {{0, k, c.v}, {0, k, c.v}};
+    at.robot_points = {{c.X, c.Y}, {c.X, c.Y}};
+    return at;
+  }
+  std::string order4_reason(int i) const {
+    const ImplicitCurvatureContact& c = cc.contacts[static_cast<std::size_t>(i)];
+    return order4_vertex_reason(c.reason, c.kappa);
+  }
+};
+
+/// The join itself, shared by both robot models (the file comment of diagonal_band.hpp).
+template <class Side>
+void join_margins(RigidGraph& g, const Side& side, const std::vector<int>& margins, std::size_t order4_count,
+                  const FreeTest& free, const CertifyCheck& certify, const RigidGraphOptions& options) {
+  std::vector<int> vertex_of(order4_count, -1);
   std::vector<char> joined(g.vertices.size(), 0);  // margin vertices an earlier band edge ends at
   for (int id : margins) {
     if (joined[static_cast<std::size_t>(id)]) continue;
     const GraphSample start = g.vertices[static_cast<std::size_t>(id)].at;
-    if (start.contacts.size() != 2 || start.contacts[0].obstacle != start.contacts[1].obstacle) continue;
+    if (!Side::usable(start)) continue;
     const int k = start.contacts[0].obstacle;
-    const NurbsCurve& obstacle = builder.obstacles()[static_cast<std::size_t>(k)];
-    const BandSystem sys(builder.robot(), obstacle);
-    Z z;
-    z << start.contacts[0].u, start.contacts[0].v, start.contacts[1].u, start.contacts[1].v, start.q[2];
+    const NurbsCurve& obstacle = side.obstacle(k);
+    const auto sys = side.system(obstacle);
+    const double band = side.band(obstacle);
     // The other margin vertices on this obstacle, in both contact orders.
     std::vector<Z> targets;
     std::vector<int> target_vertex;
     for (int other : margins) {
       const GraphSample& o = g.vertices[static_cast<std::size_t>(other)].at;
-      if (other == id || joined[static_cast<std::size_t>(other)] || o.contacts.size() != 2 || o.contacts[0].obstacle != k ||
-          o.contacts[1].obstacle != k)
-        continue;
-      for (int order = 0; order < 2; ++order) {
-        const GraphContact& c1 = o.contacts[static_cast<std::size_t>(order)];
-        const GraphContact& c2 = o.contacts[static_cast<std::size_t>(1 - order)];
-        Z y;
-        y << c1.u, c1.v, c2.u, c2.v, o.q[2];
-        targets.push_back(y);
-        target_vertex.push_back(other);
-      }
-    }
-    const Trace tr = trace_into_band(sys, z, band, 1e-3 * band, targets);
-    auto unjoined = [&](const std::string& why) {
-      ++st.margins_unjoined;
-      g.vertices[static_cast<std::size_t>(id)].reason += "; continued into the band in double: " + why;
-    };
-    if (tr.end == Trace::End::Failed || tr.end == Trace::End::ObstacleEnd) {
-      unjoined(tr.why);
-      continue;
-    }
-    std::vector<GraphSample> samples;
-    for (const Z& p : tr.points) samples.push_back(sys.sample(p, k, options.t_star));
-    int to = -1, order4 = -1;
-    std::string how;
-    if (tr.end == Trace::End::Diagonal) {
-      // The order-4 contact this end approaches: the contacts' midpoint within 20 |u2 - u1|.
-      const Z& e = tr.points.back();
-      const double a = std::remainder(e[2] - e[0], P), b = e[3] - e[1];
-      const double um = sys.u(e[0] + 0.5 * a), vm = e[1] + 0.5 * b;
-      int best = -1;
-      double best_d = 0;
-      for (std::size_t i = 0; i < cc.contacts.size(); ++i) {
-        const CurvatureContact& o = cc.contacts[i];
-        if (o.obstacle.curve != k) continue;
-        const double du = std::abs(std::remainder(um - o.u, P));
-        const double dv = obstacle.closed() ? std::abs(std::remainder(vm - o.v, (obstacle.domain_hi() - obstacle.domain_lo()).to_double()))
-                                            : std::abs(vm - o.v);
-        const double dt = std::abs(wrap_angle(e[4] - o.q.theta));
-        if (du > 20 * std::abs(a) + 1e-9 * P || dv > 20 * std::abs(b) + 1e-9 * (1 + std::abs(o.v)) || dt > 0.05) continue;
-        if (best < 0 || du < best_d) best = static_cast<int>(i), best_d = du;
-      }
-      if (best < 0) {
-        // Say when the contacts merge at a knot: a curvature jump there (a C^1 join) leaves no
-        // smooth order-4 contact to end at.
-        std::string knot;
-        auto near_knot = [&](const NurbsCurve& c, double t, double tol, const char* what) {
-          for (const Rational& kn : c.breakpoints())
-            if (std::abs(kn.to_double() - t) <= tol)
-              knot = std::string("; the contacts merge at a knot of the ") + what + " (" + std::to_string(kn.to_double()) +
-                     "), where its curvature may jump";
-        };
-        near_knot(builder.robot(), um, 20 * std::abs(a) + 1e-9 * P, "robot");
-        near_knot(obstacle, vm, 20 * std::abs(b) + 1e-9 * (1 + std::abs(vm)), "obstacle");
-        unjoined("it reaches |u2 - u1| = " + std::to_string(std::abs(a)) + " at u = " + std::to_string(um) +
-                 ", v = " + std::to_string(vm) + " with no certified order-4 contact within 20 |u2 - u1|" + knot);
-        continue;
-      }
-      const CurvatureContact& o = cc.contacts[static_cast<std::size_t>(best)];
-      GraphSample at;
-      at.q = {o.q.x, o.q.y, o.q.theta, options.t_star};
-      at.contacts = {{o.u, k, o.v}, {o.u, k, o.v}};
-      samples.push_back(at);
-      order4 = best;
-      how = "ends at the order-4 contact it approaches (contacts within " + std::to_string(std::abs(a)) + " of each other)";
-    } else if (tr.end == Trace::End::Margin) {
-      to = target_vertex[static_cast<std::size_t>(tr.target)];
-      samples.back() = g.vertices[static_cast<std::size_t>(to)].at;
-      how = "reaches diagonal-margin vertex " + std::to_string(to) + " (the curve turns back inside the band)";
-    } else {
-      unjoined("it leaves the band where no margin vertex is");
-      continue;
-    }
-    BandEnd end;
-    end.how = how;
-    if (order4 >= 0) {
-      const CurvatureContact& o = cc.contacts[static_cast<std::size_t>(order4)];
-      end.order4_vertex = &vertex_of[static_cast<std::size_t>(order4)];
-      end.order4_reason = o.reason + "; kappa = " + std::to_string(o.kappa) + "; placement sampled (an order-4 contact has "
-                          "no strict curvature margin for the certified check)";
-    } else {
-      end.to = to;
-    }
-    std::string why;
-    if (!add_band_edge(g, id, std::move(samples), end, free, certify, options.theta_weight, joined, &why)) unjoined(why);
-  }
-  st.seconds_band = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-void join_implicit_diagonal_margins(RigidGraph& g, const ImplicitContactBuilder& builder, double band_fraction,
-                                    const std::function<bool(const GraphSample&, std::string*)>& free,
-                                    const std::function<PlacementResult(const GraphSample&)>& certify,
-                                    const RigidGraphOptions& options, double seconds) {
-  const std::vector<int> margins = margin_vertices(g);
-  if (margins.empty()) return;
-  const auto t0 = std::chrono::steady_clock::now();
-  RigidGraphStats& st = g.stats;
-  CurvatureContactOptions co;
-  co.time_limit_seconds = seconds;
-  co.obstacles = margin_obstacles(g, margins);
-  const ImplicitCurvatureContactResult cc = find_implicit_curvature_contacts(builder, co);
-  note_order4_search(g, cc);
-  const auto& box = builder.robot().box;
-  const double size = std::max((box[2] - box[0]).to_double(), (box[3] - box[1]).to_double());
-  std::vector<int> vertex_of(cc.contacts.size(), -1);
-  std::vector<char> joined(g.vertices.size(), 0);
-  for (int id : margins) {
-    if (joined[static_cast<std::size_t>(id)]) continue;
-    const GraphSample start = g.vertices[static_cast<std::size_t>(id)].at;
-    if (start.contacts.size() != 2 || start.robot_points.size() != 2 || start.contacts[0].obstacle != start.contacts[1].obstacle)
-      continue;
-    const int k = start.contacts[0].obstacle;
-    const NurbsCurve& obstacle = builder.obstacles()[static_cast<std::size_t>(k)];
-    const double P = (obstacle.domain_hi() - obstacle.domain_lo()).to_double();
-    const double band = band_fraction * P;
-    const ImplicitBandSystem sys(builder.robot(), obstacle);
-    auto point = [](const GraphSample& s, std::size_t a) {
-      Z z;
-      z << s.contacts[a].v, s.robot_points[a][0], s.robot_points[a][1], s.contacts[1 - a].v, s.q[2];
-      return z;
-    };
-    const Z z = point(start, 0);
-    std::vector<Z> targets;
-    std::vector<int> target_vertex;
-    for (int other : margins) {
-      const GraphSample& o = g.vertices[static_cast<std::size_t>(other)].at;
-      if (other == id || joined[static_cast<std::size_t>(other)] || o.contacts.size() != 2 || o.robot_points.size() != 2 ||
-          o.contacts[0].obstacle != k || o.contacts[1].obstacle != k)
-        continue;
+      if (other == id || joined[static_cast<std::size_t>(other)] || !Side::usable(o) || o.contacts[0].obstacle != k) continue;
       for (std::size_t order = 0; order < 2; ++order) {
-        targets.push_back(point(o, order));
+        targets.push_back(Side::point(o, order));
         target_vertex.push_back(other);
       }
     }
-    const Trace tr = trace_into_band(sys, z, band, 1e-3 * band, targets);
+    const Trace tr = trace_into_band(sys, Side::point(start, 0), band, 1e-3 * band, targets);
     auto unjoined = [&](const std::string& why) {
-      ++st.margins_unjoined;
+      ++g.stats.margins_unjoined;
       g.vertices[static_cast<std::size_t>(id)].reason += "; continued into the band in double: " + why;
     };
     if (tr.end == Trace::End::Failed || tr.end == Trace::End::ObstacleEnd) {
@@ -575,45 +576,17 @@ void join_implicit_diagonal_margins(RigidGraph& g, const ImplicitContactBuilder&
     for (const Z& p : tr.points) samples.push_back(sys.sample(p, k, options.t_star));
     BandEnd end;
     if (tr.end == Trace::End::Diagonal) {
-      // The order-4 contact this end approaches: the contacts' midpoint within 20 times their
-      // separation (in v and in the robot point).
-      const Z& e = tr.points.back();
-      const double a = sys.sep(e), vm = sys.v(e[0] + 0.5 * a);
-      const Vec2 q2 = sys.p2(e);
-      const double gap = std::hypot(q2[0] - e[1], q2[1] - e[2]);
-      const double xm = 0.5 * (e[1] + q2[0]), ym = 0.5 * (e[2] + q2[1]);
-      int best = -1;
-      double best_d = 0;
-      for (std::size_t i = 0; i < cc.contacts.size(); ++i) {
-        const ImplicitCurvatureContact& o = cc.contacts[i];
-        if (o.obstacle.curve != k) continue;
-        const double dv = obstacle.closed() ? std::abs(std::remainder(vm - o.v, P)) : std::abs(vm - o.v);
-        const double dp = std::hypot(xm - o.X, ym - o.Y);
-        const double dt = std::abs(wrap_angle(e[4] - o.q.theta));
-        if (dv > 20 * std::abs(a) + 1e-9 * P || dp > 20 * gap + 1e-9 * size || dt > 0.05) continue;
-        if (best < 0 || dv < best_d) best = static_cast<int>(i), best_d = dv;
-      }
+      std::string why;
+      const int best = side.match(sys, tr.points.back(), k, obstacle, &why);
       if (best < 0) {
-        std::string knot;
-        for (const Rational& kn : obstacle.breakpoints())
-          if (std::abs(kn.to_double() - vm) <= 20 * std::abs(a) + 1e-9 * P)
-            knot = "; the contacts merge at a knot of the obstacle (" + std::to_string(kn.to_double()) +
-                   "), where its curvature may jump";
-        unjoined("it reaches |v2 - v1| = " + std::to_string(std::abs(a)) + " at v = " + std::to_string(vm) +
-                 " with no certified order-4 contact within 20 |v2 - v1|" + knot);
+        unjoined(why);
         continue;
       }
-      const ImplicitCurvatureContact& o = cc.contacts[static_cast<std::size_t>(best)];
-      GraphSample at;
-      at.q = {o.q.x, o.q.y, o.q.theta, options.t_star};
-      at.contacts = {{0, k, o.v}, {0, k, o.v}};
-      at.robot_points = {{o.X, o.Y}, {o.X, o.Y}};
-      samples.push_back(at);
+      samples.push_back(side.order4_sample(best, k));
       end.order4_vertex = &vertex_of[static_cast<std::size_t>(best)];
-      end.order4_reason = o.reason + "; kappa = " + std::to_string(o.kappa) + "; placement sampled (an order-4 contact has "
-                          "no strict curvature margin for the certified check)";
-      end.how = "ends at the order-4 contact it approaches (contacts within " + std::to_string(std::abs(a)) +
-                " of each other in v)";
+      end.order4_reason = side.order4_reason(best);
+      end.how = "ends at the order-4 contact it approaches (contacts within " + std::to_string(std::abs(sys.sep(tr.points.back()))) +
+                Side::sep_what + ")";
     } else if (tr.end == Trace::End::Margin) {
       end.to = target_vertex[static_cast<std::size_t>(tr.target)];
       samples.back() = g.vertices[static_cast<std::size_t>(end.to)].at;
@@ -625,7 +598,38 @@ void join_implicit_diagonal_margins(RigidGraph& g, const ImplicitContactBuilder&
     std::string why;
     if (!add_band_edge(g, id, std::move(samples), end, free, certify, options.theta_weight, joined, &why)) unjoined(why);
   }
-  st.seconds_band = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder, double band, const FreeTest& free,
+                           const CertifyCheck& certify, const RigidGraphOptions& options, double seconds) {
+  const std::vector<int> margins = margin_vertices(g);
+  if (margins.empty()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  CurvatureContactOptions co;
+  co.time_limit_seconds = seconds;
+  co.obstacles = margin_obstacles(g, margins);
+  const CurvatureContactResult cc = find_curvature_contacts(builder, co);
+  note_order4_search(g, cc);
+  join_margins(g, ParametricBand{builder, cc, band, options.t_star}, margins, cc.contacts.size(), free, certify, options);
+  g.stats.seconds_band = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void join_implicit_diagonal_margins(RigidGraph& g, const ImplicitContactBuilder& builder, double band_fraction,
+                                    const FreeTest& free, const CertifyCheck& certify, const RigidGraphOptions& options,
+                                    double seconds) {
+  const std::vector<int> margins = margin_vertices(g);
+  if (margins.empty()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  CurvatureContactOptions co;
+  co.time_limit_seconds = seconds;
+  co.obstacles = margin_obstacles(g, margins);
+  const ImplicitCurvatureContactResult cc = find_implicit_curvature_contacts(builder, co);
+  note_order4_search(g, cc);
+  join_margins(g, ImplicitBand{builder, cc, band_fraction, options.t_star}, margins, cc.contacts.size(), free, certify,
+               options);
+  g.stats.seconds_band = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace kc::detail
