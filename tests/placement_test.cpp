@@ -15,22 +15,12 @@ namespace {
 
 using test_curves::ellipse;
 using test_curves::q;
+using test_curves::extreme_u;
+using test_curves::lines;
 using test_curves::segment;
 
 
 
-/// y = -h (solid below, right to left) and y = h (solid above), x in [-4, 4].
-std::vector<NurbsCurve> lines(const Rational& h) { return {segment({q(4), -h}, {q(-4), -h}), segment({q(-4), h}, {q(4), h})}; }
-
-/// The robot parameter where the curve's y is extreme (max when top), by golden-section search.
-double extreme_u(const NurbsCurve& c, double lo, double hi, bool top) {
-  for (int it = 0; it < 200; ++it) {
-    const double m1 = lo + (hi - lo) * 0.382, m2 = lo + (hi - lo) * 0.618;
-    const double y1 = c.evaluate(m1)[1], y2 = c.evaluate(m2)[1];
-    if ((y1 < y2) == top) lo = m1; else hi = m2;
-  }
-  return 0.5 * (lo + hi);
-}
 
 RPoint q2(long x, long y) { return {q(x), q(y)}; }
 

@@ -263,8 +263,11 @@ TEST(RigidGraph, EllipseBetweenParallelLinesMatchesTheClosedForm) {
   const RigidGraph g = build_rigid_graph(robot, lines);
   EXPECT_EQ(g.status, "complete");
   expect_ellipse_lines(g, 0, 0, 0);
+  EXPECT_EQ(g.stats.edges_free_certified, 4u);
   for (const auto& e : g.edges) {
-    EXPECT_FALSE(e.certified);  // the free status is sampled
+    // Krawczyk tubes and swept placement checks prove the free status along the whole edge.
+    EXPECT_TRUE(e.certified) << e.reason;
+    EXPECT_EQ(e.free_status, "certified");
     for (const auto& s : e.samples) {
       // Both contacts: the robot point placed by q equals the obstacle point.
       ASSERT_EQ(s.contacts.size(), 2u);
@@ -274,6 +277,55 @@ TEST(RigidGraph, EllipseBetweenParallelLinesMatchesTheClosedForm) {
     EXPECT_EQ(g.vertices[static_cast<std::size_t>(e.from)].kind, GraphVertexKind::ObstacleEnd);
     EXPECT_EQ(g.vertices[static_cast<std::size_t>(e.to)].kind, GraphVertexKind::ObstacleEnd);
   }
+}
+
+/// The top contact's x on the line y = d / 2 (obstacle 1, x = -L + 2 L v).
+double top_x(const GraphSample& s, double L) {
+  for (const auto& c : s.contacts)
+    if (c.obstacle == 1) return -L + 2 * L * c.v;
+  return NAN;
+}
+
+TEST(RigidGraph, ASpikeBetweenSamplesIsNeverCertifiedFree) {
+  // A 1e-3 long segment 1e-4 below the top line, placed under the top contact halfway between
+  // two samples of an edge: the sliding ellipse swallows it only while its top contact is within
+  // about sqrt(2e-4 / kappa) ~ 0.02 of it, far less than the sample spacing, so neither the
+  // sampled free test nor the certified checks at three samples see it. The edges that pass over
+  // it must not be certified free.
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
+#endif
+  const NurbsCurve robot = ellipse(q(2), q(1));
+  const double L = 5;
+  auto obstacles = parallel_lines(q(3), q(5));
+  const RigidGraph clean = build_rigid_graph(robot, obstacles);
+  ASSERT_EQ(clean.edges.size(), 4u);
+  const auto& e0 = clean.edges.front();
+  const std::size_t mid = e0.samples.size() / 2;
+  const double x0 = 0.5 * (top_x(e0.samples[mid], L) + top_x(e0.samples[mid + 1], L));
+  const Rational y0 = q(3, 2) - q(1, 10000);
+  const Rational xs(x0);
+  obstacles.push_back(segment({xs - q(1, 2000), y0}, {xs + q(1, 2000), y0}));
+  // The spike's own tuples are capped (they are not what is tested; the graph is then partial).
+  RigidGraphOptions o;
+  o.tuple_time_limit_seconds = 0;
+  o.tuple_max_boxes = 1500;
+  const RigidGraph g = build_rigid_graph(robot, obstacles, o);
+  int over = 0;
+  for (const auto& e : g.edges) {
+    if (e.samples.empty() || e.samples.front().contacts.size() != 2) continue;
+    double lo = INFINITY, hi = -INFINITY;
+    for (const auto& s : e.samples) {
+      const double x = top_x(s, L);
+      lo = std::min(lo, x), hi = std::max(hi, x);
+    }
+    if (!(lo < x0 - 0.05 && x0 + 0.05 < hi)) continue;  // does not pass over the spike
+    ++over;
+    EXPECT_FALSE(e.certified) << "edge " << e.id << " passes over the spike at x = " << x0 << " and is certified";
+    EXPECT_NE(e.free_status, "certified");
+    EXPECT_FALSE(e.reason.empty());
+  }
+  EXPECT_GT(over, 0);
 }
 
 TEST(RigidGraph, InvariantUnderRigidMotionOfTheScene) {
@@ -394,6 +446,7 @@ TEST(RigidGraph, CircleBetweenParallelLinesIsDegenerate) {
   // The paper's Fig. 3: the unit circle between y = -1 and y = 1 can roll and slide.
   RigidGraphOptions opt;
   opt.time_limit_seconds = 120;
+  opt.tuple_time_limit_seconds = 0;  // box caps only: a loaded machine must not turn it into "budget"
   const RigidGraph g = build_rigid_graph(ellipse(q(1), q(1)), parallel_lines(q(2), q(4)), opt);
   EXPECT_EQ(g.status, "degenerate");
   EXPECT_GT(g.stats.tuples_degenerate, 0u);

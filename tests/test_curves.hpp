@@ -35,6 +35,23 @@ inline NurbsCurve segment(const RPoint& p, const RPoint& r) {
   return NurbsCurve(2, {q(0), q(0), q(0), q(1), q(1), q(1)}, {p, m, r}, {}, false);
 }
 
+/// y = -h (solid below, right to left: x = 4 - 8 v) and y = h (solid above: x = -4 + 8 v),
+/// x in [-4, 4].
+inline std::vector<NurbsCurve> lines(const Rational& h) {
+  return {segment({q(4), -h}, {q(-4), -h}), segment({q(-4), h}, {q(4), h})};
+}
+
+/// The parameter in [lo, hi] where the curve's y is extreme (max when top), by golden-section
+/// search.
+inline double extreme_u(const NurbsCurve& c, double lo, double hi, bool top) {
+  for (int it = 0; it < 200; ++it) {
+    const double m1 = lo + (hi - lo) * 0.382, m2 = lo + (hi - lo) * 0.618;
+    const double y1 = c.evaluate(m1)[1], y2 = c.evaluate(m2)[1];
+    if ((y1 < y2) == top) lo = m1; else hi = m2;
+  }
+  return 0.5 * (lo + hi);
+}
+
 /// The ellipse (a cos phi, b sin phi): curvature and its arc-length derivative (counter-clockwise).
 inline double ell_kappa(double a, double b, double phi) {
   const double s = std::sin(phi), c = std::cos(phi);

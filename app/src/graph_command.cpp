@@ -69,10 +69,13 @@ std::string slice_summary(const RigidGraph& g, double seconds, long rss_kb) {
     os << ")";
   }
   os << "\n";
-  std::size_t topo = 0;
-  for (const auto& e : g.edges) topo += e.topology_certified ? 1 : 0;
-  os << "  edges: " << g.edges.size() << " (" << topo
-     << " with certified topology; free / in-collision decided by sampling, so none is certified)\n";
+  std::size_t topo = 0, cert = 0;
+  for (const auto& e : g.edges) {
+    topo += e.topology_certified ? 1 : 0;
+    cert += e.certified ? 1 : 0;
+  }
+  os << "  edges: " << g.edges.size() << " (" << topo << " with certified topology, " << cert
+     << " certified: free status proved along the whole edge; the others' free status is sampled)\n";
   const RigidGraphStats& s = g.stats;
   if (s.total_length > 0) {
     os << "  certified topology: " << fmt(100 * s.certified_length / s.total_length, 4) << "% of the length "
@@ -82,7 +85,7 @@ std::string slice_summary(const RigidGraph& g, double seconds, long rss_kb) {
   }
   os << "  seconds: " << fmt(seconds, 4) << " (build " << fmt(s.seconds_build, 3) << ", solve "
      << fmt(s.seconds_solve, 3) << ", assemble " << fmt(s.seconds_assemble, 3) << ", free " << fmt(s.seconds_free, 3) << ", certify " << fmt(s.seconds_certify, 3)
-     << "); boxes " << s.boxes;
+     << ", edge proofs " << fmt(s.seconds_edges, 3) << "); boxes " << s.boxes;
   if (rss_kb >= 0) os << "; peak memory " << rss_kb << " kB";
   os << "\n";
   if (s.placement_checks > 0) {

@@ -100,6 +100,7 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
                     {"certify", s.seconds_certify},
                     {"prune", s.seconds_prune},
                     {"band", s.seconds_band},
+                    {"edges", s.seconds_edges},
                     {"total", seconds_total}};
   out["peak_memory_kb"] = peak_rss_kb >= 0 ? ojson(peak_rss_kb) : ojson(nullptr);
   out["boxes"] = s.boxes;
@@ -114,6 +115,10 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
   out["placement_checks"] = s.placement_checks;
   out["placement_collisions"] = s.placement_collisions;
   out["edges_trimmed"] = s.edges_trimmed;
+  out["edge_free_status"] = {{"segments", s.edge_segments},
+                             {"segments_proved", s.edge_segments_proved},
+                             {"edges_certified", s.edges_free_certified},
+                             {"seconds", s.seconds_edges}};
   out["diagonal_band"] = {{"curvature_contacts", s.curvature_contacts},
                           {"curvature_undecided", s.curvature_undecided},
                           {"band_edges", s.band_edges},

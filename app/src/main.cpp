@@ -182,6 +182,9 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
           "FRACTION in (0, 0.5)"));
   cmd.add_option("--theta-weight", g.graph.theta_weight, "weight of theta in edge lengths, metric (x, y, W theta)")
       ->check(CLI::PositiveNumber);
+  cmd.add_flag_callback(
+      "--no-edge-proofs", [&g] { g.graph.certify_edges = false; },
+      "skip the proof of the free status along the edges (faster; every edge's free status is then sampled)");
   cmd.add_flag("--progress", g.graph.progress, "progress line on stderr");
 }
 

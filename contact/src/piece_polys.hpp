@@ -1,6 +1,7 @@
 #pragma once
 // Bezier pieces as exact Bernstein polynomials for the contact builders (private to contact/).
 #include <array>
+#include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
@@ -8,6 +9,7 @@
 #include "kcontact/bezier/bernstein_poly.hpp"
 #include "kcontact/bezier/nurbs_curve.hpp"
 #include "kcontact/kernel/error.hpp"
+#include "kcontact/kernel/interval.hpp"
 #include "kcontact/kernel/rational.hpp"
 
 namespace kc::detail {
@@ -73,6 +75,24 @@ inline PiecePolys piece_polys(const RationalBezierPiece& piece, int var) {
     r.dy = trim_degrees(r.y.derivative(var) * r.w - r.y * dw);
   }
   return r;
+}
+
+/// Range of the signed curvature cross(A, A') W^2 / |A|^3 of a piece over [lo, hi].
+inline Interval curvature_range(const RationalBezierPiece& piece, const Rational& lo, const Rational& hi) {
+  const PiecePolys pp = piece_polys(piece, 0);
+  const RPoly ax = pp.dx, ay = pp.dy;
+  const RPoly cross = ax * ay.derivative(0) - ay * ax.derivative(0);
+  const RPoly num = pp.polynomial ? cross : cross * pp.w * pp.w;
+  const RPoly speed2 = ax * ax + ay * ay;
+  const std::vector<std::pair<Rational, Rational>> box{{lo, hi}};
+  auto range = [&](const RPoly& p) {
+    const RPoly r = p.axes().empty() ? p : p.restrict_to_box(box);
+    const auto rr = r.cast<Interval>().range();
+    return Interval(rr.lo.lower(), rr.hi.upper());
+  };
+  const Interval n = range(num), q = range(speed2);
+  if (!(q.lower() > 0)) return Interval(-INFINITY, INFINITY);
+  return n / (q * sqrt(q));
 }
 
 /// p * (weight of the piece), skipping the product for a polynomial piece (weight 1).

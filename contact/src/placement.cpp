@@ -56,24 +56,6 @@ std::vector<RBox> subtract(const RBox& box, const Rational& a, const Rational& b
   return out;
 }
 
-/// Range of the signed curvature cross(A, A') W^2 / |A|^3 of a piece over [lo, hi].
-Interval curvature_range(const RationalBezierPiece& piece, const Rational& lo, const Rational& hi) {
-  const detail::PiecePolys pp = detail::piece_polys(piece, 0);
-  const RPoly ax = pp.dx, ay = pp.dy;
-  const RPoly cross = ax * ay.derivative(0) - ay * ax.derivative(0);
-  const RPoly num = pp.polynomial ? cross : cross * pp.w * pp.w;
-  const RPoly speed2 = ax * ax + ay * ay;
-  const RBox box{{lo, hi}};
-  auto range = [&](const RPoly& p) {
-    const RPoly r = p.axes().empty() ? p : p.restrict_to_box(box);
-    const auto rr = r.cast<Interval>().range();
-    return Interval(rr.lo.lower(), rr.hi.upper());
-  };
-  const Interval n = range(num), q = range(speed2);
-  if (!(q.lower() > 0)) return Interval(-INFINITY, INFINITY);
-  return n / (q * sqrt(q));
-}
-
 /// 1 when p lies inside the closed curve given by its pieces, 0 outside, nullopt when no ray
 /// direction gave only proved, interior, transversal crossings. p must not lie on the curve.
 std::optional<int> ray_parity(const std::vector<RationalBezierPiece>& pieces, const std::array<Rational, 2>& p) {
@@ -275,7 +257,7 @@ PlacementResult check_placement(const NurbsCurve& robot, const std::vector<Nurbs
         for (const auto& p : ps) {
           const Rational a = std::max(lo, p.u0), b = std::min(hi, p.u1);
           if (!(a < b)) continue;
-          const Interval k = curvature_range(p, a, b);
+          const Interval k = detail::curvature_range(p, a, b);
           r = any ? hull(r, k) : k;
           any = true;
         }

@@ -23,6 +23,7 @@
 #include "kcontact/contact/placement.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "diagonal_band.hpp"
+#include "edge_certify.hpp"
 #include "graph_util.hpp"
 #include "kcontact/kernel/error.hpp"
 #include "kcontact/kernel/interval.hpp"
@@ -1475,6 +1476,12 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
         return checker.free(s, why, &hit);
       },
       options.certified_checks_per_edge > 0 ? m.certify : std::function<PlacementResult(const GraphSample&)>{}, options, left);
+  // The free status along the edges (needs a contact-only placement check on each edge).
+  if (options.certify_edges && options.certified_checks_per_edge > 0) {
+    const SweptPlacement swept(robot, obstacles);
+    const double rest = options.time_limit_seconds > 0 ? std::max(1.0, options.time_limit_seconds - since(t_start)) : 0.0;
+    detail::certify_edges(out, builder, swept, options, rest);
+  }
   return out;
 }
 

@@ -7,17 +7,21 @@
 // What is certified and what is not (each edge and vertex says so):
 // - an edge's solver part: its topology (one smooth arc per certified box, joined through proved
 //   boundary points) and its samples (Newton-corrected, relative residual <= 1e-12);
-// - the free / in-collision classification of an edge is decided by sampling (the robot and the
-//   obstacles are sampled densely at every edge sample; where two contacts on one obstacle merge,
-//   by depth at Newton foot points); the certified placement check below covers only a few
-//   samples, so an edge is reported with certified = false and free_status "sampled". The
-//   topology flag stays available as topology_certified;
+// - the free / in-collision classification of an edge is first decided by sampling (the robot
+//   and the obstacles are sampled densely at every edge sample; where two contacts on one
+//   obstacle merge, by depth at Newton foot points) and by the certified placement check below
+//   at a few samples;
+// - then, for a parametric robot, the free status along every edge with certified topology is
+//   proved where it can be (graph/src/edge_certify.hpp: Krawczyk tubes around the true curve
+//   between samples and swept placement checks of every configuration in them, with the
+//   approach of a 3-contact end proved too): such an edge has certified = true and free_status
+//   "certified". Others keep free_status "sampled" and say why in `reason`;
 // - curves entering the diagonal band are continued in double to the order-4 contacts they reach
 //   (graph/src/diagonal_band.hpp; parametric and implicit robots): those edges are not
 //   certified, their topology neither;
 // - a 3-contact vertex (where a free part ends because a third piece crosses) is a root of the
 //   rigid 7 x 7 system proved unique in a tiny box; that it is the first penetration along the
-//   edge rests on the sampling (proofs/rigid_two_contact.md);
+//   edge rests on the sampling, unless the edge is certified (proofs/rigid_two_contact.md);
 // - the certified placement check (contact/placement.hpp: check_placement for parametric robots,
 //   check_implicit_placement for implicit ones) runs at a few samples per edge and at the
 //   3-contact and obstacle-end vertices: a 3-contact vertex whose placement is proved
@@ -95,8 +99,10 @@ struct GraphEdge {
   std::vector<GraphSample> samples;  ///< ordered from `from` to `to`
   double length = 0;                 ///< polyline length in (x, y, theta_weight * theta)
   bool topology_certified = false;   ///< every solver arc of the edge is certified
-  bool certified = false;            ///< topology certified and free status certified (never yet)
-  std::string free_status = "sampled";  ///< or "collision": a certified check proved one at a sample
+  bool certified = false;            ///< topology certified and free status proved along the whole edge
+  /// "certified" (proved along the whole edge), "sampled" (decided by sampling) or "collision"
+  /// (a certified check proved one at a sample).
+  std::string free_status = "sampled";
   std::vector<PlacementCheck> placement;  ///< certified checks of some samples
   std::string reason;                ///< why not certified
 };
@@ -129,6 +135,9 @@ struct RigidGraphOptions {
   /// 3-contact and obstacle-end vertex (parametric robots). A 3-contact vertex whose check says
   /// "contact" is certified.
   int certified_checks_per_edge = 3;
+  /// Prove the free status along every edge with certified topology (parametric robots;
+  /// graph/src/edge_certify.hpp); needs certified_checks_per_edge > 0.
+  bool certify_edges = true;
 };
 
 struct RigidGraphStats {
@@ -152,6 +161,10 @@ struct RigidGraphStats {
   std::size_t curvature_contacts = 0, curvature_undecided = 0, band_edges = 0, margins_unjoined = 0;
   double seconds_band = 0;
   double seconds_certify = 0;
+  /// The free status along edges (parametric robots, graph/src/edge_certify.hpp): segments
+  /// examined and proved, edges whose free status is proved along their whole length, seconds.
+  std::size_t edge_segments = 0, edge_segments_proved = 0, edges_free_certified = 0;
+  double seconds_edges = 0;
   /// Wall time of the solve stage (all threads); build = constructing the systems, summed over
   /// the threads (it runs inside the solve stage).
   double seconds_build = 0, seconds_solve = 0, seconds_assemble = 0, seconds_free = 0;

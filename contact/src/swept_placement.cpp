@@ -1,0 +1,389 @@
+#include "kcontact/contact/swept_placement.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "kcontact/kernel/error.hpp"
+#include "piece_polys.hpp"
+
+namespace kc {
+
+namespace {
+
+using IV = std::vector<Interval>;
+
+/// de Casteljau at 1/2 on interval Bernstein coefficients (outward rounded; exact split point).
+void halve(const IV& a, IV& left, IV& right) {
+  const std::size_t n = a.size();
+  IV t = a;
+  left.resize(n);
+  right.resize(n);
+  left[0] = t[0];
+  right[n - 1] = t[n - 1];
+  const Interval half(0.5);
+  for (std::size_t r = 1; r < n; ++r) {
+    for (std::size_t i = 0; i + r < n; ++i) t[i] = (t[i] + t[i + 1]) * half;
+    left[r] = t[0];
+    right[n - 1 - r] = t[n - 1 - r];
+  }
+}
+
+/// One curve piece during exclusion: homogeneous coefficients on the local dyadic range
+/// [lo, hi] of the piece's [0, 1].
+struct Arc {
+  IV x, y, w;
+  double lo = 0, hi = 1;
+  int depth = 0;
+};
+
+/// The configuration model on the local dyadic range [lo, hi] of p.
+struct Motion {
+  std::array<Interval, 2> x, y, c, s;
+  double lo = 0, hi = 1;
+  int depth = 0;
+};
+
+struct Box {
+  Motion p;
+  Arc r, o;
+};
+
+Arc arc_of(const RationalBezierPiece& piece) {
+  Arc a;
+  for (const auto& h : piece.hpoints) {
+    a.x.emplace_back(h[0]);
+    a.y.emplace_back(h[1]);
+    a.w.emplace_back(h[2]);
+  }
+  return a;
+}
+
+std::pair<Arc, Arc> split(const Arc& a) {
+  std::pair<Arc, Arc> r;
+  halve(a.x, r.first.x, r.second.x);
+  halve(a.y, r.first.y, r.second.y);
+  halve(a.w, r.first.w, r.second.w);
+  const double m = 0.5 * (a.lo + a.hi);  // dyadic: exact
+  r.first.lo = a.lo, r.first.hi = m, r.second.lo = m, r.second.hi = a.hi;
+  r.first.depth = r.second.depth = a.depth + 1;
+  return r;
+}
+
+std::pair<Motion, Motion> split(const Motion& m) {
+  std::pair<Motion, Motion> r{m, m};
+  const Interval half(0.5);
+  auto mid = [&](const std::array<Interval, 2>& e) { return (e[0] + e[1]) * half; };
+  for (auto q : {&Motion::x, &Motion::y, &Motion::c, &Motion::s}) {
+    const Interval c = mid(m.*q);
+    (r.first.*q)[1] = c;
+    (r.second.*q)[0] = c;
+  }
+  const double h = 0.5 * (m.lo + m.hi);
+  r.first.hi = h, r.second.lo = h;
+  r.first.depth = r.second.depth = m.depth + 1;
+  return r;
+}
+
+/// Approximate spatial diameter of an arc's control polygon (split heuristics only).
+double extent(const Arc& a, double* radius = nullptr) {
+  double xl = INFINITY, xh = -INFINITY, yl = INFINITY, yh = -INFINITY, rad = 0;
+  for (std::size_t i = 0; i < a.x.size(); ++i) {
+    const double w = a.w[i].mid();
+    const double x = a.x[i].mid() / w, y = a.y[i].mid() / w;
+    xl = std::min(xl, x), xh = std::max(xh, x), yl = std::min(yl, y), yh = std::max(yh, y);
+    rad = std::max(rad, std::hypot(x, y));
+  }
+  if (radius) *radius = rad;
+  return std::hypot(xh - xl, yh - yl);
+}
+
+/// True when the box provably holds no zero of e = M Wo - O W (file comment).
+bool excluded(const Box& b) {
+  const Arc& r = b.r;
+  const Arc& o = b.o;
+  const std::size_t n = r.x.size(), m = o.x.size();
+  // Directions: x, y, the obstacle arc's chord and its normal.
+  double dx = o.x.back().mid() / o.w.back().mid() - o.x.front().mid() / o.w.front().mid();
+  double dy = o.y.back().mid() / o.w.back().mid() - o.y.front().mid() / o.w.front().mid();
+  const double len = std::hypot(dx, dy);
+  if (!(len > 0) || !std::isfinite(len)) dx = 1, dy = 0;
+  else dx /= len, dy /= len;
+  const Interval ix(dx), iy(dy);
+  bool first = true;
+  Interval hx, hy, hd, hn;
+  for (int a = 0; a < 2; ++a) {
+    const Interval &c = b.p.c[a], &s = b.p.s[a], &tx = b.p.x[a], &ty = b.p.y[a];
+    for (std::size_t i = 0; i < n; ++i) {
+      const Interval mx = c * r.x[i] - s * r.y[i] + tx * r.w[i];
+      const Interval my = s * r.x[i] + c * r.y[i] + ty * r.w[i];
+      for (std::size_t j = 0; j < m; ++j) {
+        const Interval ex = mx * o.w[j] - o.x[j] * r.w[i];
+        const Interval ey = my * o.w[j] - o.y[j] * r.w[i];
+        const Interval ed = ix * ex + iy * ey, en = iy * ex - ix * ey;
+        if (first) {
+          hx = ex, hy = ey, hd = ed, hn = en;
+          first = false;
+        } else {
+          hx = hull(hx, ex), hy = hull(hy, ey), hd = hull(hd, ed), hn = hull(hn, en);
+        }
+      }
+    }
+  }
+  auto clear = [](const Interval& h) { return h.is_valid() && !h.contains_zero(); };
+  return clear(hx) || clear(hy) || clear(hd) || clear(hn);
+}
+
+/// A piece of a curve inside a parameter range: exact sub-range [lo, hi] of piece `piece`,
+/// ordered along the range (key = position in the unshifted range).
+struct Span {
+  int piece = 0;
+  Rational lo, hi;
+  Rational key;
+};
+
+std::vector<Span> spans_in(const std::vector<RationalBezierPiece>& ps, bool periodic, const Rational& period,
+                           const Rational& lo, const Rational& hi) {
+  std::vector<Span> out;
+  for (int m = -1; m <= 1; ++m) {
+    if (m != 0 && !periodic) continue;
+    const Rational a = lo + Rational(m) * period, b = hi + Rational(m) * period;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      const Rational l = std::max(a, ps[i].u0), h = std::min(b, ps[i].u1);
+      if (l < h) out.push_back({static_cast<int>(i), l, h, l - Rational(m) * period});
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const Span& x, const Span& y) { return x.key < y.key; });
+  return out;
+}
+
+struct Tangent {
+  Interval x, y;
+};
+
+Rational value_at(const detail::RPoly& p, const Rational& t) {
+  return p.axes().empty() ? p.coefficients().front() : p.evaluate({t});
+}
+
+}  // namespace
+
+/// Interval forms of a piece's tangent numerator and curvature parts (ranges on sub-spans).
+struct PieceRanges {
+  BernsteinPoly<Interval> dx, dy, num, speed2;
+};
+
+PieceRanges piece_ranges(const detail::PiecePolys& pp) {
+  const detail::RPoly cross = pp.dx * pp.dy.derivative(0) - pp.dy * pp.dx.derivative(0);
+  const detail::RPoly num = pp.polynomial ? cross : cross * pp.w * pp.w;
+  return {pp.dx.cast<Interval>(), pp.dy.cast<Interval>(), num.cast<Interval>(), (pp.dx * pp.dx + pp.dy * pp.dy).cast<Interval>()};
+}
+
+Interval irange(const BernsteinPoly<Interval>& p, const Rational& lo, const Rational& hi) {
+  if (p.axes().empty()) return p.coefficients().front();
+  const auto rr = p.restrict_to(p.axes().front().var, lo, hi).range();
+  if (!rr.lo.is_valid() || !rr.hi.is_valid()) return Interval::entire();
+  return Interval(rr.lo.lower(), rr.hi.upper());
+}
+
+/// A curve's pieces with what the check needs of them.
+struct CurveData {
+  bool closed = false;
+  Rational period;
+  Interval period_i;
+  std::vector<RationalBezierPiece> pieces;
+  std::vector<detail::PiecePolys> polys;
+  std::vector<PieceRanges> ranges;
+  std::vector<Arc> arcs;
+  std::vector<Interval> u0, len;
+};
+
+CurveData curve_data(const NurbsCurve& c) {
+  CurveData d;
+  d.closed = c.closed();
+  d.period = c.domain_hi() - c.domain_lo();
+  d.period_i = Interval(d.period);
+  d.pieces = c.bezier_pieces();
+  for (const auto& p : d.pieces) {
+    d.polys.push_back(detail::piece_polys(p, 0));
+    d.ranges.push_back(piece_ranges(d.polys.back()));
+    d.arcs.push_back(arc_of(p));
+    d.u0.emplace_back(p.u0);
+    d.len.push_back(Interval(p.u1) - Interval(p.u0));
+  }
+  return d;
+}
+
+struct SweptPlacement::Data {
+  SweptOptions options;
+  CurveData robot;
+  using Obstacle = CurveData;
+  std::vector<Obstacle> obstacles;
+
+  /// The arcs of a curve in a neighbourhood range: C^1 at the joins (exact), their tangent boxes
+  /// and curvature hull. Empty reason: fine.
+  std::string arc_conditions(const std::vector<RationalBezierPiece>& ps, const std::vector<detail::PiecePolys>& polys,
+                             const std::vector<PieceRanges>& ranges, bool periodic, const Rational& period, double lo, double hi, const std::string& what,
+                             std::vector<Tangent>& tangents, Interval& kappa) const {
+    const std::vector<Span> spans = spans_in(ps, periodic, period, Rational(lo), Rational(hi));
+    if (spans.empty()) return what + ": the neighbourhood misses the curve";
+    bool any = false;
+    for (std::size_t k = 0; k < spans.size(); ++k) {
+      const Span& sp = spans[k];
+      const detail::PiecePolys& pp = polys[static_cast<std::size_t>(sp.piece)];
+      if (k > 0) {
+        const Span& prev = spans[k - 1];
+        const detail::PiecePolys& pq = polys[static_cast<std::size_t>(prev.piece)];
+        const Rational ax = value_at(pq.dx, prev.hi), ay = value_at(pq.dy, prev.hi);
+        const Rational bx = value_at(pp.dx, sp.lo), by = value_at(pp.dy, sp.lo);
+        if (!(ax * by - ay * bx).is_zero() || !(ax * bx + ay * by > Rational(0)))
+          return what + ": the tangent is not continuous at parameter " + format_rational(sp.lo);
+      }
+      const PieceRanges& pr = ranges[static_cast<std::size_t>(sp.piece)];
+      tangents.push_back({irange(pr.dx, sp.lo, sp.hi), irange(pr.dy, sp.lo, sp.hi)});
+      const Interval q = irange(pr.speed2, sp.lo, sp.hi);
+      const Interval kk = q.is_valid() && q.lower() > 0 ? irange(pr.num, sp.lo, sp.hi) / (q * sqrt(q)) : Interval::entire();
+      kappa = any ? hull(kappa, kk) : kk;
+      any = true;
+    }
+    for (const auto& a : tangents)
+      for (const auto& b : tangents) {
+        const Interval d = a.x * b.x + a.y * b.y;
+        if (!(d.is_valid() && d.lower() > 0)) return what + ": its tangent turns by pi/2 or more in the neighbourhood";
+      }
+    return {};
+  }
+
+  bool inside(const Box& b, int k, const std::vector<SweptNeighbourhood>& nbs, const Interval& ru0, const Interval& rlen,
+              const Obstacle& ob, const Interval& ou0, const Interval& olen) const {
+    const double ulo = (ru0 + Interval(b.r.lo) * rlen).lower(), uhi = (ru0 + Interval(b.r.hi) * rlen).upper();
+    const double vlo = (ou0 + Interval(b.o.lo) * olen).lower(), vhi = (ou0 + Interval(b.o.hi) * olen).upper();
+    for (const auto& nb : nbs) {
+      if (nb.obstacle != k) continue;
+      bool u_in = false, v_in = false;
+      for (int m = -1; m <= 1 && !u_in; ++m) {
+        const Interval sh = robot.period_i * Interval(m);
+        u_in = (Interval(ulo) + sh).lower() >= nb.u_lo && (Interval(uhi) + sh).upper() <= nb.u_hi;
+      }
+      for (int m = -1; m <= 1 && !v_in; ++m) {
+        if (m != 0 && !ob.closed) continue;
+        const Interval sh = ob.period_i * Interval(m);
+        v_in = (Interval(vlo) + sh).lower() >= nb.v_lo && (Interval(vhi) + sh).upper() <= nb.v_hi;
+      }
+      if (u_in && v_in) return true;
+    }
+    return false;
+  }
+};
+
+SweptPlacement::SweptPlacement(const NurbsCurve& robot, const std::vector<NurbsCurve>& obstacles, SweptOptions options) {
+  if (!robot.closed()) throw DomainError("swept placement: the robot curve must be closed");
+  if (options.max_boxes_per_pair < 1 || options.max_depth < 1 || options.max_depth > 60)
+    throw DomainError("swept placement: max_boxes_per_pair must be >= 1 and max_depth in [1, 60]");
+  auto d = std::make_unique<Data>();
+  d->options = options;
+  d->robot = curve_data(robot);
+  for (const auto& c : obstacles) d->obstacles.push_back(curve_data(c));
+  d_ = std::move(d);
+}
+
+SweptPlacement::~SweptPlacement() = default;
+
+SweptResult SweptPlacement::check(const SweptConfiguration& set, const std::vector<SweptNeighbourhood>& nbs) const {
+  const Data& d = *d_;
+  for (const auto& nb : nbs) {
+    if (nb.obstacle < 0 || nb.obstacle >= static_cast<int>(d.obstacles.size()))
+      throw DomainError("swept placement: neighbourhood with obstacle " + std::to_string(nb.obstacle) + ", which does not exist");
+    if (!(std::isfinite(nb.u_lo) && std::isfinite(nb.u_hi) && std::isfinite(nb.v_lo) && std::isfinite(nb.v_hi)) ||
+        !(nb.u_lo < nb.u_hi) || !(nb.v_lo < nb.v_hi))
+      throw DomainError("swept placement: a neighbourhood range is empty, inverted or not finite");
+  }
+  SweptResult res;
+  auto fail = [&](std::string why) {
+    res.proved = false;
+    res.reason = std::move(why);
+    return res;
+  };
+  // 2. The neighbourhoods (exact data, interval ranges).
+  const Interval cr = hull(set.c[0], set.c[1]), sr = hull(set.s[0], set.s[1]);
+  for (std::size_t i = 0; i < nbs.size(); ++i) {
+    const auto& nb = nbs[i];
+    const Data::Obstacle& ob = d.obstacles[static_cast<std::size_t>(nb.obstacle)];
+    const std::string what = "neighbourhood " + std::to_string(i + 1) + " (obstacle " + std::to_string(nb.obstacle) + ")";
+    std::vector<Tangent> tr, to;
+    Interval kr, ko;
+    std::string why = d.arc_conditions(d.robot.pieces, d.robot.polys, d.robot.ranges, true, d.robot.period, nb.u_lo, nb.u_hi,
+                                       what + ", robot arc", tr, kr);
+    if (why.empty())
+      why = d.arc_conditions(ob.pieces, ob.polys, ob.ranges, ob.closed, ob.period, nb.v_lo, nb.v_hi, what + ", obstacle arc", to, ko);
+    if (!why.empty()) return fail(why);
+    const Interval sum = kr + ko;
+    if (!(sum.is_valid() && sum.lower() > 0))
+      return fail(what + ": kappa_robot + kappa_obstacle > 0 is not proved over it");
+    for (const auto& a : tr)
+      for (const auto& b : to) {
+        const Interval dot = (cr * a.x - sr * a.y) * b.x + (sr * a.x + cr * a.y) * b.y;
+        if (!(dot.is_valid() && dot.upper() < 0))
+          return fail(what + ": the rotated tangents are not proved anti-parallel over it");
+      }
+  }
+  // 1. Exclusion outside the neighbourhoods.
+  Interval::UpwardRounding upward;
+  Motion root;
+  root.x = set.x, root.y = set.y, root.c = set.c, root.s = set.s;
+  const int maxd = d.options.max_depth;
+  std::vector<Box> stack;
+  for (std::size_t k = 0; k < d.obstacles.size(); ++k) {
+    const Data::Obstacle& ob = d.obstacles[k];
+    for (std::size_t i = 0; i < d.robot.arcs.size(); ++i)
+      for (std::size_t j = 0; j < ob.arcs.size(); ++j) {
+        stack.clear();
+        stack.push_back({root, d.robot.arcs[i], ob.arcs[j]});
+        std::size_t boxes = 0;
+        while (!stack.empty()) {
+          Box b = std::move(stack.back());
+          stack.pop_back();
+          ++boxes;
+          if (d.inside(b, static_cast<int>(k), nbs, d.robot.u0[i], d.robot.len[i], ob, ob.u0[j], ob.len[j])) continue;
+          if (excluded(b)) continue;
+          if (boxes > d.options.max_boxes_per_pair) {
+            res.boxes += boxes;
+            return fail("the exclusion of robot piece " + std::to_string(i) + " against obstacle " + std::to_string(k) +
+                        " piece " + std::to_string(j) + " hit its box budget");
+          }
+          double rad = 0;
+          const double er = b.r.depth < maxd ? extent(b.r, &rad) : -1;
+          const double eo = b.o.depth < maxd ? extent(b.o) : -1;
+          const double ep = b.p.depth < maxd ? std::abs(b.p.x[1].mid() - b.p.x[0].mid()) +
+                                                   std::abs(b.p.y[1].mid() - b.p.y[0].mid()) +
+                                                   (std::abs(b.p.c[1].mid() - b.p.c[0].mid()) +
+                                                    std::abs(b.p.s[1].mid() - b.p.s[0].mid())) * (rad + 1e-300)
+                                             : -1;
+          if (er < 0 && eo < 0 && ep < 0) {
+            res.boxes += boxes;
+            return fail("robot piece " + std::to_string(i) + " may meet obstacle " + std::to_string(k) + " piece " +
+                        std::to_string(j) + " outside the neighbourhoods (a box could not be excluded)");
+          }
+          if (ep >= er && ep >= eo) {
+            auto [l, h] = split(b.p);
+            stack.push_back({std::move(l), b.r, b.o});
+            stack.push_back({std::move(h), std::move(b.r), std::move(b.o)});
+          } else if (er >= eo) {
+            auto [l, h] = split(b.r);
+            stack.push_back({b.p, std::move(l), b.o});
+            stack.push_back({std::move(b.p), std::move(h), std::move(b.o)});
+          } else {
+            auto [l, h] = split(b.o);
+            stack.push_back({b.p, b.r, std::move(l)});
+            stack.push_back({std::move(b.p), std::move(b.r), std::move(h)});
+          }
+        }
+        res.boxes += boxes;
+      }
+  }
+  res.proved = true;
+  return res;
+}
+
+}  // namespace kc

@@ -1,0 +1,1000 @@
+#include "edge_certify.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "graph_util.hpp"
+#include "kcontact/bezier/rotation.hpp"
+#include "kcontact/contact/placement.hpp"
+#include "kcontact/kernel/error.hpp"
+#include "kcontact/kernel/interval.hpp"
+#include "kcontact/solver/zero_dim_solver.hpp"
+
+namespace kc::detail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using IPoly = BernsteinPoly<Interval>;
+using Z = std::array<Interval, 5>;  // u1 v1 u2 v2 s
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// The tuple of one segment: pieces and chart.
+struct Key {
+  int rp1 = 0, ok1 = 0, op1 = 0, rp2 = 0, ok2 = 0, op2 = 0, chart = 0;
+  auto tie() const { return std::tie(rp1, ok1, op1, rp2, ok2, op2, chart); }
+  bool operator<(const Key& o) const { return tie() < o.tie(); }
+};
+
+/// The 2-contact system of a key in interval form, its Jacobian, the spans of u1 v1 u2 v2 and
+/// the pieces of contact 1 (the configuration is (x, y) = D(v1) - R S(u1)).
+struct SegSystem {
+  int chart = 0;
+  std::vector<IPoly> f;
+  std::array<std::array<IPoly, 5>, 4> jac;
+  std::array<std::array<double, 2>, 4> span{};
+  // Robot piece 1: X Y W and the tangent numerators X'W - XW', Y'W - YW'; obstacle piece 1 likewise.
+  std::array<IPoly, 3> r, o;
+  std::array<IPoly, 2> rt, ot;
+};
+
+struct Located {
+  Key key;
+  std::array<double, 5> za{}, zb{};
+};
+
+/// A segment's tube: along coordinate k over P, the curve is in the box z (z[k] = P); zm encloses
+/// the curve point at p = pm; dz encloses dz/dp over the tube (dz[k] = 1).
+struct Tube {
+  int k = 0;
+  double lo = 0, hi = 0, pm = 0;
+  Z z, zm, dz;
+  Z zbig;             ///< the box the Krawczyk test passed on: the curve point at each p is unique in it
+  std::array<std::array<Interval, 5>, 4> jbig;  ///< the Jacobian enclosed over zbig
+  Eigen::Matrix4d y;  ///< inverse of the Jacobian in the other coordinates at the middle
+};
+
+Interval eval(const IPoly& p, const Z& x) {
+  if (p.axes().empty()) return p.coefficients().front();
+  return p.evaluate(std::vector<Interval>(x.begin(), x.end()));
+}
+
+/// The range of p over a box: the polynomial restricted to the box (de Casteljau in interval
+/// arithmetic), then the hull of its coefficients. Much tighter than evaluating the Bernstein
+/// form at interval arguments, which widens by the size of the coefficients, not of their
+/// differences.
+Interval range_box(const IPoly& p, const Z& box) {
+  if (p.axes().empty()) return p.coefficients().front();
+  thread_local std::vector<Interval> c;
+  c.assign(p.coefficients().begin(), p.coefficients().end());
+  const auto& axes = p.axes();
+  // Layout: the last axis is contiguous (bernstein_poly.hpp).
+  std::size_t inner = c.size();
+  for (std::size_t k = 0; k < axes.size(); ++k) {
+    const std::size_t n = static_cast<std::size_t>(axes[k].degree) + 1;
+    inner /= n;
+    if (n == 1) continue;
+    const Interval& b = box[static_cast<std::size_t>(axes[k].var)];
+    const Interval alo(axes[k].lo), len = Interval(axes[k].hi) - alo;
+    // A parameter range [ta, tb] of the axis's [0, 1] containing the box's (outward).
+    const double ta = std::clamp(((Interval(b.lower()) - alo) / len).lower(), 0.0, 1.0);
+    const double tb = std::clamp(((Interval(b.upper()) - alo) / len).upper(), 0.0, 1.0);
+    if (!(ta < tb)) return p.evaluate(std::vector<Interval>(box.begin(), box.end()));
+    const std::size_t outer = c.size() / (n * inner);
+    // Keep [ta, 1] (de Casteljau at ta leaves the right piece in place), then [0, lam] of it,
+    // lam >= (tb - ta) / (1 - ta).
+    const double lam = ta > 0 ? std::min(1.0, ((Interval(tb) - Interval(ta)) / (Interval(1.0) - Interval(ta))).upper()) : tb;
+    for (std::size_t o = 0; o < outer; ++o) {
+      Interval* q = c.data() + o * n * inner;
+      if (ta > 0) {
+        const Interval t(ta), u = Interval(1.0) - t;
+        for (std::size_t r = 1; r < n; ++r)
+          for (std::size_t j = 0; j + r < n; ++j)
+            for (std::size_t e = 0; e < inner; ++e) q[j * inner + e] = u * q[j * inner + e] + t * q[(j + 1) * inner + e];
+      }
+      if (lam < 1) {
+        const Interval t(lam), u = Interval(1.0) - t;
+        for (std::size_t r = 1; r < n; ++r)
+          for (std::size_t j = n - 1; j >= r; --j)
+            for (std::size_t e = 0; e < inner; ++e) q[j * inner + e] = u * q[(j - 1) * inner + e] + t * q[j * inner + e];
+      }
+    }
+  }
+  Interval h = c.front();
+  for (const auto& v : c) {
+    if (!v.is_valid()) return Interval::entire();
+    h = hull(h, v);
+  }
+  return h;
+}
+
+/// The range of a univariate p (in unknown 0) over t.
+Interval range1(const IPoly& p, const Interval& t) {
+  if (p.axes().empty()) return p.coefficients().front();
+  Z box;
+  box[0] = t;
+  return range_box(p, box);
+}
+
+Interval widen(const Interval& a, double r) { return Interval(a.lower() - r, a.upper() + r); }
+
+bool strictly_inside(const Interval& a, const Interval& b) { return b.lower() < a.lower() && a.upper() < b.upper(); }
+
+/// A proved sub-tube of a segment and its configuration model.
+struct Proved {
+  Tube tube;
+  SweptConfiguration model;
+};
+
+/// A segment of an edge: samples i .. j, their tuple and chart, its proved sub-tubes in order.
+struct Seg {
+  std::size_t i = 0, j = 0;
+  Located loc;
+  std::vector<Proved> proved;
+};
+
+/// The exact configuration lies in the model's set at p = lo or p = hi.
+bool in_set(const SweptConfiguration& m, const RigidConfigurationExact& q) {
+  for (int e = 0; e < 2; ++e)
+    if (m.x[e].contains(q.x) && m.y[e].contains(q.y) && m.c[e].contains(q.cos_theta) && m.s[e].contains(q.sin_theta))
+      return true;
+  return false;
+}
+
+class Certifier {
+ public:
+  Certifier(RigidGraph& g, const RigidTwoContactBuilder& b, const SweptPlacement& sp, const RigidGraphOptions& o)
+      : g_(g), builder_(b), swept_(sp), options_(o) {
+    robot_period_ = b.robot_period().to_double();
+    robot_period_i_ = Interval(b.robot_period());
+    const auto bb = b.robot().bounding_box();
+    robot_radius_ = std::max({std::abs(bb[0]), std::abs(bb[1]), std::abs(bb[2]), std::abs(bb[3])}) * std::sqrt(2.0);
+    robot_lo_ = b.robot().domain_lo().to_double();
+    for (int i = 0; i < b.robot_piece_count(); ++i) robot_spans_.push_back({b.robot_piece(i).u0.to_double(), b.robot_piece(i).u1.to_double()});
+    for (int k = 0; k < b.obstacle_count(); ++k) {
+      const NurbsCurve& c = b.obstacles()[static_cast<std::size_t>(k)];
+      obstacle_closed_.push_back(c.closed());
+      obstacle_lo_.push_back(c.domain_lo().to_double());
+      obstacle_period_.push_back((c.domain_hi() - c.domain_lo()).to_double());
+      obstacle_period_i_.push_back(Interval(c.domain_hi() - c.domain_lo()));
+      std::vector<std::array<double, 2>> spans;
+      for (int j = 0; j < b.obstacle_piece_count(k); ++j) {
+        const auto& p = b.obstacle_piece({k, j});
+        spans.push_back({p.u0.to_double(), p.u1.to_double()});
+      }
+      obstacle_spans_.push_back(std::move(spans));
+    }
+  }
+
+  std::size_t segments = 0, segments_proved = 0, edges_proved = 0;
+
+  /// Certifies edge e; empty string when proved, else why not.
+  std::string edge(GraphEdge& e) {
+    if (e.samples.size() < 2) return "fewer than two samples";
+    if (e.samples.front().contacts.size() != 2) return "not a 2-contact edge";
+    bool contact_checked = false;
+    for (const auto& c : e.placement) contact_checked = contact_checked || c.status == "contact";
+    if (!contact_checked) return "no certified placement check proved a sample contact-only (containment)";
+    const GraphVertex* ends[2] = {&g_.vertices[static_cast<std::size_t>(e.from)], &g_.vertices[static_cast<std::size_t>(e.to)]};
+    bool three[2] = {false, false};
+    for (int s = 0; s < 2; ++s) {
+      if (e.closed) break;
+      const GraphVertexKind k = ends[s]->kind;
+      if (k == GraphVertexKind::ThreeContact) {
+        if (!ends[s]->certified) return "a 3-contact end is not certified";
+        three[s] = true;
+      } else if (k != GraphVertexKind::ObstacleEnd && k != GraphVertexKind::DiagonalMargin) {
+        return std::string("an end is a ") + to_string(k) + " vertex";
+      }
+    }
+    std::vector<GraphSample> s = e.samples;
+    if (e.closed && distance(s.front(), s.back(), 0) > 1e-12 * (1 + std::abs(s.front().q[0]))) s.push_back(s.front());
+    const std::size_t n = s.size() - 1;
+    // The sample whose placement check proved contact-only: a segment boundary (containment).
+    std::size_t anchor = n + 1;
+    for (const auto& c : e.placement)
+      if (c.status == "contact") {
+        anchor = static_cast<std::size_t>(c.sample);
+        break;
+      }
+    // Segments of a few sample steps in one piece tuple and chart; a group that cannot be
+    // proved is retried step by step. The group length adapts: doubled (up to 8) after a proved
+    // group, back to one step after a failed one.
+    std::size_t group = 2;
+    std::vector<Seg> segs;
+    std::size_t i = 0;
+    while (i < n) {
+      std::size_t j = std::min(n, i + group);
+      if (anchor > i && anchor < j) j = anchor;
+      std::optional<Located> loc = locate(s[i], s[j]);
+      for (std::size_t m = i + 1; m < j && loc; ++m) {
+        const auto lm = locate(s[i], s[m]);
+        if (!lm || lm->key.tie() != loc->key.tie()) loc.reset();
+      }
+      if (!loc || j == i + 1) {
+        j = i + 1;
+        loc = locate(s[i], s[j]);
+      }
+      if (!loc) return "segment " + std::to_string(i) + ": its samples do not lie in one piece tuple and chart";
+      Seg sg{i, j, *loc, {}};
+      std::string why;
+      ++segments;
+      if (prove_segment(sg, n, e.closed, three, ends, &why)) {
+        group = std::min<std::size_t>(8, 2 * group);
+      } else {
+        if (j == i + 1) return "segment " + std::to_string(i) + ": " + why;
+        group = 1;
+        j = i + 1;  // the group failed: one sample step
+        const auto l1 = locate(s[i], s[j]);
+        if (!l1) return "segment " + std::to_string(i) + ": its samples do not lie in one piece tuple and chart";
+        sg = Seg{i, j, *l1, {}};
+        ++segments;
+        if (!prove_segment(sg, n, e.closed, three, ends, &why)) return "segment " + std::to_string(i) + ": " + why;
+      }
+      ++segments_proved;
+      segs.push_back(std::move(sg));
+      i = j;
+    }
+    // The tubes chain: the curve point at each joint lies in both neighbouring tubes.
+    for (std::size_t k = 0; k + 1 < segs.size() || (e.closed && k < segs.size() && segs.size() > 1); ++k) {
+      const Seg& a = segs[k];
+      const Seg& b = segs[(k + 1) % segs.size()];
+      if (!joint(a.loc, a.proved.back(), b.loc, b.proved.front()))
+        return "the tubes of the segments at samples " + std::to_string(a.i) + " and " + std::to_string(b.i) +
+               " are not proved to join";
+    }
+    // Containment: the contact-only sample's exact configuration lies in a neighbouring tube's set.
+    if (anchor <= n) {
+      const GraphSample& at = e.samples[anchor];
+      const RigidConfigurationExact q = exact_configuration(at.q[0], at.q[1], at.q[2]);
+      for (const Seg& sg : segs) {
+        if (sg.i != anchor && sg.j != anchor) continue;
+        for (const Proved& p : sg.proved)
+          if (in_set(p.model, q)) return {};
+      }
+    }
+    return "no contact-only sample lies in the configuration set of its tubes";
+  }
+
+ private:
+  RigidGraph& g_;
+  const RigidTwoContactBuilder& builder_;
+  const SweptPlacement& swept_;
+  const RigidGraphOptions& options_;
+  double robot_period_ = 1, robot_lo_ = 0, robot_radius_ = 1;
+  std::vector<std::array<double, 2>> robot_spans_;
+  std::vector<bool> obstacle_closed_;
+  std::vector<double> obstacle_lo_, obstacle_period_;
+  Interval robot_period_i_;
+  std::vector<Interval> obstacle_period_i_;
+  std::vector<std::vector<std::array<double, 2>>> obstacle_spans_;
+  std::map<Key, SegSystem> systems_;
+
+  static int piece_in(const std::vector<std::array<double, 2>>& spans, double t) {
+    for (std::size_t i = 0; i < spans.size(); ++i)
+      if (spans[i][0] <= t && t <= spans[i][1]) return static_cast<int>(i);
+    return -1;
+  }
+
+  /// The pair of parameters a, b of one curve moved (by whole periods) so that both lie in the
+  /// piece holding their midpoint; the piece, or -1.
+  static int place(double& a, double& b, bool periodic, double lo, double period,
+                   const std::vector<std::array<double, 2>>& spans) {
+    if (periodic) {
+      if (b - a > 0.5 * period) b -= period;
+      if (a - b > 0.5 * period) b += period;
+      const double mid = 0.5 * (a + b);
+      const double shift = wrap_to(mid, lo, period) - mid;
+      a += shift, b += shift;
+    }
+    const int p = piece_in(spans, 0.5 * (a + b));
+    if (p < 0) return -1;
+    const auto& sp = spans[static_cast<std::size_t>(p)];
+    const double tol = 1e-10 * (sp[1] - sp[0]);
+    for (double* t : {&a, &b}) {
+      if (*t < sp[0] - tol || *t > sp[1] + tol) return -1;
+      // A sample within the tolerance of a piece end is on that face (the solver's face point).
+      if (std::abs(*t - sp[0]) <= tol) *t = sp[0];
+      if (std::abs(*t - sp[1]) <= tol) *t = sp[1];
+    }
+    return p;
+  }
+
+  std::optional<Located> locate(const GraphSample& a, const GraphSample& b) const {
+    Located l;
+    ChartPoint ca = theta_to_chart(a.q[2]), cb = theta_to_chart(b.q[2]);
+    auto other = [](double s) { return s == 0 ? INFINITY : -1 / s; };
+    int chart = ca.chart;
+    double sa = ca.s, sb = cb.chart == chart ? cb.s : other(cb.s);
+    if (std::abs(sb) > 1 + 1e-9) {
+      chart = cb.chart;
+      sb = cb.s;
+      sa = ca.chart == chart ? ca.s : other(ca.s);
+      if (std::abs(sa) > 1 + 1e-9) return std::nullopt;
+    }
+    l.key.chart = chart;
+    l.za[4] = sa, l.zb[4] = sb;
+    for (int c = 0; c < 2; ++c) {
+      const auto& ga = a.contacts[static_cast<std::size_t>(c)];
+      const auto& gb = b.contacts[static_cast<std::size_t>(c)];
+      if (ga.obstacle != gb.obstacle) return std::nullopt;
+      double ua = ga.u, ub = gb.u, va = ga.v, vb = gb.v;
+      const int rp = place(ua, ub, true, robot_lo_, robot_period_, robot_spans_);
+      const auto ok = static_cast<std::size_t>(ga.obstacle);
+      const int op = place(va, vb, obstacle_closed_[ok], obstacle_lo_[ok], obstacle_period_[ok], obstacle_spans_[ok]);
+      if (rp < 0 || op < 0) return std::nullopt;
+      (c == 0 ? l.key.rp1 : l.key.rp2) = rp;
+      (c == 0 ? l.key.ok1 : l.key.ok2) = ga.obstacle;
+      (c == 0 ? l.key.op1 : l.key.op2) = op;
+      l.za[static_cast<std::size_t>(2 * c)] = ua, l.zb[static_cast<std::size_t>(2 * c)] = ub;
+      l.za[static_cast<std::size_t>(2 * c + 1)] = va, l.zb[static_cast<std::size_t>(2 * c + 1)] = vb;
+    }
+    return l;
+  }
+
+  const SegSystem& system(const Key& k) {
+    auto it = systems_.find(k);
+    if (it != systems_.end()) return it->second;
+    SegSystem s;
+    s.chart = k.chart;
+    const PolySystem<Rational> sys =
+        builder_.build_rigid({{k.rp1, {k.ok1, k.op1}}, {k.rp2, {k.ok2, k.op2}}}, k.chart);
+    for (const auto& e : sys.equations) s.f.push_back(e.cast<Interval>());
+    for (std::size_t i = 0; i < 4; ++i)
+      for (int j = 0; j < 5; ++j)
+        s.jac[i][static_cast<std::size_t>(j)] =
+            s.f[i].depends_on(j) ? s.f[i].derivative(j) : IPoly::constant(Interval(0.0));
+    for (int j = 0; j < 4; ++j) s.span[static_cast<std::size_t>(j)] = {sys.box[static_cast<std::size_t>(j)].first.to_double(),
+                                                                      sys.box[static_cast<std::size_t>(j)].second.to_double()};
+    auto pieces = [](const RationalBezierPiece& p, std::array<IPoly, 3>& v, std::array<IPoly, 2>& t) {
+      const auto h = p.to_bernstein<Rational>(0);
+      auto d = [](const BernsteinPoly<Rational>& q) {
+        return q.axes().empty() ? BernsteinPoly<Rational>::constant(Rational(0)) : q.derivative(0);
+      };
+      for (std::size_t i = 0; i < 3; ++i) v[i] = h[i].cast<Interval>();
+      for (std::size_t i = 0; i < 2; ++i) t[i] = (d(h[i]) * h[2] - h[i] * d(h[2])).cast<Interval>();
+    };
+    pieces(builder_.robot_piece(k.rp1), s.r, s.rt);
+    pieces(builder_.obstacle_piece({k.ok1, k.op1}), s.o, s.ot);
+    return systems_.emplace(k, std::move(s)).first->second;
+  }
+
+  /// The tube coordinate: a coordinate on whose face an end sample lies (so that the tube ends
+  /// exactly there), else the one that changes most relative to its span.
+  static int coordinate(const SegSystem& sys, const Located& l) {
+    for (const auto* z : {&l.zb, &l.za})
+      for (int j = 0; j < 4; ++j) {
+        const auto& sp = sys.span[static_cast<std::size_t>(j)];
+        const double t = (*z)[static_cast<std::size_t>(j)];
+        if ((t == sp[0] || t == sp[1]) && l.za[static_cast<std::size_t>(j)] != l.zb[static_cast<std::size_t>(j)]) return j;
+      }
+    int best = 4;
+    double bw = std::abs(l.zb[4] - l.za[4]) / 2;
+    for (int j = 0; j < 4; ++j) {
+      const auto& sp = sys.span[static_cast<std::size_t>(j)];
+      const double w = std::abs(l.zb[static_cast<std::size_t>(j)] - l.za[static_cast<std::size_t>(j)]) / (sp[1] - sp[0]);
+      if (w > bw) best = j, bw = w;
+    }
+    return best;
+  }
+
+  /// The parametric Krawczyk tube over [lo, hi] in coordinate k, the other coordinates starting
+  /// from `start` (or the hull of the interpolated samples).
+  std::optional<Tube> tube(const SegSystem& sys, const Located& l, int k, double lo, double hi,
+                           const std::optional<Z>& start, std::string* why) const {
+    Tube t;
+    t.k = k;
+    t.lo = std::min(lo, hi), t.hi = std::max(lo, hi);
+    if (!(t.lo < t.hi)) {
+      *why = "a segment of zero length in its tube coordinate";
+      return std::nullopt;
+    }
+    t.pm = 0.5 * (t.lo + t.hi);
+    const auto ks = static_cast<std::size_t>(k);
+    const double dk = l.zb[ks] - l.za[ks];
+    auto interp = [&](double p) {
+      std::array<double, 5> z{};
+      const double f = dk == 0 ? 0.5 : (p - l.za[ks]) / dk;
+      for (std::size_t j = 0; j < 5; ++j) z[j] = l.za[j] + f * (l.zb[j] - l.za[j]);
+      z[ks] = p;
+      return z;
+    };
+    const auto zlo = interp(t.lo), zhi = interp(t.hi), zmid = interp(t.pm);
+    Z w;
+    double big = 0;
+    for (std::size_t j = 0; j < 5; ++j) big = std::max(big, std::abs(zhi[j] - zlo[j]));
+    for (std::size_t j = 0; j < 5; ++j) {
+      if (start) {
+        w[j] = (*start)[j];
+      } else {
+        const double a = std::min(zlo[j], zhi[j]), b = std::max(zlo[j], zhi[j]);
+        const double r = 0.5 * (b - a) + 0.1 * big + 1e-13 * (1 + std::abs(a));
+        w[j] = Interval(a - r, b + r);
+      }
+    }
+    const Interval P(t.lo, t.hi);
+    w[ks] = P;
+    // Y: inverse of the Jacobian in the other coordinates at the middle.
+    std::array<std::size_t, 4> o{};
+    for (std::size_t j = 0, c = 0; j < 5; ++j)
+      if (j != ks) o[c++] = j;
+    Z xm;
+    for (std::size_t j = 0; j < 5; ++j) xm[j] = Interval(zmid[j]);
+    Eigen::Matrix4d jm;
+    for (std::size_t i = 0; i < 4; ++i)
+      for (std::size_t c = 0; c < 4; ++c) jm(static_cast<int>(i), static_cast<int>(c)) = eval(sys.jac[i][o[c]], xm).mid();
+    const Eigen::Matrix4d ym = jm.inverse();
+    if (!ym.allFinite()) {
+      *why = "singular Jacobian on the segment";
+      return std::nullopt;
+    }
+    t.y = ym;
+    // The Jacobian is enclosed once over the starting box and kept while the iterates stay in it
+    // (an enclosure over a superset is still valid), recomputed only when the box grows.
+    bool ok = false;
+    Z jbox = w;
+    Jac jw = jacobian(sys, w);
+    for (int it = 0; it < 6 && !ok; ++it) {
+      Z kz;
+      bool in = true;
+      for (std::size_t j = 0; j < 5; ++j) in = in && jbox[j].lower() <= w[j].lower() && w[j].upper() <= jbox[j].upper();
+      if (!in) {
+        jw = jacobian(sys, w);
+        jbox = w;
+      }
+      ok = krawczyk_step(sys, t, P, w, jw, kz);
+      if (ok) {
+        t.zbig = w;
+        t.jbig = jw;  // encloses the Jacobian over jbox, which contains w
+        w = kz;
+        break;
+      }
+      // Epsilon inflation of the hull.
+      for (std::size_t c = 0; c < 4; ++c) {
+        const Interval& kk = kz[o[c]];
+        if (!kk.is_valid()) {
+          *why = "the Krawczyk operator is not finite on the segment";
+          return std::nullopt;
+        }
+        const Interval h = hull(w[o[c]], kk);
+        w[o[c]] = widen(h, 0.1 * h.width() + 1e-15 * (1 + std::abs(h.mid())));
+      }
+    }
+    if (!ok) {
+      *why = "no Krawczyk tube (the curve is not proved a graph over its tube coordinate there)";
+      return std::nullopt;
+    }
+    // The tube may reach a little past the pieces' spans: there the equations are the pieces'
+    // polynomial extensions. The true arc between the two samples (one solver arc, in the
+    // tuple's box) is a solution of the same polynomials, so it is the tube's unique curve.
+    t.z = w;
+    // The point at pm: Krawczyk on the degenerate parameter.
+    const auto km = point_enclosure(sys, t, t.pm, w);
+    if (!km) {
+      *why = "the middle point is not enclosed";
+      return std::nullopt;
+    }
+    t.zm = *km;
+    // dz/dp: with A = I - Y Jw and b = -Y Jp over the tube, |dz'| <= |b| / (1 - |A|) and
+    // dz' in b + A [-beta, beta] (from dz' = -Jw^-1 Jp = b + A dz').
+    std::array<Interval, 4> bv;
+    std::array<std::array<Interval, 4>, 4> am;
+    double na = 0, nb = 0;
+    const auto jt = jacobian(sys, w);
+    for (std::size_t r = 0; r < 4; ++r) {
+      Interval b(0.0);
+      for (std::size_t i = 0; i < 4; ++i) b = b - Interval(ym(static_cast<int>(r), static_cast<int>(i))) * jt[i][ks];
+      bv[r] = b;
+      Interval row(0.0);
+      for (std::size_t c = 0; c < 4; ++c) {
+        Interval m = Interval(r == c ? 1.0 : 0.0);
+        for (std::size_t i = 0; i < 4; ++i) m = m - Interval(ym(static_cast<int>(r), static_cast<int>(i))) * jt[i][o[c]];
+        am[r][c] = m;
+        row = row + abs(m);
+      }
+      na = std::max(na, row.upper());
+      nb = std::max(nb, abs(b).upper());
+    }
+    if (!(na < 1)) {
+      *why = "the tangent of the curve is not enclosed on the segment";
+      return std::nullopt;
+    }
+    const double beta = (Interval(nb) / (Interval(1.0) - Interval(na))).upper();
+    t.dz[ks] = Interval(1.0);
+    for (std::size_t r = 0; r < 4; ++r) {
+      Interval d = bv[r];
+      for (std::size_t c = 0; c < 4; ++c) d = d + am[r][c] * Interval(-beta, beta);
+      t.dz[o[r]] = d;
+    }
+    return t;
+  }
+
+  using Jac = std::array<std::array<Interval, 5>, 4>;
+
+  /// The Jacobian of the four equations enclosed over a box.
+  static Jac jacobian(const SegSystem& sys, const Z& box) {
+    Jac j;
+    for (std::size_t i = 0; i < 4; ++i)
+      for (std::size_t c = 0; c < 5; ++c) j[i][c] = range_box(sys.jac[i][c], box);
+    return j;
+  }
+
+  /// The parametric Krawczyk operator on (p, box), the centre wc = mid(box) (in the four other
+  /// coordinates) and pm = mid(p), jb enclosing the Jacobian over (a superset of) p x box:
+  ///   K = wc - Y F(pm, wc) - (Y Jp) (p - pm) + (I - Y Jw) (box - wc),
+  /// since F(p, wc) lies in F(pm, wc) + Jp (p - pm) (mean value theorem). True when K lies
+  /// strictly inside box in the four coordinates (then the curve has exactly one point in box at
+  /// every parameter of p, and it lies in K). The Jp term keeps K as thin as the curve's motion.
+  static bool krawczyk_step(const SegSystem& sys, const Tube& t, const Interval& p, const Z& box, const Jac& jb, Z& out) {
+    const auto ks = static_cast<std::size_t>(t.k);
+    std::array<std::size_t, 4> o{};
+    for (std::size_t j = 0, c = 0; j < 5; ++j)
+      if (j != ks) o[c++] = j;
+    const double pm = p.mid();
+    Z xc;
+    for (std::size_t j = 0; j < 5; ++j) xc[j] = Interval(box[j].mid());
+    xc[ks] = Interval(pm);
+    std::array<Interval, 4> fc;
+    for (std::size_t i = 0; i < 4; ++i) fc[i] = eval(sys.f[i], xc);
+    const Interval dp = p - Interval(pm);
+    out = box;
+    out[ks] = p;
+    for (std::size_t r = 0; r < 4; ++r) {
+      Interval acc = xc[o[r]];
+      Interval yjp(0.0);
+      for (std::size_t i = 0; i < 4; ++i) {
+        const Interval yri(t.y(static_cast<int>(r), static_cast<int>(i)));
+        acc = acc - yri * fc[i];
+        yjp = yjp + yri * jb[i][ks];
+      }
+      acc = acc - yjp * dp;
+      for (std::size_t c = 0; c < 4; ++c) {
+        Interval m = Interval(r == c ? 1.0 : 0.0);
+        for (std::size_t i = 0; i < 4; ++i) m = m - Interval(t.y(static_cast<int>(r), static_cast<int>(i))) * jb[i][o[c]];
+        acc = acc + m * (box[o[c]] - xc[o[c]]);
+      }
+      out[o[r]] = acc;
+    }
+    for (std::size_t c = 0; c < 4; ++c)
+      if (!out[o[c]].is_valid() || !strictly_inside(out[o[c]], box[o[c]])) return false;
+    return true;
+  }
+
+  /// The curve point at parameter p (inside the tube's range) enclosed: Krawczyk steps from the
+  /// tube box while they contract, with the tube's Jacobian enclosure (valid on every sub-box).
+  static std::optional<Z> point_enclosure(const SegSystem& sys, const Tube& t, double p, const Z& box) {
+    Z cur = box, next;
+    if (!krawczyk_step(sys, t, Interval(p), cur, t.jbig, next)) return std::nullopt;
+    for (int it = 0; it < 30; ++it) {
+      cur = next;
+      if (!krawczyk_step(sys, t, Interval(p), cur, t.jbig, next)) break;
+      double shrink = 0, width = 0;
+      for (std::size_t j = 0; j < 5; ++j) shrink += next[j].width(), width += cur[j].width();
+      if (!(shrink < 0.9 * width)) {
+        cur = next;
+        break;
+      }
+    }
+    return cur;
+  }
+
+  /// (x, y, cos, sin) at z and, with dz, their derivatives along the tube.
+  static void config(const SegSystem& sys, const Z& z, const Z* dz, std::array<Interval, 4>& q, std::array<Interval, 4>* dq) {
+    const Interval s = z[4];
+    const Interval w = Interval(1.0) + square(s);
+    const double sg = sys.chart == 0 ? 1.0 : -1.0;
+    const Interval c = Interval(sg) * (Interval(1.0) - square(s)) / w, sn = Interval(sg) * Interval(2.0) * s / w;
+    const Interval rx = range1(sys.r[0], z[0]), ry = range1(sys.r[1], z[0]), rw = range1(sys.r[2], z[0]);
+    const Interval ox = range1(sys.o[0], z[1]), oy = range1(sys.o[1], z[1]), ow = range1(sys.o[2], z[1]);
+    const Interval sx = rx / rw, sy = ry / rw;
+    q[0] = ox / ow - (c * sx - sn * sy);
+    q[1] = oy / ow - (sn * sx + c * sy);
+    q[2] = c;
+    q[3] = sn;
+    if (!dz) return;
+    const Interval w2 = square(w);
+    const Interval dc = Interval(sg) * Interval(-4.0) * s / w2, dsn = Interval(sg) * Interval(2.0) * (Interval(1.0) - square(s)) / w2;
+    const Interval rw2 = square(rw), ow2 = square(ow);
+    const Interval sxp = range1(sys.rt[0], z[0]) / rw2, syp = range1(sys.rt[1], z[0]) / rw2;
+    const Interval dxp = range1(sys.ot[0], z[1]) / ow2, dyp = range1(sys.ot[1], z[1]) / ow2;
+    const Interval du = (*dz)[0], dv = (*dz)[1], ds = (*dz)[4];
+    (*dq)[0] = dxp * dv - (c * sxp - sn * syp) * du - (dc * sx - dsn * sy) * ds;
+    (*dq)[1] = dyp * dv - (sn * sxp + c * syp) * du - (dsn * sx + dc * sy) * ds;
+    (*dq)[2] = dc * ds;
+    (*dq)[3] = dsn * ds;
+  }
+
+  /// The linear model of the tube's configurations (swept_placement.hpp), p = lo .. hi.
+  static std::optional<SweptConfiguration> model(const SegSystem& sys, const Tube& t) {
+    std::array<Interval, 4> qm, qz, g;
+    config(sys, t.zm, nullptr, qm, nullptr);
+    config(sys, t.z, &t.dz, qz, &g);
+    const Interval a = Interval(t.pm) - Interval(t.lo), len = Interval(t.hi) - Interval(t.lo);
+    const double hmax = std::max(a.upper(), (len - a).upper());
+    SweptConfiguration m;
+    std::array<std::array<Interval, 2>*, 4> out{&m.x, &m.y, &m.c, &m.s};
+    for (std::size_t i = 0; i < 4; ++i) {
+      if (!qm[i].is_valid() || !g[i].is_valid()) return std::nullopt;
+      const double gm = g[i].mid();
+      const double rho = std::max((Interval(gm) - Interval(g[i].lower())).upper(), (Interval(g[i].upper()) - Interval(gm)).upper());
+      const Interval rem = Interval(-1.0, 1.0) * Interval(rho) * Interval(hmax);
+      const Interval e0 = qm[i] - a * Interval(gm) + rem;
+      (*out[i])[0] = e0;
+      (*out[i])[1] = e0 + len * Interval(gm);
+    }
+    return m;
+  }
+
+  /// Speed |C'| and signed curvature of a piece at t (doubles; for sizing neighbourhoods only).
+  struct Local {
+    double speed = 0, kappa = 0;
+  };
+  static Local local(const RationalBezierPiece& piece, double t) {
+    const auto h = piece.to_bernstein<double>(0);
+    std::array<double, 3> v{}, d1{}, d2{};
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (h[i].axes().empty()) {
+        v[i] = h[i].coefficients().front();
+        continue;
+      }
+      v[i] = h[i].evaluate({t});
+      const auto di = h[i].derivative(0);
+      d1[i] = di.axes().empty() ? di.coefficients().front() : di.evaluate({t});
+      const auto dd = di.axes().empty() ? di : di.derivative(0);
+      d2[i] = di.axes().empty() ? 0.0 : (dd.axes().empty() ? dd.coefficients().front() : dd.evaluate({t}));
+    }
+    const double ax = d1[0] * v[2] - v[0] * d1[2], ay = d1[1] * v[2] - v[1] * d1[2];
+    const double bx = d2[0] * v[2] - v[0] * d2[2], by = d2[1] * v[2] - v[1] * d2[2];
+    const double a = std::hypot(ax, ay);
+    Local l;
+    l.speed = std::max(a / (v[2] * v[2]), 1e-300);
+    l.kappa = a > 0 ? (ax * by - ay * bx) * v[2] * v[2] / (a * a * a) : 0.0;
+    return l;
+  }
+
+  /// Neighbourhoods of the segment's contacts (and the third of a 3-contact end): the tube's
+  /// parameter ranges widened by a spatial radius d = factor * max(sqrt(2 R / kappa), motion / 10),
+  /// with R the model's spatial blur, kappa the relative curvature kappa_robot + kappa_obstacle
+  /// at the contacts (outside a neighbourhood the curves separate by about kappa d^2 / 2, which
+  /// must exceed the blur) and `motion` the contacts' largest spatial motion over the segment
+  /// (the exclusion follows the moving contact in boxes of about d: not too many of them).
+  std::vector<SweptNeighbourhood> neighbourhoods(const Located& l, const Tube& t, const SweptConfiguration& m,
+                                                 double factor, const GraphContact* third) const {
+    std::vector<SweptNeighbourhood> out;
+    double motion = 0, kappa = INFINITY;
+    std::array<Local, 2> lr{}, lo{};
+    for (int c = 0; c < 2; ++c) {
+      const auto cs = static_cast<std::size_t>(c);
+      const Key& key = l.key;
+      const auto& rp = builder_.robot_piece(c == 0 ? key.rp1 : key.rp2);
+      const auto& op = builder_.obstacle_piece(c == 0 ? ObstaclePieceRef{key.ok1, key.op1} : ObstaclePieceRef{key.ok2, key.op2});
+      const Interval& U = t.z[2 * cs];
+      const Interval& V = t.z[2 * cs + 1];
+      lr[cs] = local(rp, U.mid());
+      lo[cs] = local(op, V.mid());
+      motion = std::max({motion, lr[cs].speed * U.width(), lo[cs].speed * V.width()});
+      kappa = std::min(kappa, lr[cs].kappa + lo[cs].kappa);
+    }
+    double blur = 0;
+    for (std::size_t e = 0; e < 2; ++e)
+      blur = std::max(blur, 0.5 * (m.x[e].width() + m.y[e].width()) + 0.5 * (m.c[e].width() + m.s[e].width()) * robot_radius_);
+    blur = std::max(blur, 1e-13 * (1 + robot_radius_));
+    const double d = factor * std::max(0.1 * motion, kappa > 0 ? std::sqrt(2 * blur / kappa) : 0.0);
+    for (std::size_t c = 0; c < 2; ++c) {
+      const Interval& U = t.z[2 * c];
+      const Interval& V = t.z[2 * c + 1];
+      const double du = d / lr[c].speed, dv = d / lo[c].speed;
+      out.push_back({c == 0 ? l.key.ok1 : l.key.ok2, U.lower() - du, U.upper() + du, V.lower() - dv, V.upper() + dv});
+    }
+    if (third) {
+      const GraphContact& c3 = *third;
+      const int rp = piece_in(robot_spans_, c3.u);
+      const int op = piece_in(obstacle_spans_[static_cast<std::size_t>(c3.obstacle)], c3.v);
+      if (rp >= 0 && op >= 0) {
+        const double du = d / local(builder_.robot_piece(rp), c3.u).speed;
+        const double dv = d / local(builder_.obstacle_piece({c3.obstacle, op}), c3.v).speed;
+        out.push_back({c3.obstacle, c3.u - du, c3.u + du, c3.v - dv, c3.v + dv});
+      }
+    }
+    return out;
+  }
+
+  /// The pieces of a curve meeting [lo, hi] (shifted by whole periods for a closed curve), with
+  /// the sub-range in each piece's own parameters.
+  static std::vector<std::pair<int, std::array<double, 2>>> pieces_in(const std::vector<std::array<double, 2>>& spans,
+                                                                     bool periodic, double period, double lo, double hi) {
+    std::vector<std::pair<int, std::array<double, 2>>> out;
+    for (int m = -1; m <= 1; ++m) {
+      if (m != 0 && !periodic) continue;
+      for (std::size_t i = 0; i < spans.size(); ++i) {
+        const double a = std::max(lo + m * period, spans[i][0]), b = std::min(hi + m * period, spans[i][1]);
+        if (a < b) out.push_back({static_cast<int>(i), {a, b}});
+      }
+    }
+    return out;
+  }
+
+  /// The 3-contact system (7 x 7) has exactly one root, proved unique, in the tube times the
+  /// third neighbourhood n3 (every robot piece and obstacle piece n3 meets; an open obstacle's
+  /// range is clipped to its curve), and it is the vertex's (third contact c3).
+  bool one_three_contact_root(const Located& l, const Tube& t, const SweptNeighbourhood& n3, const GraphContact& c3,
+                              std::string* why) const {
+    // Outward-rounded (slightly enlarged) double bounds of the neighbourhood: the pieces it meets.
+    const auto ok = static_cast<std::size_t>(c3.obstacle);
+    const auto rps = pieces_in(robot_spans_, true, robot_period_, n3.u_lo, n3.u_hi);
+    const auto ops = pieces_in(obstacle_spans_[ok], obstacle_closed_[ok], obstacle_period_[ok], n3.v_lo, n3.v_hi);
+    std::vector<std::vector<double>> roots;
+    for (const auto& [rp, ur] : rps)
+      for (const auto& [op, vr] : ops) {
+        PolySystem<Rational> sys;
+        try {
+          sys = builder_.build_rigid({{l.key.rp1, {l.key.ok1, l.key.op1}}, {l.key.rp2, {l.key.ok2, l.key.op2}}, {rp, {c3.obstacle, op}}},
+                                     l.key.chart);
+        } catch (const DomainError& e) {
+          *why = e.what();
+          return false;
+        }
+        // Unknowns u1 v1 u2 v2 u3 v3 s; the piece ranges of u3, v3 are exact (their spans) or
+        // the neighbourhood's bounds.
+        const std::array<Interval, 7> box{t.z[0], t.z[1], t.z[2], t.z[3], Interval(ur[0], ur[1]), Interval(vr[0], vr[1]), t.z[4]};
+        // The true configurations have every contact inside its piece: the tube is clipped.
+        bool empty = false;
+        for (std::size_t j = 0; j < 7; ++j) {
+          Rational lo(box[j].lower()), hi(box[j].upper());
+          if (j != 6) lo = std::max(lo, sys.box[j].first), hi = std::min(hi, sys.box[j].second);
+          empty = empty || !(lo < hi);
+          sys.box[j] = {lo, hi};
+        }
+        if (empty) continue;
+        for (auto& e : sys.equations) e = e.restrict_to_box(sys.box);
+        for (auto& c : sys.conditions) c.poly = c.poly.restrict_to_box(sys.box);
+        sys.exact_equations.reset();
+        SolverOptions so;
+        so.max_boxes = 3000;
+        const SolveResult r = solve_zero_dim(sys.cast<Interval>(), so);
+        if (r.status != SolveStatus::Complete) {
+          *why = "the 3-contact search near the end hit its budget";
+          return false;
+        }
+        for (const auto& rb : r.roots) {
+          if (rb.status != RootStatus::CertifiedUnique) {
+            *why = "a 3-contact root box near the end is not proved unique (" + rb.reason + ")";
+            return false;
+          }
+          std::vector<double> x = rb.value;
+          x[4] = wrap_to(x[4], robot_lo_, robot_period_);
+          if (obstacle_closed_[ok]) x[5] = wrap_to(x[5], obstacle_lo_[ok], obstacle_period_[ok]);
+          bool dup = false;  // the same root on a face shared by two pieces
+          for (const auto& y : roots) {
+            bool same = true;
+            for (std::size_t j = 0; j < 7; ++j) same = same && std::abs(x[j] - y[j]) <= 1e-9 * (1 + std::abs(y[j]));
+            dup = dup || same;
+          }
+          if (!dup) roots.push_back(std::move(x));
+        }
+      }
+    if (roots.size() != 1) {
+      *why = "the 3-contact system has " + std::to_string(roots.size()) + " roots near the end, not exactly one";
+      return false;
+    }
+    const auto& x = roots[0];
+    const double u3 = wrap_to(c3.u, robot_lo_, robot_period_);
+    const double v3 = obstacle_closed_[ok] ? wrap_to(c3.v, obstacle_lo_[ok], obstacle_period_[ok]) : c3.v;
+    if (std::abs(x[4] - u3) > 1e-6 * robot_period_ || std::abs(x[5] - v3) > 1e-6 * (1 + std::abs(v3))) {
+      *why = "the 3-contact root near the end is not the vertex's";
+      return false;
+    }
+    return true;
+  }
+
+  /// Proves the segment [lo, hi] of coordinate k (file comment); first / last: a 3-contact
+  /// vertex at the segment's start / end.
+  bool prove(const SegSystem& sys, const Located& l, int k, double lo, double hi, const std::optional<Z>& start,
+             const GraphContact* first, const GraphContact* last, int depth, std::vector<Proved>& out, std::string* why) {
+    if (first && last) {  // both ends at 3-contact vertices: one half each
+      const double mid = 0.5 * (lo + hi);
+      return prove(sys, l, k, lo, mid, start, first, nullptr, depth + 1, out, why) &&
+             prove(sys, l, k, mid, hi, start, nullptr, last, depth + 1, out, why);
+    }
+    std::string tw;
+    std::optional<Tube> t;
+    std::optional<SweptConfiguration> m;
+    {
+      // Interval work only (the doubles here are approximations: centres, Y): the interval
+      // operations skip the per-operation rounding-mode switch.
+      Interval::UpwardRounding upward;
+      t = tube(sys, l, k, lo, hi, start, &tw);
+      if (t) m = model(sys, *t);
+    }
+    const GraphContact* three = first ? first : last;
+    if (t) {
+      if (m) {
+        for (double factor : {2.0, 6.0}) {
+          const auto nbs = neighbourhoods(l, *t, *m, factor, three);
+          if (three && nbs.size() != 3) {
+            tw = "the third contact lies outside its curves";
+            break;
+          }
+          if (three && overlap(nbs)) {
+            tw = "the third contact's neighbourhood meets another contact's";
+            break;
+          }
+          const SweptResult r = swept_.check(*m, nbs);
+          if (r.proved) {
+            if (!three || one_three_contact_root(l, *t, nbs[2], *three, &tw)) {
+              out.push_back({*t, *m});
+              return true;
+            }
+            break;
+          }
+          tw = r.reason;
+        }
+      } else {
+        tw = "the configuration model is not finite";
+      }
+    }
+    // Halving: three times for an ordinary segment, more towards a 3-contact end (its
+    // neighbourhoods shrink with the segment, until the third contact's is apart from the others).
+    if (depth < 0 || depth >= (three ? 10 : 3)) {
+      *why = tw;
+      return false;
+    }
+    // Halve: the half away from a 3-contact end is an ordinary segment.
+    const double mid = 0.5 * (lo + hi);
+    const std::optional<Z> sub = t ? std::optional<Z>(t->z) : start;
+    return prove(sys, l, k, lo, mid, sub, first, nullptr, depth + 1, out, why) &&
+           prove(sys, l, k, mid, hi, sub, nullptr, last, depth + 1, out, why);
+  }
+
+  /// True when the end sample (a or b) lies on a face of the pieces' spans in coordinate k.
+  static bool on_face(const SegSystem& sys, const Located& l, int k, bool a) {
+    if (k == 4) return false;
+    const auto& sp = sys.span[static_cast<std::size_t>(k)];
+    const double t = (a ? l.za : l.zb)[static_cast<std::size_t>(k)];
+    return t == sp[0] || t == sp[1];
+  }
+
+  /// The curve point at the joint of two segments (where the first one's sample b is), enclosed
+  /// from the first tube, lies in the second tube (in its chart and period shifts).
+  bool joint(const Located& la, const Proved& pa, const Located& lb, const Proved& pb) {
+    const SegSystem& sa = system(la.key);
+    const double p = la.zb[static_cast<std::size_t>(pa.tube.k)];
+    if (!(pa.tube.lo <= p && p <= pa.tube.hi)) return false;
+    Interval::UpwardRounding upward;
+    const auto kp = point_enclosure(sa, pa.tube, p, pa.tube.z);
+    if (!kp) return false;
+    Z kb = *kp;
+    const std::array<const Interval*, 4> period{&robot_period_i_, &obstacle_period_i_[static_cast<std::size_t>(la.key.ok1)],
+                                                &robot_period_i_, &obstacle_period_i_[static_cast<std::size_t>(la.key.ok2)]};
+    for (std::size_t j = 0; j < 4; ++j) {
+      // The same sample in the second segment's window: shifted by whole (exact) periods.
+      const double d = lb.za[j] - la.zb[j];
+      const double m = std::round(d / period[j]->mid());
+      if (m != 0) kb[j] = kb[j] + Interval(m) * *period[j];
+    }
+    if (la.key.chart != lb.key.chart) {
+      if (kb[4].contains_zero()) return false;
+      kb[4] = Interval(-1.0) / kb[4];
+    }
+    for (std::size_t j = 0; j < 5; ++j)
+      if (!(kb[j].is_valid() && pb.tube.zbig[j].lower() <= kb[j].lower() && kb[j].upper() <= pb.tube.zbig[j].upper()))
+        return false;
+    return true;
+  }
+
+  /// The contact of a 3-contact vertex that is not one of the edge's two at that end (a: the
+  /// segment's first sample), or nullptr when the other two do not match.
+  const GraphContact* third_contact(const GraphVertex& v, const Located& l, bool a) const {
+    if (v.at.contacts.size() != 3) return nullptr;
+    const auto& z = a ? l.za : l.zb;
+    const std::array<int, 2> obs{l.key.ok1, l.key.ok2};
+    auto same = [&](const GraphContact& c, std::size_t e) {
+      const auto ok = static_cast<std::size_t>(c.obstacle);
+      if (c.obstacle != obs[e]) return false;
+      double du = std::abs(wrap_to(c.u - z[2 * e] + 0.5 * robot_period_, 0, robot_period_) - 0.5 * robot_period_);
+      double dv = std::abs(c.v - z[2 * e + 1]);
+      if (obstacle_closed_[ok]) dv = std::abs(wrap_to(c.v - z[2 * e + 1] + 0.5 * obstacle_period_[ok], 0, obstacle_period_[ok]) - 0.5 * obstacle_period_[ok]);
+      return du <= 1e-7 * robot_period_ && dv <= 1e-7 * (1 + obstacle_period_[ok]);
+    };
+    const GraphContact* third = nullptr;
+    int matched = 0;
+    std::array<bool, 2> used{false, false};
+    for (const auto& c : v.at.contacts) {
+      bool m = false;
+      for (std::size_t e = 0; e < 2 && !m; ++e)
+        if (!used[e] && same(c, e)) used[e] = m = true;
+      if (m) ++matched;
+      else third = &c;
+    }
+    return matched == 2 ? third : nullptr;
+  }
+
+  /// Proves segment sg (samples sg.i .. sg.j of an edge of n steps; ends: the edge's vertices).
+  bool prove_segment(Seg& sg, std::size_t n, bool closed, const bool three[2], const GraphVertex* const ends[2],
+                     std::string* why) {
+    const SegSystem& sys = system(sg.loc.key);
+    const int k = coordinate(sys, sg.loc);
+    const auto ks = static_cast<std::size_t>(k);
+    double lo = sg.loc.za[ks], hi = sg.loc.zb[ks];
+    // Interior joints and 3-contact ends reach a little past their sample (so that the tubes
+    // overlap, and the true 3-contact root is inside); piece faces and other ends do not.
+    const double pad = 1e-9 * std::abs(hi - lo) + 1e-13 * (1 + std::abs(lo));
+    const double dir = hi >= lo ? 1.0 : -1.0;
+    const bool first = sg.i == 0, last = sg.j == n;
+    if ((!first || closed || three[0]) && !on_face(sys, sg.loc, k, true)) lo -= dir * pad;
+    if ((!last || closed || three[1]) && !on_face(sys, sg.loc, k, false)) hi += dir * pad;
+    const GraphContact* first_three = first && three[0] && !closed ? third_contact(*ends[0], sg.loc, true) : nullptr;
+    const GraphContact* last_three = last && three[1] && !closed ? third_contact(*ends[1], sg.loc, false) : nullptr;
+    if ((first && three[0] && !closed && !first_three) || (last && three[1] && !closed && !last_three)) {
+      *why = "the 3-contact vertex's contacts do not extend the edge's";
+      return false;
+    }
+    sg.proved.clear();
+    // A group of several sample steps is tried once (no halving): it falls back to single steps.
+    return prove(sys, sg.loc, k, lo, hi, std::nullopt, first_three, last_three, sg.j > sg.i + 1 ? -1 : 0, sg.proved, why);
+  }
+
+  static bool overlap(const std::vector<SweptNeighbourhood>& n) {
+    for (std::size_t i = 0; i + 1 < n.size(); ++i) {
+      const auto& a = n[i];
+      const auto& b = n.back();
+      if (a.obstacle == b.obstacle && a.u_lo <= b.u_hi && b.u_lo <= a.u_hi && a.v_lo <= b.v_hi && b.v_lo <= a.v_hi) return true;
+    }
+    return false;
+  }
+};
+
+}  // namespace
+
+void certify_edges(RigidGraph& g, const RigidTwoContactBuilder& builder, const SweptPlacement& swept,
+                   const RigidGraphOptions& options, double seconds) {
+  const auto t0 = Clock::now();
+  Certifier c(g, builder, swept, options);
+  std::size_t skipped = 0, done = 0;
+  for (GraphEdge& e : g.edges) {
+    ++done;
+    if (options.progress)
+      std::fprintf(stderr, "\r[edge proofs] edge %zu / %zu, segments %zu, %.1f s   ", done, g.edges.size(), c.segments,
+                   since(t0));
+    if (!e.topology_certified || e.free_status != "sampled") continue;
+    if (seconds > 0 && since(t0) > seconds) {
+      ++skipped;
+      continue;
+    }
+    std::string why;
+    try {
+      why = c.edge(e);
+    } catch (const DomainError& err) {
+      why = err.what();
+    }
+    if (why.empty()) {
+      e.certified = true;
+      e.free_status = "certified";
+      e.reason = "topology certified; free status proved along the whole edge (Krawczyk tubes and swept placement checks)";
+      ++c.edges_proved;
+    } else {
+      e.reason = "the free status is decided by sampling: its certification failed: " + why;
+    }
+  }
+  if (options.progress && !g.edges.empty()) std::fprintf(stderr, "\n");
+  if (skipped > 0)
+    g.notes.push_back("the free-status certification of " + std::to_string(skipped) +
+                      " edge(s) was not run (time limit): their free status is sampled");
+  g.stats.edge_segments += c.segments;
+  g.stats.edge_segments_proved += c.segments_proved;
+  g.stats.edges_free_certified += c.edges_proved;
+  g.stats.seconds_edges += since(t0);
+}
+
+}  // namespace kc::detail

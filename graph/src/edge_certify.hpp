@@ -1,0 +1,34 @@
+#pragma once
+// The certified free status along the 2-contact edges of a parametric robot's graph (private to
+// graph/; proofs/rigid_two_contact.md, "Free status along an edge").
+//
+// Each edge is cut at its samples into segments. A segment's piece of the true 2-contact curve
+// is enclosed by a parametric Krawczyk tube: along one coordinate p of (u1, v1, u2, v2, s) over
+// the segment's range P, the operator on the other four proves, for every p in P, exactly one
+// curve point in a box W. The tube gives an enclosure of dz/dp (interval implicit-function
+// bound), hence a linear model of the configuration (x, y, cos, sin) in p with an O(|P|^2)
+// remainder. The swept placement check (contact/swept_placement.hpp) then proves, for every
+// configuration of the model at once, no robot-obstacle contact outside two neighbourhoods of
+// the segment's contacts and, inside them, the curvature condition with anti-parallel tangents:
+// so every configuration of the curve's segment touches the obstacles only at its two contacts.
+// A failing segment is halved (up to three times) with wider neighbourhoods tried first.
+//
+// An edge is marked certified (free_status "certified") when its topology is certified, every
+// segment is proved, the tubes chain (each joint's point lies in both tubes), one certified
+// placement check at a sample proved contact-only (containment, constant along the edge), and
+// each end is an obstacle end, a diagonal-margin face or the closing point of a loop, or a
+// 3-contact vertex whose approach is proved: on the last segment, the third contact's
+// neighbourhood is added, the 3-contact system (7 x 7) has exactly one root in the tube times
+// that neighbourhood (certified solve), and the segment before is proved without it.
+#include "kcontact/contact/rigid_two_contact.hpp"
+#include "kcontact/contact/swept_placement.hpp"
+#include "kcontact/graph/rigid_graph.hpp"
+
+namespace kc::detail {
+
+/// Certifies the free status of g's edges where it can (see the file comment); `seconds` bounds
+/// the work (0: none; edges left when it runs out keep their sampled status, with a note).
+void certify_edges(RigidGraph& g, const RigidTwoContactBuilder& builder, const SweptPlacement& swept,
+                   const RigidGraphOptions& options, double seconds);
+
+}  // namespace kc::detail

@@ -1,0 +1,148 @@
+// The certified placement check over a moving configuration (contact/swept_placement.hpp), on
+// sweeps whose answer is known in closed form, and against the exact one-configuration check
+// (check_placement) at configurations of the swept set.
+#include <gtest/gtest.h>
+#include <rapidcheck.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "kcontact/contact/placement.hpp"
+#include "kcontact/contact/swept_placement.hpp"
+#include "kcontact/kernel/error.hpp"
+#include "test_curves.hpp"
+#include "test_support.hpp"
+
+namespace kc {
+namespace {
+
+using test_curves::ellipse;
+using test_curves::q;
+using test_curves::extreme_u;
+using test_curves::lines;
+using test_curves::segment;
+
+
+/// The translation x from x0 to x1 at height y, no rotation: exact linear model.
+SweptConfiguration slide(double x0, double x1, double y) {
+  SweptConfiguration s;
+  s.x = {Interval(x0), Interval(x1)};
+  s.y = {Interval(y), Interval(y)};
+  s.c = {Interval(1.0), Interval(1.0)};
+  s.s = {Interval(0.0), Interval(0.0)};
+  return s;
+}
+
+/// The rotation theta = th0 + p (th1 - th0) with x, y fixed: cos and sin as their chords plus
+/// the chord error bound (|f''| <= 1: (dtheta)^2 / 8), folded into both ends.
+SweptConfiguration turn(double x, double y, double th0, double th1) {
+  const double e = (th1 - th0) * (th1 - th0) / 8 + 1e-15;
+  SweptConfiguration s;
+  s.x = {Interval(x), Interval(x)};
+  s.y = {Interval(y), Interval(y)};
+  s.c = {Interval(std::cos(th0) - e, std::cos(th0) + e), Interval(std::cos(th1) - e, std::cos(th1) + e)};
+  s.s = {Interval(std::sin(th0) - e, std::sin(th0) + e), Interval(std::sin(th1) - e, std::sin(th1) + e)};
+  return s;
+}
+
+struct EllipseBetweenLines : ::testing::Test {
+  NurbsCurve robot = ellipse(q(2), q(1));
+  std::vector<NurbsCurve> obstacles = lines(q(1));
+  double ub = extreme_u(robot, 1.4, 2.8, false), ut = extreme_u(robot, 0.0, 1.4, true);
+  /// The two contacts of the slide x in [x0, x1] (bottom: v = (4 - x) / 8, top: v = (x + 4) / 8).
+  std::vector<SweptNeighbourhood> contacts(double x0, double x1, double du, double dv) const {
+    return {{0, ub - du, ub + du, (4 - x1) / 8 - dv, (4 - x0) / 8 + dv},
+            {1, ut - du, ut + du, (x0 + 4) / 8 - dv, (x1 + 4) / 8 + dv}};
+  }
+};
+
+TEST_F(EllipseBetweenLines, SlidingAlongTheTwoContactLineIsProved) {
+  // The ellipse of width 2 slides between y = -1 and y = 1: the true 2-contact curve.
+  const SweptPlacement sp(robot, obstacles);
+  const auto r = sp.check(slide(-1, 1, 0), contacts(-1, 1, 0.02, 0.005));
+  EXPECT_TRUE(r.proved) << r.reason;
+  EXPECT_GT(r.boxes, 0u);
+}
+
+TEST_F(EllipseBetweenLines, ASlideBelowTheContactsCrossesTheLine) {
+  // 1e-3 lower, the ellipse crosses y = -1 at x = +-sqrt(8e-3) from its bottom: outside the
+  // neighbourhoods (|du| 0.02 of the parameter, about 0.04 in x), so the exclusion cannot pass.
+  const SweptPlacement sp(robot, obstacles);
+  const auto r = sp.check(slide(-1, 1, -1e-3), contacts(-1, 1, 0.02, 0.005));
+  EXPECT_FALSE(r.proved);
+  EXPECT_NE(r.reason.find("outside the neighbourhoods"), std::string::npos) << r.reason;
+}
+
+TEST_F(EllipseBetweenLines, AThirdObstacleInTheWayIsNotExcluded) {
+  // A vertical wall at x = 5/2 between y = -1/2 and 1/2: the ellipse's right end 2 + x reaches
+  // it for x >= 1/2.
+  obstacles.push_back(segment({q(5, 2), q(-1, 2)}, {q(5, 2), q(1, 2)}));
+  const SweptPlacement sp(robot, obstacles);
+  EXPECT_FALSE(sp.check(slide(-1, 1, 0), contacts(-1, 1, 0.02, 0.005)).proved);
+  const auto r = sp.check(slide(-1, 0.4, 0), contacts(-1, 0.4, 0.02, 0.005));
+  EXPECT_TRUE(r.proved) << r.reason;
+}
+
+TEST_F(EllipseBetweenLines, NeighbourhoodConditions) {
+  const SweptPlacement sp(robot, obstacles);
+  // The ellipse's flat-enough arc keeps its tangents within pi/2; a quarter of the domain does not.
+  const auto wide = sp.check(slide(-1, 1, 0), {{0, ub - 0.8, ub + 0.8, 0.1, 0.9}, {1, ut - 0.02, ut + 0.02, 0.3, 0.7}});
+  EXPECT_FALSE(wide.proved);
+  EXPECT_NE(wide.reason.find("turns by pi/2"), std::string::npos) << wide.reason;
+  // A neighbourhood on the wrong side (the robot's top against the bottom line): tangents parallel.
+  const auto parallel = sp.check(slide(-1, 1, 0), {{0, ut - 0.02, ut + 0.02, 0.3, 0.7}});
+  EXPECT_FALSE(parallel.proved);
+  EXPECT_NE(parallel.reason.find("anti-parallel"), std::string::npos) << parallel.reason;
+  EXPECT_THROW(sp.check(slide(-1, 1, 0), {{2, 0, 1, 0, 1}}), DomainError);
+  EXPECT_THROW(sp.check(slide(-1, 1, 0), {{0, 1, 0, 0, 1}}), DomainError);
+  EXPECT_THROW(SweptPlacement(segment({q(0), q(0)}, {q(1), q(0)}), obstacles), DomainError);
+}
+
+TEST(SweptPlacement, RotationBetweenLinesMatchesTheClosedFormWidth) {
+  // The ellipse (a, b) = (2, 1) turned by theta has half-height sqrt(4 sin^2 + cos^2): 1.1233 at
+  // theta = 0.3. Free between y = +-1.5 over theta in [0, 0.3]; not between y = +-1.1.
+  const NurbsCurve robot = ellipse(q(2), q(1));
+  const SweptPlacement wide(robot, lines(q(3, 2)));
+  const auto r = wide.check(turn(0, 0, 0, 0.3), {});
+  EXPECT_TRUE(r.proved) << r.reason;
+  const SweptPlacement narrow(robot, lines(q(11, 10)));
+  EXPECT_FALSE(narrow.check(turn(0, 0, 0, 0.3), {}).proved);
+  EXPECT_TRUE(narrow.check(turn(0, 0, 0, 0.1), {}).proved);  // half-height 1.0149 at 0.1
+}
+
+/// Soundness against the exact check: for random small sweeps of the ellipse near a blob and a
+/// line, a proved sweep has every one of 12 exact configurations of the set proved free by
+/// check_placement; a sweep where one of them is proved in collision is never proved.
+TEST(SweptPlacement, PropertyAgreesWithTheExactCheckAtConfigurationsOfTheSet) {
+  const NurbsCurve robot = ellipse(q(2), q(1));
+  const std::vector<NurbsCurve> obstacles = {ellipse(q(1), q(3, 4), q(3), q(1)), segment({q(4), q(-2)}, {q(-4), q(-2)})};
+  const SweptPlacement sp(robot, obstacles);
+  int proved = 0, refuted = 0;
+  test::check_property("swept placement vs exact placement", 150, [&] {
+    const double x0 = *rc::gen::inRange(-1000, 1000) / 500.0, y0 = *rc::gen::inRange(-1000, 1000) / 1000.0;
+    const double dx = *rc::gen::inRange(-100, 100) / 400.0, dy = *rc::gen::inRange(-100, 100) / 400.0;
+    const double th0 = *rc::gen::inRange(-1000, 1000) / 500.0, dth = *rc::gen::inRange(-100, 100) / 500.0;
+    SweptConfiguration s = turn(x0, y0, th0, th0 + dth);
+    // Widened by 1e-12: the exact configurations below round x0 + p dx to doubles.
+    s.x = {Interval(x0 - 1e-12, x0 + 1e-12), Interval(x0 + dx - 1e-12, x0 + dx + 1e-12)};
+    s.y = {Interval(y0 - 1e-12, y0 + 1e-12), Interval(y0 + dy - 1e-12, y0 + dy + 1e-12)};
+    const SweptResult r = sp.check(s, {});
+    bool collision = false;
+    for (int k = 0; k <= 11; ++k) {
+      const double p = k / 11.0;
+      const auto c = exact_configuration(x0 + p * dx, y0 + p * dy, th0 + p * dth);
+      const auto e = check_placement(robot, obstacles, c, {});
+      if (r.proved) RC_ASSERT(e.status == PlacementStatus::Free);
+      collision = collision || e.status == PlacementStatus::Collision;
+    }
+    if (collision) RC_ASSERT(!r.proved);
+    proved += r.proved;
+    refuted += collision;
+  });
+  EXPECT_GT(proved, 10);
+  EXPECT_GT(refuted, 10);
+}
+
+}  // namespace
+}  // namespace kc
