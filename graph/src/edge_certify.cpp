@@ -154,8 +154,8 @@ bool in_set(const SweptConfiguration& m, const RigidConfigurationExact& q) {
 
 class Certifier {
  public:
-  Certifier(RigidGraph& g, const RigidTwoContactBuilder& b, const SweptPlacement& sp, const RigidGraphOptions& o)
-      : g_(g), builder_(b), swept_(sp), options_(o) {
+  Certifier(RigidGraph& g, const RigidTwoContactBuilder& b, const SweptPlacement& sp)
+      : g_(g), builder_(b), swept_(sp) {
     robot_period_ = b.robot_period().to_double();
     robot_period_i_ = Interval(b.robot_period());
     const auto bb = b.robot().bounding_box();
@@ -271,7 +271,6 @@ class Certifier {
   RigidGraph& g_;
   const RigidTwoContactBuilder& builder_;
   const SweptPlacement& swept_;
-  const RigidGraphOptions& options_;
   double robot_period_ = 1, robot_lo_ = 0, robot_radius_ = 1;
   std::vector<std::array<double, 2>> robot_spans_;
   std::vector<bool> obstacle_closed_;
@@ -960,7 +959,7 @@ class Certifier {
 void certify_edges(RigidGraph& g, const RigidTwoContactBuilder& builder, const SweptPlacement& swept,
                    const RigidGraphOptions& options, double seconds) {
   const auto t0 = Clock::now();
-  Certifier c(g, builder, swept, options);
+  Certifier c(g, builder, swept);
   std::size_t skipped = 0, done = 0;
   for (GraphEdge& e : g.edges) {
     ++done;
