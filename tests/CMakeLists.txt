@@ -134,7 +134,10 @@ if(TARGET kcontact)
   # A per-tuple cap of one box stops the solution tuples: the graph is written, marked budget.
   add_test(NAME cli.graph_tuple_budget COMMAND sh -c
     "rm -rf graph_tuple_budget && $<TARGET_FILE:kcontact> graph ${CMAKE_CURRENT_SOURCE_DIR}/data/scenes/ellipse-between-lines.json --rigid --tuple-max-boxes 1 --tuple-time-limit 0 -o graph_tuple_budget && grep -q '\"status\": \"budget\"' graph_tuple_budget/graph.json && $<TARGET_FILE:kcontact> graph ${CMAKE_CURRENT_SOURCE_DIR}/data/scenes/ellipse-between-lines.json --rigid --tuple-max-boxes 0 -o graph_tuple_budget >/dev/null 2>&1; test $? -eq 2")
-  set_tests_properties(cli.graph_ellipse_lines cli.graph_tuple_budget PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+  # The free status proved along all four edges; --no-edge-proofs leaves it sampled.
+  add_test(NAME cli.graph_edge_proofs COMMAND sh -c
+    "rm -rf graph_edge_proofs && $<TARGET_FILE:kcontact> graph ${CMAKE_CURRENT_SOURCE_DIR}/data/scenes/ellipse-between-lines.json --rigid -o graph_edge_proofs && test $(grep -c '\"free_status\": \"certified\"' graph_edge_proofs/graph.json) -eq 4 && grep -q '\"edges_certified\": 4' graph_edge_proofs/stats.json && $<TARGET_FILE:kcontact> graph ${CMAKE_CURRENT_SOURCE_DIR}/data/scenes/ellipse-between-lines.json --rigid --no-edge-proofs -o graph_edge_proofs && test $(grep -c '\"free_status\": \"sampled\"' graph_edge_proofs/graph.json) -eq 4")
+  set_tests_properties(cli.graph_ellipse_lines cli.graph_tuple_budget cli.graph_edge_proofs PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
     LABELS "${KCONTACT_TEST_LABEL};cli")
   # Every shipped scene: the command runs within a short budget and writes its three files (a
   # partial graph is marked "budget").
