@@ -778,7 +778,7 @@ TEST(CurveSolver, StopOnDegenerateEndsAtTheFirstSheetRegion) {
   CurveSolverOptions opt;
   opt.stop_on_degenerate = true;
   opt.face_max_boxes = 300;
-  opt.time_limit_seconds = 90;  // safety net
+  opt.max_boxes = 20000;  // safety net: a box cap, not a time cap (a loaded machine must not change the answer)
   const CurveSolveResult r = kc::solve_curve(sys.cast<kc::Interval>(), opt);
   EXPECT_EQ(r.status, CurveStatus::Degenerate) << describe(r);
   EXPECT_TRUE(r.limit_reached);
