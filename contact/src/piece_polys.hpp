@@ -95,6 +95,20 @@ inline Interval curvature_range(const RationalBezierPiece& piece, const Rational
   return n / (q * sqrt(q));
 }
 
+/// The exact value of a univariate (or constant) polynomial at v.
+inline Rational value_at(const RPoly& p, const Rational& v) {
+  return p.axes().empty() ? p.coefficients().front() : p.evaluate({v});
+}
+
+/// The range of a univariate (or constant) interval polynomial over [lo, hi]: restricted there
+/// (interval de Casteljau), then the hull of its coefficients; entire when not finite.
+inline Interval range_on(const BernsteinPoly<Interval>& p, const Rational& lo, const Rational& hi) {
+  if (p.axes().empty()) return p.coefficients().front();
+  const auto rr = p.restrict_to(p.axes().front().var, lo, hi).range();
+  if (!rr.lo.is_valid() || !rr.hi.is_valid()) return Interval::entire();
+  return Interval(rr.lo.lower(), rr.hi.upper());
+}
+
 /// p * (weight of the piece), skipping the product for a polynomial piece (weight 1).
 inline RPoly times_weight(const RPoly& p, const PiecePolys& piece) { return piece.polynomial ? p : p * piece.w; }
 

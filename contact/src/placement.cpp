@@ -351,17 +351,7 @@ ImplicitPieceView view_piece(const ImplicitRobotSlice& robot, const RationalBezi
   return v;
 }
 
-template <class T>
-BernsteinPoly<T> on(const BernsteinPoly<T>& p, const Rational& lo, const Rational& hi) {
-  return p.axes().empty() ? p : p.restrict_to_box({{lo, hi}});
-}
-
-Interval range_of(const BernsteinPoly<Interval>& p, const Rational& lo, const Rational& hi) {
-  const auto r = on(p, lo, hi).range();
-  return Interval(r.lo.lower(), r.hi.upper());
-}
-
-Rational value_at(const RPoly& p, const Rational& v) { return p.axes().empty() ? p.coefficients().front() : p.evaluate({v}); }
+using detail::value_at;
 
 /// The obstacle point at v is strictly inside the robot (exact): g < 0 and strictly inside the box.
 bool inside_at(const ImplicitPieceView& pv, const Rational& v) {
@@ -373,9 +363,9 @@ bool inside_at(const ImplicitPieceView& pv, const Rational& v) {
 
 /// Certainly outside the robot over [lo, hi]: g > 0, or the point outside the box.
 bool outside_on(const ImplicitPieceView& pv, const Rational& lo, const Rational& hi) {
-  if (range_of(pv.gi, lo, hi).lower() > 0) return true;
+  if (detail::range_on(pv.gi, lo, hi).lower() > 0) return true;
   for (const auto& b : pv.inboxi)
-    if (range_of(b, lo, hi).upper() < 0) return true;
+    if (detail::range_on(b, lo, hi).upper() < 0) return true;
   return false;
 }
 
@@ -483,7 +473,7 @@ PlacementResult check_implicit_placement(const ImplicitRobotSlice& robot, const 
       for (const auto& h : holes) {
         const Rational a = std::max(h.first, pv.lo), b = std::min(h.second, pv.hi);
         if (!(a < b)) continue;
-        const Interval gpp = range_of(pv.gppi, a, b);
+        const Interval gpp = detail::range_on(pv.gppi, a, b);
         if (gpp.lower() > 0) continue;
         for (const Rational& t : {a, (a + b) / Rational(2), b, (Rational(3) * a + b) / Rational(4), (a + Rational(3) * b) / Rational(4)})
           if (inside_at(pv, t)) return collision_at(k, t, ", beside a claimed contact: the robot penetrates there");

@@ -163,9 +163,6 @@ struct Tangent {
   Interval x, y;
 };
 
-Rational value_at(const detail::RPoly& p, const Rational& t) {
-  return p.axes().empty() ? p.coefficients().front() : p.evaluate({t});
-}
 
 }  // namespace
 
@@ -180,12 +177,6 @@ PieceRanges piece_ranges(const detail::PiecePolys& pp) {
   return {pp.dx.cast<Interval>(), pp.dy.cast<Interval>(), num.cast<Interval>(), (pp.dx * pp.dx + pp.dy * pp.dy).cast<Interval>()};
 }
 
-Interval irange(const BernsteinPoly<Interval>& p, const Rational& lo, const Rational& hi) {
-  if (p.axes().empty()) return p.coefficients().front();
-  const auto rr = p.restrict_to(p.axes().front().var, lo, hi).range();
-  if (!rr.lo.is_valid() || !rr.hi.is_valid()) return Interval::entire();
-  return Interval(rr.lo.lower(), rr.hi.upper());
-}
 
 /// A curve's pieces with what the check needs of them.
 struct CurveData {
@@ -235,15 +226,15 @@ struct SweptPlacement::Data {
       if (k > 0) {
         const Span& prev = spans[k - 1];
         const detail::PiecePolys& pq = polys[static_cast<std::size_t>(prev.piece)];
-        const Rational ax = value_at(pq.dx, prev.hi), ay = value_at(pq.dy, prev.hi);
-        const Rational bx = value_at(pp.dx, sp.lo), by = value_at(pp.dy, sp.lo);
+        const Rational ax = detail::value_at(pq.dx, prev.hi), ay = detail::value_at(pq.dy, prev.hi);
+        const Rational bx = detail::value_at(pp.dx, sp.lo), by = detail::value_at(pp.dy, sp.lo);
         if (!(ax * by - ay * bx).is_zero() || !(ax * bx + ay * by > Rational(0)))
           return what + ": the tangent is not continuous at parameter " + format_rational(sp.lo);
       }
       const PieceRanges& pr = ranges[static_cast<std::size_t>(sp.piece)];
-      tangents.push_back({irange(pr.dx, sp.lo, sp.hi), irange(pr.dy, sp.lo, sp.hi)});
-      const Interval q = irange(pr.speed2, sp.lo, sp.hi);
-      const Interval kk = q.is_valid() && q.lower() > 0 ? irange(pr.num, sp.lo, sp.hi) / (q * sqrt(q)) : Interval::entire();
+      tangents.push_back({detail::range_on(pr.dx, sp.lo, sp.hi), detail::range_on(pr.dy, sp.lo, sp.hi)});
+      const Interval q = detail::range_on(pr.speed2, sp.lo, sp.hi);
+      const Interval kk = q.is_valid() && q.lower() > 0 ? detail::range_on(pr.num, sp.lo, sp.hi) / (q * sqrt(q)) : Interval::entire();
       kappa = any ? hull(kappa, kk) : kk;
       any = true;
     }
