@@ -362,6 +362,10 @@ TEST(RigidGraph, InvariantUnderKnotInsertion) {
   EXPECT_EQ(g.status, "complete");
   expect_ellipse_lines(g, 0, 0, 0);
   EXPECT_EQ(kinds(g), kinds(base));
+  // The free status is proved along the stitched edges too: their tubes change piece tuple at
+  // the inserted knots.
+  EXPECT_EQ(base.stats.edges_free_certified, 4u);
+  EXPECT_EQ(g.stats.edges_free_certified, base.stats.edges_free_certified);
 }
 
 TEST(RigidGraph, EverySampleTouchesTwiceAndIsFree) {

@@ -164,6 +164,11 @@ TEST(ShippedScenes, EveryEdgeSampleTouchesTwiceAndIsFree) {
       }
       std::size_t checked = 0;
       for (const auto& e : g.edges) {
+        // A loop vertex is an arbitrary point of a closed loop: only a closed edge ends there (a
+        // loop that is not free everywhere is cut where its free parts end).
+        for (const int v : {e.from, e.to})
+          EXPECT_TRUE(e.closed || g.vertices[static_cast<std::size_t>(v)].kind != GraphVertexKind::Loop)
+              << path << " slice " << i << " edge " << e.id << " is open and ends at a loop vertex";
         if (e.free_status == "collision") continue;
         for (std::size_t si = 0; si < e.samples.size(); ++si) {
           const GraphSample& s = e.samples[si];

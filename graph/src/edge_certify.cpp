@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <utility>
@@ -182,7 +183,8 @@ class Certifier {
   /// Certifies edge e; empty string when proved, else why not.
   std::string edge(GraphEdge& e) {
     if (e.samples.size() < 2) return "fewer than two samples";
-    if (e.samples.front().contacts.size() != 2) return "not a 2-contact edge";
+    for (const auto& x : e.samples)
+      if (x.contacts.size() != 2) return "not a 2-contact edge";
     bool contact_checked = false;
     for (const auto& c : e.placement) contact_checked = contact_checked || c.status == "contact";
     if (!contact_checked) return "no certified placement check proved a sample contact-only (containment)";
@@ -194,20 +196,41 @@ class Certifier {
       if (k == GraphVertexKind::ThreeContact) {
         if (!ends[s]->certified) return "a 3-contact end is not certified";
         three[s] = true;
-      } else if (k != GraphVertexKind::ObstacleEnd && k != GraphVertexKind::DiagonalMargin) {
+      } else if (k != GraphVertexKind::ObstacleEnd && k != GraphVertexKind::DiagonalMargin &&
+                 k != GraphVertexKind::Penetration && k != GraphVertexKind::Loop) {
+        // The edge ends at one of its samples at these; elsewhere (curvature contacts, singular,
+        // unresolved or budget boxes) the end is not a regular point of a proved arc.
         return std::string("an end is a ") + to_string(k) + " vertex";
       }
     }
     std::vector<GraphSample> s = e.samples;
     if (e.closed && distance(s.front(), s.back(), 0) > 1e-12 * (1 + std::abs(s.front().q[0]))) s.push_back(s.front());
-    const std::size_t n = s.size() - 1;
     // The sample whose placement check proved contact-only: a segment boundary (containment).
-    std::size_t anchor = n + 1;
+    std::size_t anchor = s.size();
     for (const auto& c : e.placement)
       if (c.status == "contact") {
         anchor = static_cast<std::size_t>(c.sample);
         break;
       }
+    // The same contact first in every sample (the solver's tuples may list the two contacts in
+    // either order, so the order can flip where the edge passes from one tuple to the next).
+    for (std::size_t i = 0; i + 1 < s.size(); ++i)
+      if (contact_mismatch(s[i], s[i + 1], true) < contact_mismatch(s[i], s[i + 1], false)) {
+        std::swap(s[i + 1].contacts[0], s[i + 1].contacts[1]);
+        if (s[i + 1].robot_points.size() == 2) std::swap(s[i + 1].robot_points[0], s[i + 1].robot_points[1]);
+      }
+    // Consecutive samples in different piece tuples or charts: points of the arc on the faces
+    // between them are added, so that every segment lies in one tuple and chart.
+    for (std::size_t i = 0; i + 1 < s.size(); ++i) {
+      for (int extra = 0; extra < 5 && !locate(s[i], s[i + 1]); ++extra) {
+        std::optional<GraphSample> f = face_sample(s[i], s[i + 1]);
+        if (!f) break;
+        s.insert(s.begin() + static_cast<std::ptrdiff_t>(i) + 1, std::move(*f));
+        if (anchor < s.size() && anchor > i) ++anchor;
+        ++i;
+      }
+    }
+    const std::size_t n = s.size() - 1;
     // Segments of a few sample steps in one piece tuple and chart; a group that cannot be
     // proved is retried step by step. The group length adapts: doubled (up to 8) after a proved
     // group, back to one step after a failed one.
@@ -256,7 +279,7 @@ class Certifier {
     }
     // Containment: the contact-only sample's exact configuration lies in a neighbouring tube's set.
     if (anchor <= n) {
-      const GraphSample& at = e.samples[anchor];
+      const GraphSample& at = s[anchor];
       const RigidConfigurationExact q = exact_configuration(at.q[0], at.q[1], at.q[2]);
       for (const Seg& sg : segs) {
         if (sg.i != anchor && sg.j != anchor) continue;
@@ -340,6 +363,108 @@ class Certifier {
       l.za[static_cast<std::size_t>(2 * c + 1)] = va, l.zb[static_cast<std::size_t>(2 * c + 1)] = vb;
     }
     return l;
+  }
+
+  /// How far apart the contacts of a and b are (in fractions of the curves' domains), contact c
+  /// of a against contact c of b, or against the other one when `swapped`.
+  double contact_mismatch(const GraphSample& a, const GraphSample& b, bool swapped) const {
+    double d = 0;
+    for (std::size_t c = 0; c < 2; ++c) {
+      const GraphContact& ga = a.contacts[c];
+      const GraphContact& gb = b.contacts[swapped ? 1 - c : c];
+      if (ga.obstacle != gb.obstacle) return INFINITY;
+      const auto ok = static_cast<std::size_t>(ga.obstacle);
+      const double pv = obstacle_period_[ok];
+      d += std::abs(near_copy(gb.u, ga.u, true, robot_period_) - ga.u) / robot_period_;
+      d += std::abs(near_copy(gb.v, ga.v, obstacle_closed_[ok], pv) - ga.v) / pv;
+    }
+    return d;
+  }
+
+  /// The nearest value of t + m period (m whole) to `near`, for a closed curve; t otherwise.
+  static double near_copy(double t, double near, bool periodic, double period) {
+    if (!periodic) return t;
+    return t + std::round((near - t) / period) * period;
+  }
+
+  /// A point of the arc between samples a and b that lie in different piece tuples or charts: on
+  /// the first face of a's tuple and chart that the straight line from a to b crosses, the other
+  /// four unknowns Newton-corrected in double. Only a starting point for the tubes, which prove
+  /// that the arc passes through it (item 1 of proofs/rigid_two_contact.md). Empty when the line
+  /// does not leave a's tuple, or Newton does not converge on the face.
+  std::optional<GraphSample> face_sample(const GraphSample& a, const GraphSample& b) {
+    const auto la = locate(a, a);
+    if (!la || a.contacts.size() != 2 || b.contacts.size() != 2) return std::nullopt;
+    const SegSystem& sys = system(la->key);
+    const std::array<double, 5> za = la->za;
+    std::array<double, 5> zb{};
+    const ChartPoint cb = theta_to_chart(b.q[2]);
+    zb[4] = cb.chart == la->key.chart ? cb.s : (cb.s == 0 ? INFINITY : -1 / cb.s);
+    if (!std::isfinite(zb[4])) return std::nullopt;
+    for (std::size_t c = 0; c < 2; ++c) {
+      const GraphContact& gb = b.contacts[c];
+      if (gb.obstacle != a.contacts[c].obstacle) return std::nullopt;
+      const auto ok = static_cast<std::size_t>(gb.obstacle);
+      zb[2 * c] = near_copy(gb.u, za[2 * c], true, robot_period_);
+      zb[2 * c + 1] = near_copy(gb.v, za[2 * c + 1], obstacle_closed_[ok], obstacle_period_[ok]);
+    }
+    // The first face crossed: the smallest fraction lambda of the step.
+    int k = -1;
+    double lambda = 2, face = 0;
+    for (std::size_t j = 0; j < 5; ++j) {
+      const double lo = j < 4 ? sys.span[j][0] : -1.0, hi = j < 4 ? sys.span[j][1] : 1.0;
+      const double d = zb[j] - za[j];
+      double f = 0;
+      if (zb[j] > hi && d > 0) f = (hi - za[j]) / d;
+      else if (zb[j] < lo && d < 0) f = (lo - za[j]) / d;
+      else continue;
+      if (f < lambda) lambda = f, k = static_cast<int>(j), face = zb[j] > hi ? hi : lo;
+    }
+    if (k < 0 || !(lambda >= 0 && lambda <= 1)) return std::nullopt;
+    const auto ks = static_cast<std::size_t>(k);
+    std::array<double, 5> z{};
+    for (std::size_t j = 0; j < 5; ++j) z[j] = za[j] + lambda * (zb[j] - za[j]);
+    z[ks] = face;
+    std::array<std::size_t, 4> o{};
+    for (std::size_t j = 0, c = 0; j < 5; ++j)
+      if (j != ks) o[c++] = j;
+    bool converged = false;
+    for (int it = 0; it < 20 && !converged; ++it) {
+      Z x;
+      for (std::size_t j = 0; j < 5; ++j) x[j] = Interval(z[j]);
+      Eigen::Vector4d f;
+      Eigen::Matrix4d jm;
+      for (std::size_t i = 0; i < 4; ++i) {
+        f(static_cast<int>(i)) = eval(sys.f[i], x).mid();
+        for (std::size_t c = 0; c < 4; ++c) jm(static_cast<int>(i), static_cast<int>(c)) = eval(sys.jac[i][o[c]], x).mid();
+      }
+      const Eigen::Vector4d dz = jm.fullPivLu().solve(f);
+      if (!dz.allFinite()) return std::nullopt;
+      double step = 0;
+      for (std::size_t c = 0; c < 4; ++c) {
+        z[o[c]] -= dz(static_cast<int>(c));
+        step = std::max(step, std::abs(dz(static_cast<int>(c))) / (1 + std::abs(z[o[c]])));
+      }
+      converged = step < 1e-14;
+    }
+    if (!converged) return std::nullopt;
+    // Still between a and b, and inside a's tuple (up to rounding).
+    for (std::size_t j = 0; j < 4; ++j) {
+      const double w = sys.span[j][1] - sys.span[j][0], tol = 1e-9 * w;
+      if (z[j] < sys.span[j][0] - tol || z[j] > sys.span[j][1] + tol) return std::nullopt;
+      if (z[j] < std::min(za[j], zb[j]) - 0.5 * w || z[j] > std::max(za[j], zb[j]) + 0.5 * w) return std::nullopt;
+    }
+    if (std::abs(z[4]) > 1 + 1e-9) return std::nullopt;
+    GraphSample g;
+    Z zi;
+    for (std::size_t j = 0; j < 5; ++j) zi[j] = Interval(z[j]);
+    std::array<Interval, 4> q;
+    config(sys, zi, nullptr, q, nullptr);
+    g.q = {q[0].mid(), q[1].mid(), chart_to_theta(sys.chart, z[4]), a.q[3]};
+    // theta continuous with a's (the graph's samples are unwrapped along an edge).
+    g.q[2] += std::round((a.q[2] - g.q[2]) / (2 * std::numbers::pi)) * 2 * std::numbers::pi;
+    for (std::size_t c = 0; c < 2; ++c) g.contacts.push_back({z[2 * c], a.contacts[c].obstacle, z[2 * c + 1]});
+    return g;
   }
 
   const SegSystem& system(const Key& k) {

@@ -12,12 +12,14 @@
 // the segment's contacts and, inside them, the curvature condition with anti-parallel tangents:
 // so every configuration of the curve's segment touches the obstacles only at its two contacts.
 // A failing segment is halved (up to three times) with wider neighbourhoods tried first.
+// Consecutive samples in different piece tuples or charts get a point on the face between them.
 //
 // An edge is marked certified (free_status "certified") when its topology is certified, every
 // segment is proved, the tubes chain (each joint's point lies in both tubes), one certified
 // placement check at a sample proved contact-only (containment, constant along the edge), and
-// each end is an obstacle end, a diagonal-margin face or the closing point of a loop, or a
-// 3-contact vertex whose approach is proved: on the last segment, the third contact's
+// each end is an obstacle end, a diagonal-margin face, a penetration vertex (the edge then ends
+// at its last free sample), the closing point of a loop, or a 3-contact vertex whose approach is
+// proved: on the last segment, the third contact's
 // neighbourhood is added, the 3-contact system (7 x 7) has exactly one root in the tube times
 // that neighbourhood (certified solve), and the segment before is proved without it.
 #include "kcontact/contact/rigid_two_contact.hpp"

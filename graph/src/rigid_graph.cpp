@@ -1023,10 +1023,26 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
     std::vector<std::string> why(ch.samples.size());
     std::vector<FreeHit> hits(ch.samples.size());
     for (std::size_t i = 0; i < ch.samples.size(); ++i) ok[i] = m.free(ch.samples[i], &why[i], &hits[i]) ? 1 : 0;
+    const bool all_free = std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
+    // A closed chain that is not free everywhere starts again at a sample that is not free (and
+    // ends at a copy of it), so that no free run is cut at the arbitrary loop point: each run then
+    // ends where the free part ends, and the loop vertex is left unused (dropped below).
+    if (ch.closed && !all_free && ch.samples.size() >= 2) {
+      if (distance(ch.samples.front(), ch.samples.back(), scale) <= tol * scale) {
+        ch.samples.pop_back();
+        ok.pop_back(), why.pop_back(), hits.pop_back();
+      }
+      const auto first_bad = static_cast<std::ptrdiff_t>(std::find(ok.begin(), ok.end(), 0) - ok.begin());
+      std::rotate(ch.samples.begin(), ch.samples.begin() + first_bad, ch.samples.end());
+      std::rotate(ok.begin(), ok.begin() + first_bad, ok.end());
+      std::rotate(why.begin(), why.begin() + first_bad, why.end());
+      std::rotate(hits.begin(), hits.begin() + first_bad, hits.end());
+      ch.samples.push_back(ch.samples.front());
+      ok.push_back(ok.front()), why.push_back(why.front()), hits.push_back(hits.front());
+    }
     // Runs of free samples become edges.
     std::size_t i = 0;
     const std::size_t n = ch.samples.size();
-    const bool all_free = std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
     while (i < n) {
       if (!ok[i]) {
         ++i;
