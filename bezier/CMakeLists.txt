@@ -1,5 +1,8 @@
 add_library(kcontact_bezier
   src/bernstein_poly.cpp
+  src/bernstein_poly_interval.cpp
+  src/bernstein_poly_mpfr.cpp
+  src/bernstein_poly_rational.cpp
   src/nurbs_curve.cpp
   src/nurbs_surface.cpp
   src/rotation.cpp)

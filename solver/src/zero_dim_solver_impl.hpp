@@ -1,5 +1,9 @@
+#pragma once
 // Certified subdivision solver for square polynomial systems; see zero_dim_solver.hpp for the
 // contract and proofs/zero_dim_solver.md for why each test is sound.
+//
+// The solver's implementation, private to solver/: each of zero_dim_solver_*.cpp includes it and
+// instantiates it for one scalar type, so that the four instantiations compile in parallel.
 #include "kcontact/solver/zero_dim_solver.hpp"
 
 #include "enclosure.hpp"
@@ -15,16 +19,9 @@
 #include <numeric>
 #include <optional>
 
-namespace kc {
+#include "zero_dim_solver_run.hpp"
 
-const char* to_string(RootStatus s) {
-  switch (s) {
-    case RootStatus::CertifiedUnique: return "certified-unique";
-    case RootStatus::Unique: return "unique";
-    default: return "unresolved";
-  }
-}
-const char* to_string(SolveStatus s) { return s == SolveStatus::Complete ? "complete" : "budget"; }
+namespace kc {
 
 namespace {
 
@@ -803,7 +800,8 @@ class ZeroDimSolver {
   double last_progress_ = 0;
 };
 
-std::string mpfr_decimal(const MpfrInterval& v, long bits) {
+/// (Used by the MPFR polishing, which the double instantiation compiles out.)
+[[maybe_unused]] std::string mpfr_decimal(const MpfrInterval& v, long bits) {
   mpfr_t m;
   mpfr_init2(m, bits + 8);
   mpfi_mid(m, v.raw());
@@ -918,15 +916,5 @@ void ZeroDimSolver<T>::polish_mpfr() {
 }
 
 }  // namespace
-
-template <Scalar T>
-SolveResult solve_zero_dim(const PolySystem<T>& system, const SolverOptions& options) {
-  return ZeroDimSolver<T>(system, options).run();
-}
-
-template SolveResult solve_zero_dim<double>(const PolySystem<double>&, const SolverOptions&);
-template SolveResult solve_zero_dim<Interval>(const PolySystem<Interval>&, const SolverOptions&);
-template SolveResult solve_zero_dim<MpfrInterval>(const PolySystem<MpfrInterval>&, const SolverOptions&);
-template SolveResult solve_zero_dim<Rational>(const PolySystem<Rational>&, const SolverOptions&);
 
 }  // namespace kc
