@@ -43,6 +43,12 @@ if(KCONTACT_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "KCONTACT_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
   endif()
+  # libFuzzer's coverage instrumentation only where the scene parser's fuzz target runs (the
+  # kernel, the curves, and app's scene and rendering code): it costs about a fifth of the
+  # compile time of every file it is on.
+  foreach(t kcontact_kernel kcontact_bezier kcontact_app)
+    target_compile_options(${t} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
   add_subdirectory(tests/fuzz)
 endif()
 

@@ -30,7 +30,3 @@ if(KCONTACT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
-if(KCONTACT_FUZZ)
-  # Coverage instrumentation for libFuzzer in every library the fuzz targets link.
-  add_compile_options(-fsanitize=fuzzer-no-link)
-endif()

@@ -5,6 +5,7 @@
 #include <rapidcheck.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <vector>
 
@@ -119,7 +120,12 @@ TEST(SweptPlacement, PropertyAgreesWithTheExactCheckAtConfigurationsOfTheSet) {
   const std::vector<NurbsCurve> obstacles = {ellipse(q(1), q(3, 4), q(3), q(1)), segment({q(4), q(-2)}, {q(-4), q(-2)})};
   const SweptPlacement sp(robot, obstacles);
   int proved = 0, refuted = 0;
-  test::check_property("swept placement vs exact placement", 150, [&] {
+#ifdef KCONTACT_SANITIZED
+  const int cases = 50;  // under ASan/UBSan each case takes about ten times as long
+#else
+  const int cases = 150;
+#endif
+  test::check_property("swept placement vs exact placement", cases, [&] {
     const double x0 = *rc::gen::inRange(-1000, 1000) / 500.0, y0 = *rc::gen::inRange(-1000, 1000) / 1000.0;
     const double dx = *rc::gen::inRange(-100, 100) / 400.0, dy = *rc::gen::inRange(-100, 100) / 400.0;
     const double th0 = *rc::gen::inRange(-1000, 1000) / 500.0, dth = *rc::gen::inRange(-100, 100) / 500.0;
@@ -140,8 +146,10 @@ TEST(SweptPlacement, PropertyAgreesWithTheExactCheckAtConfigurationsOfTheSet) {
     proved += r.proved;
     refuted += collision;
   });
-  EXPECT_GT(proved, 10);
-  EXPECT_GT(refuted, 10);
+  // Both kinds of case occur often enough for the property to mean something.
+  std::printf("%d cases: %d proved, %d with a collision\n", cases, proved, refuted);
+  EXPECT_GT(proved, cases / 15);
+  EXPECT_GT(refuted, cases / 15);
 }
 
 }  // namespace
