@@ -122,6 +122,43 @@ RC_GTEST_PROP(ExactKernel, ArithmeticMatchesGmp, ()) {
   RC_ASSERT(Rational(a.to_double_up()) >= a);
 }
 
+// The directed conversions are the tightest doubles: exact rational checks, for numerators and
+// denominators of 1 to 64 bits (up to 53 bits both take the fast fma path of rational.cpp,
+// beyond it MPFR), in the default rounding mode and under upward rounding.
+RC_GTEST_PROP(ExactKernel, DirectedConversionsAreTheNearestDoubles, ()) {
+  auto big = [](int bits) {
+    mpz_class z(1);
+    z <<= bits - 1;  // the top bit set: exactly `bits` bits
+    z += mpz_class(static_cast<unsigned long>(*rc::gen::arbitrary<unsigned long>())) % z;
+    return z;
+  };
+  // Half the cases have a numerator or denominator too wide for the fast path.
+  const bool wide = *rc::gen::arbitrary<bool>();
+  int nb = *rc::gen::inRange(1, 54), db = *rc::gen::inRange(1, 54);
+  if (wide) (*rc::gen::arbitrary<bool>() ? nb : db) = *rc::gen::inRange(54, 65);
+  mpz_class n = big(nb);
+  if (*rc::gen::arbitrary<bool>()) n = -n;
+  const Rational q{mpq_class(n, big(db))};
+  RC_TAG(nb <= 53 && db <= 53 ? "fast" : "mpfr");
+  auto check = [&q]() {
+    const double lo = q.to_double_down(), hi = q.to_double_up(), ne = q.to_double();
+    RC_ASSERT(Rational(lo) <= q);
+    RC_ASSERT(Rational(hi) >= q);
+    if (Rational(lo) != q) {
+      RC_ASSERT(Rational(std::nextafter(lo, INFINITY)) > q);
+      RC_ASSERT(std::nextafter(lo, INFINITY) == hi);
+    } else {
+      RC_ASSERT(lo == hi);
+    }
+    RC_ASSERT(ne == lo || ne == hi);
+  };
+  check();
+  {
+    const Interval::UpwardRounding up;
+    check();
+  }
+}
+
 RC_GTEST_PROP(FloatKernel, ArithmeticWithinOneRounding, ()) {
   Rational a = *gen_rational(), b = *gen_rational();
   double da = a.to_double(), db = b.to_double();

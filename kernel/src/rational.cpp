@@ -4,6 +4,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <limits>
 #include <ostream>
 #include <string>
 
@@ -104,6 +105,21 @@ Rational Rational::parse(std::string_view text) {
 
 namespace {
 double to_double_rounded(const mpq_class& q, mpfr_rnd_t rnd) {
+  // Fast path (no MPFR allocation) when numerator and denominator are exact doubles: the
+  // quotient x = a / b is a faithful rounding of a / b in any rounding mode, and its remainder
+  // x b - a is exactly representable, so std::fma gives its exact sign: whether x lies above or
+  // below a / b. The directed roundings then take x or its neighbour; round-to-nearest takes
+  // this path only when x is exact.
+  const mpz_srcptr num = mpq_numref(q.get_mpq_t()), den = mpq_denref(q.get_mpq_t());
+  if (mpz_sizeinbase(num, 2) <= 53 && mpz_sizeinbase(den, 2) <= 53) {
+    const double a = mpz_get_d(num), b = mpz_get_d(den);  // exact; b >= 1
+    const double x = a / b;
+    const double rem = std::fma(x, b, -a);
+    if (rem == 0) return x;
+    const double inf = std::numeric_limits<double>::infinity();
+    if (rnd == MPFR_RNDD) return rem > 0 ? std::nextafter(x, -inf) : x;
+    if (rnd == MPFR_RNDU) return rem < 0 ? std::nextafter(x, inf) : x;
+  }
   mpfr_t f;
   mpfr_init2(f, 53);
   mpfr_set_q(f, q.get_mpq_t(), rnd);

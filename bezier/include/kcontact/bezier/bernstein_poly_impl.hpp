@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <map>
+#include <type_traits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -145,6 +147,21 @@ inline RMatrix elevation_matrix(int d, int r) {
     }
   }
   return m;
+}
+
+/// elevation_matrix(d, r) as a map in T. Kept per thread for double and Interval (the entries
+/// are fixed there); other types (MPFR's precision may change between calls) convert afresh.
+template <Scalar T>
+LinearMap<T> elevation_map(int d, int r) {
+  if constexpr (std::is_same_v<T, double> || std::is_same_v<T, Interval>) {
+    thread_local std::map<std::pair<int, int>, LinearMap<T>> cache;
+    const auto key = std::make_pair(d, r);
+    auto it = cache.find(key);
+    if (it == cache.end()) it = cache.emplace(key, to_map<T>(elevation_matrix(d, r))).first;
+    return it->second;
+  } else {
+    return to_map<T>(elevation_matrix(d, r));
+  }
 }
 
 /// Column e: the Bernstein coefficients (degree d on [lo, hi]) of x^e, e = 0..d.
@@ -558,7 +575,7 @@ BernsteinPoly<T> BernsteinPoly<T>::combine(const BernsteinPoly& b, int sign) con
     for (std::size_t k = 0; k < ax.size(); ++k) {
       const int target = u.axes[pos[k]].degree;
       if (target == ax[k].degree) continue;
-      auto m = bd::to_map<T>(bd::elevation_matrix(ax[k].degree, target - ax[k].degree));
+      const auto m = bd::elevation_map<T>(ax[k].degree, target - ax[k].degree);
       c = bd::apply_along_axis(c, bd::outer_of(ax, k), bd::inner_of(ax, k), m);
       ax[k].degree = target;
     }
@@ -870,7 +887,7 @@ BernsteinPoly<T> BernsteinPoly<T>::elevate(int var, int new_degree, const Ration
   if (ax.lo != lo || ax.hi != hi) bd::fail("elevate: domain differs from the axis' domain");
   if (new_degree < ax.degree) bd::fail("elevate: degree " + std::to_string(new_degree) + " below " + std::to_string(ax.degree));
   if (new_degree == ax.degree) return *this;
-  auto m = bd::to_map<T>(bd::elevation_matrix(ax.degree, new_degree - ax.degree));
+  const auto m = bd::elevation_map<T>(ax.degree, new_degree - ax.degree);
   std::vector<T> c = bd::apply_along_axis(coeffs_, bd::outer_of(axes_, ku), bd::inner_of(axes_, ku), m);
   std::vector<BernsteinAxis> axes = axes_;
   axes[ku].degree = new_degree;
