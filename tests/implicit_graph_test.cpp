@@ -10,6 +10,7 @@
 #include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/graph/rigid_graph.hpp"
 #include "kcontact/kernel/error.hpp"
+#include "kcontact/solver/curve_solver.hpp"
 #include "test_curves.hpp"
 
 namespace kc {
@@ -58,27 +59,86 @@ TEST(ImplicitContact, SystemVanishesAtAnExactTwoContact) {
 }
 
 TEST(ImplicitContact, FarPiecesArePrunedAndDiagonalIsCovered) {
-  // Lines 30 apart: no pair of different lines survives (the robot spans at most 2 r < 6).
+  // Lines 30 apart: no pair of different lines survives (the robot spans at most 2 r < 6); the
+  // ellipse is strictly convex, so neither does a pair on one line.
   const ImplicitContactBuilder b(implicit_ellipse(q(2), q(1)), lines(q(-15), q(15), q(10)));
   ImplicitContactBuilder::PruneStats ps;
   const auto pairs = b.candidate_pairs(&ps);
   EXPECT_EQ(ps.total, 6u);  // {0,0}, {0,1}, {1,1} x 2 charts
   EXPECT_EQ(ps.pruned_distance, 2u);
-  for (const auto& t : pairs) {
-    EXPECT_EQ(t.obstacles[0].curve, t.obstacles[1].curve);
-    EXPECT_TRUE(b.touches_diagonal(t));
-    EXPECT_THROW(b.build(t), DomainError);
-    const auto cover = b.diagonal_cover(t, q(1, 8));
+  EXPECT_EQ(ps.pruned_convex, 4u);
+  EXPECT_TRUE(pairs.empty());
+  EXPECT_TRUE(b.robot_strictly_convex());
+  EXPECT_TRUE(b.on_one_line({0, 0}, {0, 0}));
+  EXPECT_FALSE(b.on_one_line({0, 0}, {1, 0}));  // parallel, not the same line
+  // The pruned same-line tuples are still valid systems, covered away from the diagonal.
+  for (int chart = 0; chart < 2; ++chart)
+    for (int k = 0; k < 2; ++k) {
+      const ImplicitContactTuple t{{{k, 0}, {k, 0}}, chart, {}};
+      EXPECT_TRUE(b.touches_diagonal(t));
+      EXPECT_THROW(b.build(t), DomainError);
+      const auto cover = b.diagonal_cover(t, q(1, 8));
+      ASSERT_FALSE(cover.empty());
+      for (const auto& s : cover) {
+        ASSERT_EQ(s.v_spans.size(), 2u);
+        // Cells of width 1/8: the spans are at least one cell apart (no sub-box meets v1 = v2).
+        EXPECT_TRUE(s.v_spans[1][0] - s.v_spans[0][1] >= q(1, 8)) << to_string(s);
+        EXPECT_FALSE(b.touches_diagonal(s));
+        EXPECT_EQ(b.build(s).num_unknowns(), 5);
+      }
+    }
+}
+
+/// (X^2 - 1)^2 + Y^2 - 1/2 < 0: a peanut whose two lobes have a common tangent line (Y = +-1/sqrt(2)
+/// at X = +-1), so it can rest on one line at two points.
+ImplicitRobotSlice implicit_peanut() {
+  ImplicitRobotSlice r;
+  r.terms = {{4, 0, q(1)}, {2, 0, q(-2)}, {0, 2, q(1)}, {0, 0, q(1, 2)}};
+  r.box = {q(-2), q(-1), q(2), q(1)};
+  return r;
+}
+
+TEST(ImplicitContact, OnlyAStrictlyConvexRobotOnAStraightPieceIsPruned) {
+  // Not convex (F_XX = 12 X^2 - 4 < 0 near X = 0): the same-line pairs are solved.
+  const ImplicitContactBuilder peanut(implicit_peanut(), lines(q(-2), q(2), q(10)));
+  EXPECT_FALSE(peanut.robot_strictly_convex());
+  ImplicitContactBuilder::PruneStats ps;
+  const auto pairs = peanut.candidate_pairs(&ps);
+  EXPECT_EQ(ps.pruned_convex, 0u);
+  std::size_t same_line = 0;
+  for (const auto& t : pairs) same_line += t.obstacles[0].curve == t.obstacles[1].curve;
+  EXPECT_EQ(same_line, 4u);
+  // A quadratic piece on the x axis whose middle point overshoots its end: straight, but its
+  // tangent reverses (so tangency at a point says nothing): not a line piece. One nudged off the
+  // line by 2^-60 is not straight.
+  const std::vector<Rational> knots = {q(0), q(0), q(0), q(1), q(1), q(1)};
+  const NurbsCurve reverses(2, knots, {{q(0), q(0)}, {q(3), q(0)}, {q(1), q(0)}});
+  const NurbsCurve bent(2, knots, {{q(0), q(0)}, {q(1, 2), Rational(1) / Rational(1L << 60)}, {q(1), q(0)}});
+  const NurbsCurve straight(2, knots, {{q(2), q(0)}, {q(5, 2), q(0)}, {q(4), q(0)}});
+  const ImplicitContactBuilder b(implicit_ellipse(q(2), q(1)), {reverses, bent, straight});
+  EXPECT_FALSE(b.on_one_line({0, 0}, {2, 0}));
+  EXPECT_FALSE(b.on_one_line({1, 0}, {2, 0}));
+  EXPECT_TRUE(b.on_one_line({2, 0}, {2, 0}));
+}
+
+#ifndef KCONTACT_SANITIZED
+TEST(ImplicitContact, APrunedSameLineTupleHasNoSolution) {
+  // What the pruning claims, checked by the certified curve solver on cells of the cover of the
+  // ellipse on one line (contacts at least one cell apart): nothing at all.
+  const ImplicitContactBuilder b(implicit_ellipse(q(2), q(1)), lines(q(-3, 2), q(3, 2), q(4)));
+  CurveSolverOptions o;
+  o.max_boxes = 20000;
+  for (int chart = 0; chart < 2; ++chart) {
+    const auto cover = b.diagonal_cover({{{0, 0}, {0, 0}}, chart, {}}, q(1, 4));
     ASSERT_FALSE(cover.empty());
     for (const auto& s : cover) {
-      ASSERT_EQ(s.v_spans.size(), 2u);
-      // Cells of width 1/8: the spans are at least one cell apart (no sub-box meets v1 = v2).
-      EXPECT_TRUE(s.v_spans[1][0] - s.v_spans[0][1] >= q(1, 8)) << to_string(s);
-      EXPECT_FALSE(b.touches_diagonal(s));
-      EXPECT_EQ(b.build(s).num_unknowns(), 5);
+      const CurveSolveResult r = solve_curve(b.build(s).cast<Interval>(), o);
+      EXPECT_EQ(r.status, CurveStatus::Complete) << to_string(s);
+      EXPECT_TRUE(r.vertices.empty() && r.edges.empty()) << to_string(s);
     }
   }
 }
+#endif
 
 TEST(ImplicitContact, BadInputIsRefused) {
   ImplicitRobotSlice constant;

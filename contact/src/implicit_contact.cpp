@@ -26,6 +26,50 @@ std::vector<RPoly> powers(const RPoly& p, int n) {
   return r;
 }
 
+/// F strictly convex on the box: F_XX > 0 and det(Hessian) > 0, each proved by exact Bernstein
+/// coefficients on the box or on the parts of a bisection (up to `depth` more levels).
+bool hessian_positive(const RPoly& fxx, const RPoly& det, const std::vector<std::pair<Rational, Rational>>& box, int depth) {
+  const RPoly a = fxx.axes().empty() ? fxx : fxx.restrict_to_box(box);
+  const RPoly b = det.axes().empty() ? det : det.restrict_to_box(box);
+  if (a.sign() == Sign3::Positive && b.sign() == Sign3::Positive) return true;
+  if (depth == 0) return false;
+  const Rational mx = (box[0].first + box[0].second) / Rational(2), my = (box[1].first + box[1].second) / Rational(2);
+  for (const auto& x : {std::make_pair(box[0].first, mx), std::make_pair(mx, box[0].second)})
+    for (const auto& y : {std::make_pair(box[1].first, my), std::make_pair(my, box[1].second)})
+      if (!hessian_positive(fxx, det, {x, y}, depth - 1)) return false;
+  return true;
+}
+
+bool strictly_convex(const ImplicitRobotSlice& r) {
+  if (r.degree() < 2) return false;
+  const std::vector<std::pair<Rational, Rational>> box{{r.box[0], r.box[2]}, {r.box[1], r.box[3]}};
+  std::vector<MonomialTerm<Rational>> terms;
+  for (const auto& t : r.terms)
+    if (!t.c.is_zero()) terms.push_back({{t.i, t.j}, t.c});
+  const RPoly f = RPoly::from_monomials({0, 1}, box, terms);
+  const RPoly fx = f.derivative(0), fy = f.derivative(1);
+  const RPoly fxx = fx.derivative(0), fxy = fx.derivative(1), fyy = fy.derivative(1);
+  return hessian_positive(fxx, fxx * fyy - fxy * fxy, box, 3);
+}
+
+/// {px, py, dx, dy} of the piece's line when every control point lies on the line through its
+/// end points and the tangent's component along it has one strict sign (exact); else empty.
+std::vector<Rational> straight_line(const RationalBezierPiece& p) {
+  const auto pt = [&](std::size_t i) { return std::array<Rational, 2>{p.hpoints[i][0] / p.hpoints[i][2], p.hpoints[i][1] / p.hpoints[i][2]}; };
+  const auto a = pt(0), b = pt(p.hpoints.size() - 1);
+  const Rational dx = b[0] - a[0], dy = b[1] - a[1];
+  if (dx.is_zero() && dy.is_zero()) return {};
+  for (std::size_t i = 1; i + 1 < p.hpoints.size(); ++i) {
+    const auto c = pt(i);
+    if (!(dx * (c[1] - a[1]) - dy * (c[0] - a[0])).is_zero()) return {};
+  }
+  const detail::PiecePolys pp = detail::piece_polys(p, 0);
+  const RPoly along = pp.dx.scale(dx) + pp.dy.scale(dy);
+  const Sign3 sg = along.sign();
+  if (sg != Sign3::Positive && sg != Sign3::Negative) return {};
+  return {a[0], a[1], dx, dy};
+}
+
 }  // namespace
 
 namespace detail {
@@ -159,7 +203,21 @@ ImplicitContactBuilder::ImplicitContactBuilder(ImplicitRobotSlice robot, std::ve
     }
     hulls_.push_back(std::move(hulls));
     obstacle_wraps_.push_back(o.closed() || o.evaluate_as<Rational>(o.domain_lo()) == o.evaluate_as<Rational>(o.domain_hi()));
+    std::vector<std::vector<Rational>> lines;
+    for (const auto& p : obstacle_pieces_.back()) lines.push_back(straight_line(p));
+    lines_.push_back(std::move(lines));
   }
+  strictly_convex_ = strictly_convex(robot_);
+}
+
+bool ImplicitContactBuilder::on_one_line(const ObstaclePieceRef& a, const ObstaclePieceRef& b) const {
+  obstacle_piece(a);
+  obstacle_piece(b);
+  const auto& la = lines_[static_cast<std::size_t>(a.curve)][static_cast<std::size_t>(a.piece)];
+  const auto& lb = lines_[static_cast<std::size_t>(b.curve)][static_cast<std::size_t>(b.piece)];
+  if (la.empty() || lb.empty()) return false;
+  // Parallel directions, and b's point on a's line.
+  return (la[2] * lb[3] - la[3] * lb[2]).is_zero() && (la[2] * (lb[1] - la[1]) - la[3] * (lb[0] - la[0])).is_zero();
 }
 
 int ImplicitContactBuilder::obstacle_piece_count(int curve) const {
@@ -305,6 +363,10 @@ std::vector<ImplicitContactTuple> ImplicitContactBuilder::candidate_pairs(PruneS
         const auto box = translation_box(t);
         if (!(box[0] < box[2]) || !(box[1] < box[3])) {
           ++ps.pruned_distance;
+          continue;
+        }
+        if (strictly_convex_ && on_one_line(all[a], all[b])) {
+          ++ps.pruned_convex;
           continue;
         }
         out.push_back(std::move(t));

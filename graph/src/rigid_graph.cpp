@@ -1515,7 +1515,11 @@ RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<
   for (const auto& t : builder.candidate_pairs(&ps))
     for (auto& s : builder.diagonal_cover(t, cell)) tuples.push_back(std::move(s));
   st.tuples_total = ps.total;
-  st.tuples_pruned = ps.pruned_distance;
+  st.tuples_pruned = ps.pruned_distance + ps.pruned_convex;
+  if (ps.pruned_convex > 0)
+    g.notes.push_back(std::to_string(ps.pruned_convex) +
+                      " piece pair(s) lying on one straight line not solved: the robot polynomial is strictly convex on its "
+                      "box (Hessian positive definite, exact Bernstein bounds), so the robot cannot touch one line at two points");
   const ObstacleDomains od(obstacles);
   const std::vector<double>& obstacle_period = od.period;
   const std::vector<bool>& obstacle_closed = od.closed;

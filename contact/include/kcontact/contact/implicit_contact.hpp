@@ -23,7 +23,15 @@
 // the parametric system's (u, v) domains are; with (x, y) as unknowns the solver had to search
 // the whole translation range. Pruning (certified, exact rationals): the intersection over the
 // contacts of (control-point hull of the piece) +- r, r >= the largest |corner| of the robot box,
-// must be non-empty (translation_box).
+// must be non-empty (translation_box). A second exact pruning: when F is strictly convex on the
+// robot box (its Hessian positive definite there: F_XX > 0 and F_XX F_YY - F_XY^2 > 0 by exact
+// Bernstein coefficients, the box bisected up to three times), no two distinct robot points
+// p1 != p2 of the box touch one straight line: F(p1) = F(p2) = 0 and grad F(p1) . (p2 - p1) = 0
+// (tangency at p1, p2 on the line) give F(p2) > F(p1) + grad F(p1) . (p2 - p1) = 0. So a pair of
+// pieces lying on one line (control points exactly collinear, the tangent along the line never
+// zero: its Bernstein coefficients along the line have one strict sign) has no 2-contact away
+// from p1 = p2 and is not solved (proofs/rigid_two_contact.md, "Implicit robots: convex robot,
+// straight wall").
 //
 // The diagonal: two contacts on the same (or adjacent) pieces of one obstacle curve meet the
 // 2-dimensional family v1 = v2 (then p1 = p2, G_1 = L_1 = 0 leaves two free unknowns). Such a
@@ -94,8 +102,14 @@ class ImplicitContactBuilder {
   /// Every unordered pair of obstacle pieces in both charts whose translation boxes meet.
   struct PruneStats {
     std::size_t total = 0, pruned_distance = 0;
+    std::size_t pruned_convex = 0;  ///< both pieces on one line, robot strictly convex (file comment)
   };
   std::vector<ImplicitContactTuple> candidate_pairs(PruneStats* stats = nullptr) const;
+
+  /// True when F is proved strictly convex on the robot box (file comment).
+  bool robot_strictly_convex() const { return strictly_convex_; }
+  /// True when both pieces lie on one straight line, each with a tangent that never vanishes.
+  bool on_one_line(const ObstaclePieceRef& a, const ObstaclePieceRef& b) const;
 
   /// The (x, y) box of a tuple (file comment): {xmin, ymin, xmax, ymax}; empty (lo > hi) when
   /// the pieces are too far apart for one robot to touch both.
@@ -126,6 +140,10 @@ class ImplicitContactBuilder {
   std::vector<std::vector<std::array<Rational, 4>>> hulls_;  ///< control-point boxes of the pieces
   std::vector<bool> obstacle_wraps_;
   Rational radius_;
+  bool strictly_convex_ = false;
+  /// Per piece: a point and direction of its line when the piece is straight (file comment),
+  /// else empty.
+  std::vector<std::vector<std::vector<Rational>>> lines_;
 };
 
 }  // namespace kc
