@@ -115,6 +115,32 @@ TEST(SweptPlacement, RotationBetweenLinesMatchesTheClosedFormWidth) {
 /// Soundness against the exact check: for random small sweeps of the ellipse near a blob and a
 /// line, a proved sweep has every one of 12 exact configurations of the set proved free by
 /// check_placement; a sweep where one of them is proved in collision is never proved.
+TEST(SweptPlacement, ASeamKinkOfOneUlpIsRefusedAndNamed) {
+  // A closed clamped cubic whose seam is exactly C^1 (P6 = 2 P0 - P1, equal end knot spans), and
+  // the same curve with P6 moved by 2^-50 (as a decimal seam read as binary doubles can be): the
+  // exact join check passes the first and refuses the second, naming the turn.
+  auto robot = [](const Rational& nudge) {
+    std::vector<Rational> knots;
+    for (int k : {0, 0, 0, 0, 1, 2, 3, 4, 5, 5, 5, 5}) knots.push_back(q(k));
+    const std::vector<RPoint> pts = {{q(1), q(0)},          {q(1), q(1)},         {q(-1, 2), q(3, 2)}, {q(-3, 2), q(1, 2)},
+                                     {q(-3, 2), q(-1, 2)}, {q(-1, 2), q(-3, 2)}, {q(1) + nudge, q(-1)}, {q(1), q(0)}};
+    return NurbsCurve(3, knots, pts, {}, true);
+  };
+  const std::vector<NurbsCurve> obstacles = {segment({q(5), q(-3)}, {q(-5), q(-3)})};
+  const SweptConfiguration still{{Interval(0.0), Interval(0.0)}, {Interval(0.0), Interval(0.0)},
+                                 {Interval(1.0), Interval(1.0)}, {Interval(0.0), Interval(0.0)}};
+  const std::vector<SweptNeighbourhood> across_the_seam = {{0, 4.9, 5.1, 0.4, 0.6}};
+  const Rational ulp = Rational(1) / Rational(1L << 50);
+  const SweptResult smooth = SweptPlacement(robot(q(0)), obstacles).check(still, across_the_seam);
+  EXPECT_EQ(smooth.reason.find("not continuous"), std::string::npos) << smooth.reason;
+  for (const Rational& nudge : {ulp, -ulp}) {
+    const SweptResult kinked = SweptPlacement(robot(nudge), obstacles).check(still, across_the_seam);
+    EXPECT_FALSE(kinked.proved);
+    EXPECT_NE(kinked.reason.find("the tangent is not continuous at parameter 0"), std::string::npos) << kinked.reason;
+    EXPECT_NE(kinked.reason.find("turns by"), std::string::npos) << kinked.reason;
+  }
+}
+
 TEST(SweptPlacement, PropertyAgreesWithTheExactCheckAtConfigurationsOfTheSet) {
   const NurbsCurve robot = ellipse(q(2), q(1));
   const std::vector<NurbsCurve> obstacles = {ellipse(q(1), q(3, 4), q(3), q(1)), segment({q(4), q(-2)}, {q(-4), q(-2)})};

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <utility>
 #include <vector>
@@ -228,8 +229,16 @@ struct SweptPlacement::Data {
         const detail::PiecePolys& pq = polys[static_cast<std::size_t>(prev.piece)];
         const Rational ax = detail::value_at(pq.dx, prev.hi), ay = detail::value_at(pq.dy, prev.hi);
         const Rational bx = detail::value_at(pp.dx, sp.lo), by = detail::value_at(pp.dy, sp.lo);
-        if (!(ax * by - ay * bx).is_zero() || !(ax * bx + ay * by > Rational(0)))
-          return what + ": the tangent is not continuous at parameter " + format_rational(sp.lo);
+        const Rational cross = ax * by - ay * bx, dot = ax * bx + ay * by;
+        if (!cross.is_zero() || !(dot > Rational(0))) {
+          // Named with the size of the kink: data given as JSON numbers (binary doubles) can turn
+          // a join that is C^1 in decimal into a kink of about 1e-17 rad.
+          char angle[32];
+          std::snprintf(angle, sizeof angle, "%.2g", std::atan2(cross.to_double(), dot.to_double()));
+          return what + ": the tangent is not continuous at parameter " + format_rational(sp.lo) + " (exactly: it turns by " +
+                 angle + " rad from piece " + std::to_string(prev.piece) + " to piece " + std::to_string(sp.piece) +
+                 "; exact decimal strings in the scene avoid kinks made by binary rounding)";
+        }
       }
       const PieceRanges& pr = ranges[static_cast<std::size_t>(sp.piece)];
       tangents.push_back({detail::range_on(pr.dx, sp.lo, sp.hi), detail::range_on(pr.dy, sp.lo, sp.hi)});
@@ -310,8 +319,11 @@ SweptResult SweptPlacement::check(const SweptConfiguration& set, const std::vect
       why = d.arc_conditions(ob.pieces, ob.polys, ob.ranges, ob.closed, ob.period, nb.v_lo, nb.v_hi, what + ", obstacle arc", to, ko);
     if (!why.empty()) return fail(why);
     const Interval sum = kr + ko;
-    if (!(sum.is_valid() && sum.lower() > 0))
-      return fail(what + ": kappa_robot + kappa_obstacle > 0 is not proved over it");
+    if (!(sum.is_valid() && sum.lower() > 0)) {
+      char range[96];
+      std::snprintf(range, sizeof range, " (robot [%.3g, %.3g], obstacle [%.3g, %.3g])", kr.lower(), kr.upper(), ko.lower(), ko.upper());
+      return fail(what + ": kappa_robot + kappa_obstacle > 0 is not proved over it" + range);
+    }
     for (const auto& a : tr)
       for (const auto& b : to) {
         const Interval dot = (cr * a.x - sr * a.y) * b.x + (sr * a.x + cr * a.y) * b.y;

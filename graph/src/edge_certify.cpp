@@ -1026,9 +1026,8 @@ class Certifier {
     auto same = [&](const GraphContact& c, std::size_t e) {
       const auto ok = static_cast<std::size_t>(c.obstacle);
       if (c.obstacle != obs[e]) return false;
-      double du = std::abs(wrap_to(c.u - z[2 * e] + 0.5 * robot_period_, 0, robot_period_) - 0.5 * robot_period_);
-      double dv = std::abs(c.v - z[2 * e + 1]);
-      if (obstacle_closed_[ok]) dv = std::abs(wrap_to(c.v - z[2 * e + 1] + 0.5 * obstacle_period_[ok], 0, obstacle_period_[ok]) - 0.5 * obstacle_period_[ok]);
+      const double du = std::abs(near_copy(c.u, z[2 * e], true, robot_period_) - z[2 * e]);
+      const double dv = std::abs(near_copy(c.v, z[2 * e + 1], obstacle_closed_[ok], obstacle_period_[ok]) - z[2 * e + 1]);
       return du <= 1e-7 * robot_period_ && dv <= 1e-7 * (1 + obstacle_period_[ok]);
     };
     const GraphContact* third = nullptr;
