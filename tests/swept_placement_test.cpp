@@ -73,6 +73,7 @@ TEST_F(EllipseBetweenLines, ASlideBelowTheContactsCrossesTheLine) {
   const auto r = sp.check(slide(-1, 1, -1e-3), contacts(-1, 1, 0.02, 0.005));
   EXPECT_FALSE(r.proved);
   EXPECT_NE(r.reason.find("outside the neighbourhoods"), std::string::npos) << r.reason;
+  EXPECT_FALSE(r.narrower_may_help);  // a true crossing: shorter segments do not help
 }
 
 TEST_F(EllipseBetweenLines, AThirdObstacleInTheWayIsNotExcluded) {
@@ -91,10 +92,12 @@ TEST_F(EllipseBetweenLines, NeighbourhoodConditions) {
   const auto wide = sp.check(slide(-1, 1, 0), {{0, ub - 0.8, ub + 0.8, 0.1, 0.9}, {1, ut - 0.02, ut + 0.02, 0.3, 0.7}});
   EXPECT_FALSE(wide.proved);
   EXPECT_NE(wide.reason.find("turns by pi/2"), std::string::npos) << wide.reason;
+  EXPECT_TRUE(wide.narrower_may_help);
   // A neighbourhood on the wrong side (the robot's top against the bottom line): tangents parallel.
   const auto parallel = sp.check(slide(-1, 1, 0), {{0, ut - 0.02, ut + 0.02, 0.3, 0.7}});
   EXPECT_FALSE(parallel.proved);
   EXPECT_NE(parallel.reason.find("anti-parallel"), std::string::npos) << parallel.reason;
+  EXPECT_TRUE(parallel.narrower_may_help);
   EXPECT_THROW(sp.check(slide(-1, 1, 0), {{2, 0, 1, 0, 1}}), DomainError);
   EXPECT_THROW(sp.check(slide(-1, 1, 0), {{0, 1, 0, 0, 1}}), DomainError);
   EXPECT_THROW(SweptPlacement(segment({q(0), q(0)}, {q(1), q(0)}), obstacles), DomainError);
@@ -138,6 +141,7 @@ TEST(SweptPlacement, ASeamKinkOfOneUlpIsRefusedAndNamed) {
     EXPECT_FALSE(kinked.proved);
     EXPECT_NE(kinked.reason.find("the tangent is not continuous at parameter 0"), std::string::npos) << kinked.reason;
     EXPECT_NE(kinked.reason.find("turns by"), std::string::npos) << kinked.reason;
+    EXPECT_FALSE(kinked.narrower_may_help);  // the kink stays in every neighbourhood across the seam
   }
 }
 

@@ -317,18 +317,24 @@ SweptResult SweptPlacement::check(const SweptConfiguration& set, const std::vect
                                        what + ", robot arc", tr, kr);
     if (why.empty())
       why = d.arc_conditions(ob.pieces, ob.polys, ob.ranges, ob.closed, ob.period, nb.v_lo, nb.v_hi, what + ", obstacle arc", to, ko);
-    if (!why.empty()) return fail(why);
+    if (!why.empty()) {
+      res.narrower_may_help = why.find("turns by pi/2") != std::string::npos;
+      return fail(why);
+    }
     const Interval sum = kr + ko;
     if (!(sum.is_valid() && sum.lower() > 0)) {
       char range[96];
       std::snprintf(range, sizeof range, " (robot [%.3g, %.3g], obstacle [%.3g, %.3g])", kr.lower(), kr.upper(), ko.lower(), ko.upper());
+      res.narrower_may_help = true;
       return fail(what + ": kappa_robot + kappa_obstacle > 0 is not proved over it" + range);
     }
     for (const auto& a : tr)
       for (const auto& b : to) {
         const Interval dot = (cr * a.x - sr * a.y) * b.x + (sr * a.x + cr * a.y) * b.y;
-        if (!(dot.is_valid() && dot.upper() < 0))
+        if (!(dot.is_valid() && dot.upper() < 0)) {
+          res.narrower_may_help = true;
           return fail(what + ": the rotated tangents are not proved anti-parallel over it");
+        }
       }
   }
   // 1. Exclusion outside the neighbourhoods.

@@ -942,6 +942,7 @@ class Certifier {
       if (t) m = model(sys, *t);
     }
     const GraphContact* three = first ? first : last;
+    bool narrower = false;  // the last refusal was a neighbourhood condition that shorter segments may pass
     if (t) {
       if (m) {
         for (double factor : {2.0, 6.0}) {
@@ -963,14 +964,17 @@ class Certifier {
             break;
           }
           tw = r.reason;
+          narrower = r.narrower_may_help;
         }
       } else {
         tw = "the configuration model is not finite";
       }
     }
-    // Halving: three times for an ordinary segment, more towards a 3-contact end (its
-    // neighbourhoods shrink with the segment, until the third contact's is apart from the others).
-    if (depth < 0 || depth >= (three ? 10 : 3)) {
+    // Halving: three times for an ordinary segment, six when a neighbourhood condition failed
+    // (the neighbourhoods shrink with the segment's motion: a small curvature sum kappa_robot +
+    // kappa_obstacle needs short arcs), more towards a 3-contact end (until the third contact's
+    // neighbourhood is apart from the others).
+    if (depth < 0 || depth >= (three ? 10 : narrower ? 6 : 3)) {
       *why = tw;
       return false;
     }

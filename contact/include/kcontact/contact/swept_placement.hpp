@@ -55,6 +55,10 @@ struct SweptResult {
   bool proved = false;
   std::string reason;    ///< what could not be shown (empty when proved)
   std::size_t boxes = 0; ///< exclusion boxes examined
+  /// A neighbourhood condition of 2. failed that holds on small enough arcs whenever it holds at
+  /// the contacts (the curvature sum, the anti-parallel tangents, the tangent turn): a shorter
+  /// segment, with narrower neighbourhoods, may pass.
+  bool narrower_may_help = false;
 };
 
 /// Proves 1. and 2. of the file comment for the robot (closed, counter-clockwise) among the
