@@ -214,10 +214,11 @@ struct SweptPlacement::Data {
   std::vector<Obstacle> obstacles;
 
   /// The arcs of a curve in a neighbourhood range: C^1 at the joins (exact), their tangent boxes
-  /// and curvature hull. Empty reason: fine.
+  /// and curvature hull. Empty reason: fine. `narrower` is set when the failure is the tangent
+  /// turn (a narrower range may pass; a kink or a missed curve stays).
   std::string arc_conditions(const std::vector<RationalBezierPiece>& ps, const std::vector<detail::PiecePolys>& polys,
                              const std::vector<PieceRanges>& ranges, bool periodic, const Rational& period, double lo, double hi, const std::string& what,
-                             std::vector<Tangent>& tangents, Interval& kappa) const {
+                             std::vector<Tangent>& tangents, Interval& kappa, bool& narrower) const {
     const std::vector<Span> spans = spans_in(ps, periodic, period, Rational(lo), Rational(hi));
     if (spans.empty()) return what + ": the neighbourhood misses the curve";
     bool any = false;
@@ -250,7 +251,10 @@ struct SweptPlacement::Data {
     for (const auto& a : tangents)
       for (const auto& b : tangents) {
         const Interval d = a.x * b.x + a.y * b.y;
-        if (!(d.is_valid() && d.lower() > 0)) return what + ": its tangent turns by pi/2 or more in the neighbourhood";
+        if (!(d.is_valid() && d.lower() > 0)) {
+          narrower = true;
+          return what + ": its tangent turns by pi/2 or more in the neighbourhood";
+        }
       }
     return {};
   }
@@ -314,13 +318,11 @@ SweptResult SweptPlacement::check(const SweptConfiguration& set, const std::vect
     std::vector<Tangent> tr, to;
     Interval kr, ko;
     std::string why = d.arc_conditions(d.robot.pieces, d.robot.polys, d.robot.ranges, true, d.robot.period, nb.u_lo, nb.u_hi,
-                                       what + ", robot arc", tr, kr);
+                                       what + ", robot arc", tr, kr, res.narrower_may_help);
     if (why.empty())
-      why = d.arc_conditions(ob.pieces, ob.polys, ob.ranges, ob.closed, ob.period, nb.v_lo, nb.v_hi, what + ", obstacle arc", to, ko);
-    if (!why.empty()) {
-      res.narrower_may_help = why.find("turns by pi/2") != std::string::npos;
-      return fail(why);
-    }
+      why = d.arc_conditions(ob.pieces, ob.polys, ob.ranges, ob.closed, ob.period, nb.v_lo, nb.v_hi, what + ", obstacle arc", to, ko,
+                             res.narrower_may_help);
+    if (!why.empty()) return fail(why);
     const Interval sum = kr + ko;
     if (!(sum.is_valid() && sum.lower() > 0)) {
       char range[96];
