@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "kcontact/contact/implicit_contact.hpp"
@@ -121,6 +122,33 @@ TEST(ImplicitContact, OnlyAStrictlyConvexRobotOnAStraightPieceIsPruned) {
   EXPECT_TRUE(b.on_one_line({2, 0}, {2, 0}));
 }
 
+TEST(ImplicitContact, AStrictlyConvexRobotOnAConvexWallIsPruned) {
+  // A round blob (counter-clockwise, solid inside) and a room wall (clockwise, solid outside):
+  // two contacts on the blob are impossible for a strictly convex robot, on the room they are not.
+  const std::vector<NurbsCurve> walls = {ellipse(q(1), q(1), q(6), q(0)), ellipse(q(8), q(6), q(0), q(0), false)};
+  const ImplicitContactBuilder b(implicit_ellipse(q(2), q(1)), walls);
+  ASSERT_TRUE(b.robot_strictly_convex());
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      EXPECT_TRUE(b.on_convex_wall({0, i}, {0, j})) << i << " " << j;
+      EXPECT_FALSE(b.on_convex_wall({1, i}, {1, j})) << i << " " << j;
+    }
+  EXPECT_FALSE(b.on_convex_wall({0, 0}, {1, 0}));
+  ImplicitContactBuilder::PruneStats ps;
+  const auto pairs = b.candidate_pairs(&ps);
+  EXPECT_EQ(ps.pruned_convex, 2u * 10);  // the blob's 10 unordered piece pairs, 2 charts
+  std::size_t room = 0;
+  for (const auto& t : pairs) {
+    EXPECT_FALSE(t.obstacles[0].curve == 0 && t.obstacles[1].curve == 0) << to_string(t);
+    room += t.obstacles[0].curve == 1 && t.obstacles[1].curve == 1;
+  }
+  EXPECT_GT(room, 0u);
+  // The peanut is not convex: nothing is pruned.
+  ImplicitContactBuilder::PruneStats none;
+  ImplicitContactBuilder(implicit_peanut(), walls).candidate_pairs(&none);
+  EXPECT_EQ(none.pruned_convex, 0u);
+}
+
 #ifndef KCONTACT_SANITIZED
 TEST(ImplicitContact, APrunedSameLineTupleHasNoSolution) {
   // What the pruning claims, checked by the certified curve solver on cells of the cover of the
@@ -137,6 +165,25 @@ TEST(ImplicitContact, APrunedSameLineTupleHasNoSolution) {
       EXPECT_TRUE(r.vertices.empty() && r.edges.empty()) << to_string(s);
     }
   }
+}
+#endif
+
+#ifndef KCONTACT_SANITIZED
+TEST(ImplicitContact, APrunedConvexWallPairHasNoSolution) {
+  // The pruning's claim checked by the certified curve solver: the ellipse against opposite
+  // quarters of a round blob of radius 1 (a pair that does not meet the diagonal). One pair and
+  // chart: each solve takes several seconds.
+  const ImplicitContactBuilder b(implicit_ellipse(q(2), q(1)), {ellipse(q(1), q(1), q(4), q(0))});
+  CurveSolverOptions o;
+  o.max_boxes = 20000;
+  for (const auto& [p1, p2] : {std::pair{0, 2}})
+    for (int chart = 0; chart < 1; ++chart) {
+      const ImplicitContactTuple t{{{0, p1}, {0, p2}}, chart, {}};
+      ASSERT_TRUE(b.on_convex_wall(t.obstacles[0], t.obstacles[1]));
+      const CurveSolveResult r = solve_curve(b.build(t).cast<Interval>(), o);
+      EXPECT_EQ(r.status, CurveStatus::Complete) << to_string(t);
+      EXPECT_TRUE(r.vertices.empty() && r.edges.empty()) << to_string(t);
+    }
 }
 #endif
 

@@ -13,6 +13,7 @@
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "kcontact/graph/rigid_graph.hpp"
 #include "kcontact/kernel/error.hpp"
+#include "kcontact/solver/curve_solver.hpp"
 #include "test_curves.hpp"
 
 namespace kc {
@@ -254,6 +255,111 @@ void expect_ellipse_lines(const RigidGraph& g, double alpha, double tx, double t
   }
   EXPECT_EQ(seen, std::vector<int>({1, 1, 1, 1}));
 }
+
+/// The ellipse's pieces traversed twice: a closed curve with positive curvature everywhere that
+/// turns around twice (so it is not convex), with positive signed area.
+NurbsCurve ellipse_twice(const Rational& a, const Rational& b) {
+  const NurbsCurve e = ellipse(a, b);
+  std::vector<RPoint> pts = e.points();
+  std::vector<Rational> w = e.weights();
+  const std::size_t n = pts.size();
+  for (std::size_t i = 1; i < n; ++i) pts.push_back(pts[i]), w.push_back(w[i]);
+  std::vector<Rational> k = e.knots();
+  const Rational period = e.domain_hi() - e.domain_lo();
+  k.pop_back();  // the end knot of multiplicity 3 becomes an inner knot of multiplicity 2
+  for (std::size_t i = 3; i < e.knots().size(); ++i) k.push_back(e.knots()[i] + period);
+  return NurbsCurve(2, k, pts, w, true);
+}
+
+/// A wall down the line x = 0, round a parabolic corner, then right along y = 0 (solid on the
+/// left: the quadrant x, y > 0), as a quadratic B-spline of three pieces: straight, the corner
+/// (turning left by pi / 2), straight. With `u`, a second corner turns up the line x = 2 (four
+/// pieces, pi in all: the solid is inside the U). Reversed, the corners turn right.
+NurbsCurve corner_wall(bool u) {
+  if (!u)
+    return NurbsCurve(2, {q(0), q(0), q(0), q(1), q(2), q(3), q(3), q(3)},
+                      {{q(0), q(3)}, {q(0), q(2)}, {q(0), q(0)}, {q(2), q(0)}, {q(3), q(0)}}, {}, false);
+  return NurbsCurve(2, {q(0), q(0), q(0), q(1), q(2), q(3), q(4), q(4), q(4)},
+                    {{q(0), q(3)}, {q(0), q(2)}, {q(0), q(0)}, {q(2), q(0)}, {q(2), q(2)}, {q(2), q(3)}}, {}, false);
+}
+
+TEST(RigidTwoContact, ConvexityOfTheRobotAndTheWallsIsExact) {
+  const std::vector<NurbsCurve> walls = {
+      ellipse(q(1), q(1), q(6), q(0)),               // 0: a round blob (counter-clockwise, solid inside)
+      ellipse(q(8), q(6), q(0), q(0), false),        // 1: a room wall (clockwise, solid outside)
+      corner_wall(false),                            // 2: a convex corner of a solid
+      corner_wall(false).reversed(),                 // 3: a reflex corner (the solid around it)
+      corner_wall(true),                             // 4: two convex corners, pi in all
+  };
+  const RigidTwoContactBuilder b(ellipse(q(2), q(1)), walls);
+  EXPECT_TRUE(b.robot_strictly_convex());
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      EXPECT_TRUE(b.convex_wall({0, i}, {0, j})) << i << " " << j;  // the whole blob is convex
+      EXPECT_FALSE(b.convex_wall({1, i}, {1, j})) << i << " " << j;  // the room bends away from its solid
+    }
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_TRUE(b.convex_wall({2, i}, {2, j})) << i << " " << j;  // pi / 2 in all
+      // Reversed: only a straight piece with itself (the line argument).
+      EXPECT_EQ(b.convex_wall({3, i}, {3, j}), i == j && i != 1) << i << " " << j;
+    }
+  EXPECT_TRUE(b.convex_wall({4, 0}, {4, 1}));
+  EXPECT_TRUE(b.convex_wall({4, 2}, {4, 3}));
+  EXPECT_TRUE(b.convex_wall({4, 1}, {4, 1}));
+  EXPECT_FALSE(b.convex_wall({4, 0}, {4, 2}));  // down to up: turns by pi, not shown
+  EXPECT_FALSE(b.convex_wall({4, 1}, {4, 2}));
+  EXPECT_FALSE(b.convex_wall({4, 0}, {4, 3}));
+  // Pieces of different curves: only when they lie on one line (x = 0 in both).
+  EXPECT_TRUE(b.convex_wall({2, 0}, {4, 0}));
+  EXPECT_FALSE(b.convex_wall({2, 0}, {4, 3}));  // parallel, 2 apart
+  EXPECT_FALSE(b.convex_wall({0, 0}, {1, 0}));
+  EXPECT_THROW(b.convex_wall({0, 0}, {5, 0}), DomainError);
+
+  // Robots that are not strictly convex: turning around twice, a dent, a straight side.
+  EXPECT_FALSE(RigidTwoContactBuilder(ellipse_twice(q(2), q(1)), walls).robot_strictly_convex());
+  const std::vector<RPoint> dent = {{q(0), q(0)}, {q(4), q(0)}, {q(4), q(4)}, {q(2), q(1)}, {q(0), q(4)}, {q(0), q(0)}, {q(4), q(0)}};
+  const NurbsCurve dented(2, {q(0), q(1), q(2), q(3), q(4), q(5), q(6), q(7), q(8), q(9)}, dent, {}, true);
+  EXPECT_FALSE(RigidTwoContactBuilder(dented, walls).robot_strictly_convex());
+  const std::vector<RPoint> box = {{q(0), q(0)}, {q(2), q(0)}, {q(4), q(0)}, {q(4), q(4)}, {q(0), q(4)}, {q(0), q(0)}, {q(2), q(0)}};
+  const NurbsCurve flat(2, {q(0), q(1), q(2), q(3), q(4), q(5), q(6), q(7), q(8), q(9)}, box, {}, true);
+  EXPECT_FALSE(RigidTwoContactBuilder(flat, walls).robot_strictly_convex());
+  const std::vector<RPoint> square = {{q(0), q(0)}, {q(4), q(0)}, {q(4), q(4)}, {q(0), q(4)}, {q(0), q(0)}, {q(4), q(0)}};
+  const NurbsCurve rounded(2, {q(0), q(1), q(2), q(3), q(4), q(5), q(6), q(7), q(8)}, square, {}, true);
+  EXPECT_TRUE(RigidTwoContactBuilder(rounded, walls).robot_strictly_convex());  // four parabolic arcs
+
+  // The pruning: every pair on the blob, on the corner, on one straight piece, in both charts.
+  RigidTwoContactBuilder::PruneStats ps;
+  const auto kept = b.candidate_tuples(&ps);
+  EXPECT_GT(ps.pruned_convex, 0u);
+  for (const auto& t : kept) EXPECT_FALSE(b.convex_wall(t.obstacle_1, t.obstacle_2)) << to_string(t);
+  RigidTwoContactBuilder::PruneStats none;
+  RigidTwoContactBuilder(dented, walls).candidate_tuples(&none);
+  EXPECT_EQ(none.pruned_convex, 0u);
+}
+
+#ifndef KCONTACT_SANITIZED
+TEST(RigidTwoContact, PrunedConvexWallTuplesHaveNoSolution) {
+  // What the pruning claims, checked by the certified curve solver: the ellipse (2, 1) against a
+  // round blob of radius 1 and against the convex corner, two contacts on different robot pieces.
+  const RigidTwoContactBuilder b(ellipse(q(2), q(1)), {ellipse(q(1), q(1), q(4), q(0)), corner_wall(false)});
+  ASSERT_TRUE(b.robot_strictly_convex());
+  CurveSolverOptions o;
+  o.max_boxes = 20000;
+  const std::vector<std::array<int, 4>> pairs = {{0, 0, 2, 2}, {1, 0, 3, 1}, {0, 1, 2, 3}};
+  for (const auto& [r1, o1, r2, o2] : pairs)
+    for (int chart = 0; chart < 2; ++chart) {
+      const TwoContactTuple blob{r1, {0, o1}, r2, {0, o2}, chart, {}, {}};
+      const TwoContactTuple corner{r1, {1, o1 % 3}, r2, {1, o2 % 3}, chart, {}, {}};
+      for (const TwoContactTuple& t : {blob, corner}) {
+        ASSERT_TRUE(b.convex_wall(t.obstacle_1, t.obstacle_2));
+        const CurveSolveResult r = solve_curve(b.build(t).cast<Interval>(), o);
+        EXPECT_EQ(r.status, CurveStatus::Complete) << to_string(t);
+        EXPECT_TRUE(r.vertices.empty() && r.edges.empty()) << to_string(t);
+      }
+    }
+}
+#endif
 
 TEST(RigidGraph, EllipseBetweenParallelLinesMatchesTheClosedForm) {
   // a = 2, b = 1, gap d = 3: 4 (a^2 sin^2 theta + b^2 cos^2 theta) = d^2 gives sin^2 theta = 5/12;

@@ -9,6 +9,7 @@
 
 #include "kcontact/bezier/rotation.hpp"
 #include "kcontact/kernel/error.hpp"
+#include "convex_prune.hpp"
 #include "implicit_polys.hpp"
 #include "piece_polys.hpp"
 
@@ -50,24 +51,6 @@ bool strictly_convex(const ImplicitRobotSlice& r) {
   const RPoly fx = f.derivative(0), fy = f.derivative(1);
   const RPoly fxx = fx.derivative(0), fxy = fx.derivative(1), fyy = fy.derivative(1);
   return hessian_positive(fxx, fxx * fyy - fxy * fxy, box, 3);
-}
-
-/// {px, py, dx, dy} of the piece's line when every control point lies on the line through its
-/// end points and the tangent's component along it has one strict sign (exact); else empty.
-std::vector<Rational> straight_line(const RationalBezierPiece& p) {
-  const auto pt = [&](std::size_t i) { return std::array<Rational, 2>{p.hpoints[i][0] / p.hpoints[i][2], p.hpoints[i][1] / p.hpoints[i][2]}; };
-  const auto a = pt(0), b = pt(p.hpoints.size() - 1);
-  const Rational dx = b[0] - a[0], dy = b[1] - a[1];
-  if (dx.is_zero() && dy.is_zero()) return {};
-  for (std::size_t i = 1; i + 1 < p.hpoints.size(); ++i) {
-    const auto c = pt(i);
-    if (!(dx * (c[1] - a[1]) - dy * (c[0] - a[0])).is_zero()) return {};
-  }
-  const detail::PiecePolys pp = detail::piece_polys(p, 0);
-  const RPoly along = pp.dx.scale(dx) + pp.dy.scale(dy);
-  const Sign3 sg = along.sign();
-  if (sg != Sign3::Positive && sg != Sign3::Negative) return {};
-  return {a[0], a[1], dx, dy};
 }
 
 }  // namespace
@@ -204,10 +187,20 @@ ImplicitContactBuilder::ImplicitContactBuilder(ImplicitRobotSlice robot, std::ve
     hulls_.push_back(std::move(hulls));
     obstacle_wraps_.push_back(o.closed() || o.evaluate_as<Rational>(o.domain_lo()) == o.evaluate_as<Rational>(o.domain_hi()));
     std::vector<std::vector<Rational>> lines;
-    for (const auto& p : obstacle_pieces_.back()) lines.push_back(straight_line(p));
+    for (const auto& p : obstacle_pieces_.back()) lines.push_back(detail::straight_line(p));
     lines_.push_back(std::move(lines));
   }
   strictly_convex_ = strictly_convex(robot_);
+  for (std::size_t k = 0; k < obstacle_pieces_.size(); ++k)
+    arcs_.push_back(std::make_shared<const detail::ConvexArcs>(obstacle_pieces_[k], obstacle_wraps_[k]));
+}
+
+bool ImplicitContactBuilder::on_convex_wall(const ObstaclePieceRef& a, const ObstaclePieceRef& b) const {
+  obstacle_piece(a);
+  obstacle_piece(b);
+  if (a.curve != b.curve) return false;
+  const detail::ConvexArcs& arcs = *arcs_[static_cast<std::size_t>(a.curve)];
+  return arcs.whole_curve_convex() || arcs.convex_run(a.piece, b.piece);
 }
 
 bool ImplicitContactBuilder::on_one_line(const ObstaclePieceRef& a, const ObstaclePieceRef& b) const {
@@ -216,8 +209,7 @@ bool ImplicitContactBuilder::on_one_line(const ObstaclePieceRef& a, const Obstac
   const auto& la = lines_[static_cast<std::size_t>(a.curve)][static_cast<std::size_t>(a.piece)];
   const auto& lb = lines_[static_cast<std::size_t>(b.curve)][static_cast<std::size_t>(b.piece)];
   if (la.empty() || lb.empty()) return false;
-  // Parallel directions, and b's point on a's line.
-  return (la[2] * lb[3] - la[3] * lb[2]).is_zero() && (la[2] * (lb[1] - la[1]) - la[3] * (lb[0] - la[0])).is_zero();
+  return detail::same_line(la, lb);
 }
 
 int ImplicitContactBuilder::obstacle_piece_count(int curve) const {
@@ -365,7 +357,7 @@ std::vector<ImplicitContactTuple> ImplicitContactBuilder::candidate_pairs(PruneS
           ++ps.pruned_distance;
           continue;
         }
-        if (strictly_convex_ && on_one_line(all[a], all[b])) {
+        if (strictly_convex_ && (on_one_line(all[a], all[b]) || on_convex_wall(all[a], all[b]))) {
           ++ps.pruned_convex;
           continue;
         }

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <map>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -16,6 +17,7 @@
 #include "kcontact/bezier/rotation.hpp"
 #include "kcontact/kernel/error.hpp"
 #include "kcontact/kernel/interval.hpp"
+#include "convex_prune.hpp"
 #include "piece_polys.hpp"
 
 namespace kc {
@@ -203,7 +205,23 @@ RigidTwoContactBuilder::RigidTwoContactBuilder(NurbsCurve robot, std::vector<Nur
     const NurbsCurve& o = obstacles_[k];
     obstacle_wraps_.push_back(o.closed() ||
                               o.evaluate_as<Rational>(o.domain_lo()) == o.evaluate_as<Rational>(o.domain_hi()));
+    std::vector<std::vector<Rational>> lines;
+    for (const auto& p : obstacle_pieces_.back()) lines.push_back(detail::straight_line(p));
+    lines_.push_back(std::move(lines));
+    arcs_.push_back(std::make_shared<const detail::ConvexArcs>(obstacle_pieces_.back(), obstacle_wraps_.back()));
   }
+  strictly_convex_ = detail::closed_convex(robot_pieces_, true);
+}
+
+bool RigidTwoContactBuilder::convex_wall(const ObstaclePieceRef& a, const ObstaclePieceRef& b) const {
+  obstacle_piece(a);
+  obstacle_piece(b);
+  const auto& la = lines_[static_cast<std::size_t>(a.curve)][static_cast<std::size_t>(a.piece)];
+  const auto& lb = lines_[static_cast<std::size_t>(b.curve)][static_cast<std::size_t>(b.piece)];
+  if (!la.empty() && !lb.empty() && detail::same_line(la, lb)) return true;
+  if (a.curve != b.curve) return false;
+  const detail::ConvexArcs& arcs = *arcs_[static_cast<std::size_t>(a.curve)];
+  return arcs.whole_curve_convex() || arcs.convex_run(a.piece, b.piece);
 }
 
 int RigidTwoContactBuilder::obstacle_piece_count(int curve) const {
@@ -563,6 +581,12 @@ std::vector<TwoContactTuple> RigidTwoContactBuilder::candidate_tuples(PruneStats
     }
   const Arc charts[2] = {{0.0, 0.5 * std::numbers::pi + kAngleSlack}, {std::numbers::pi, 0.5 * std::numbers::pi + kAngleSlack}};
   std::vector<TwoContactTuple> out;
+  std::map<std::array<int, 4>, bool> walls;  // convex_wall per obstacle piece pair
+  auto wall = [&](const ObstaclePieceRef& p, const ObstaclePieceRef& q) {
+    const auto [it, fresh] = walls.try_emplace({p.curve, p.piece, q.curve, q.piece}, false);
+    if (fresh) it->second = convex_wall(p, q);
+    return it->second;
+  };
   for (std::size_t a = 0; a < contacts.size(); ++a)
     for (std::size_t b = a; b < contacts.size(); ++b) {
       const ContactInfo& c1 = contacts[a];
@@ -573,6 +597,10 @@ std::vector<TwoContactTuple> RigidTwoContactBuilder::candidate_tuples(PruneStats
       const auto lo = chord_length(c1.obstacle_disc, c2.obstacle_disc);
       if (lr[0] > lo[1] || lo[0] > lr[1]) {
         st.pruned_distance += 2;
+        continue;
+      }
+      if (strictly_convex_ && wall(c1.obstacle, c2.obstacle)) {
+        st.pruned_convex += 2;
         continue;
       }
       // R(theta) (S(u1) - S(u2)) = D(v1) - D(v2): theta = angle(obstacle chord) - angle(robot chord).

@@ -1282,7 +1282,12 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
   for (const auto& t : builder.candidate_tuples(&ps))
     for (auto& s : builder.diagonal_cover(t, cell)) tuples.push_back(std::move(s));
   st.tuples_total = ps.total;
-  st.tuples_pruned = ps.pruned_distance + ps.pruned_angle;
+  st.tuples_pruned = ps.pruned_distance + ps.pruned_angle + ps.pruned_convex;
+  if (ps.pruned_convex > 0)
+    g.notes.push_back(std::to_string(ps.pruned_convex) +
+                      " piece tuple(s) not solved: the robot is strictly convex (exact curvature signs, turning once around) "
+                      "and both contacts lie on one straight line or on one obstacle curve bending toward its solid, where it "
+                      "cannot touch twice");
   std::vector<std::array<Rational, 2>> s_domain;  // per kept tuple
   // Certified rotation pruning: a tuple whose two contacts cannot both be anti-parallel
   // tangencies at a common s (interval range tests per contact, cached per piece pair and chart).
@@ -1518,8 +1523,9 @@ RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<
   st.tuples_pruned = ps.pruned_distance + ps.pruned_convex;
   if (ps.pruned_convex > 0)
     g.notes.push_back(std::to_string(ps.pruned_convex) +
-                      " piece pair(s) lying on one straight line not solved: the robot polynomial is strictly convex on its "
-                      "box (Hessian positive definite, exact Bernstein bounds), so the robot cannot touch one line at two points");
+                      " piece pair(s) not solved: the robot polynomial is strictly convex on its box (Hessian positive "
+                      "definite, exact Bernstein bounds) and both pieces lie on one straight line or on one obstacle curve "
+                      "bending toward its solid, where the robot cannot touch twice");
   const ObstacleDomains od(obstacles);
   const std::vector<double>& obstacle_period = od.period;
   const std::vector<bool>& obstacle_closed = od.closed;

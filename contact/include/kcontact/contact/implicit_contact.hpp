@@ -31,7 +31,10 @@
 // pieces lying on one line (control points exactly collinear, the tangent along the line never
 // zero: its Bernstein coefficients along the line have one strict sign) has no 2-contact away
 // from p1 = p2 and is not solved (proofs/rigid_two_contact.md, "Implicit robots: convex robot,
-// straight wall").
+// straight wall"). The same holds for two pieces of one obstacle curve that bends toward its solid
+// (convex_prune.hpp): a whole closed convex curve, or a run of pieces from one to the other that
+// turns left by less than pi; then p2 lies on the solid side of the tangent line at p1, where
+// grad F(p1) . (p2 - p1) >= 0 (proofs/rigid_two_contact.md, "Convex robot, convex wall").
 //
 // The diagonal: two contacts on the same (or adjacent) pieces of one obstacle curve meet the
 // 2-dimensional family v1 = v2 (then p1 = p2, G_1 = L_1 = 0 leaves two free unknowns). Such a
@@ -41,6 +44,7 @@
 // lies in one. Curves entering the band end at a diagonal-margin vertex.
 #include <array>
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -102,7 +106,7 @@ class ImplicitContactBuilder {
   /// Every unordered pair of obstacle pieces in both charts whose translation boxes meet.
   struct PruneStats {
     std::size_t total = 0, pruned_distance = 0;
-    std::size_t pruned_convex = 0;  ///< both pieces on one line, robot strictly convex (file comment)
+    std::size_t pruned_convex = 0;  ///< robot strictly convex, pieces on one line or convex wall (file comment)
   };
   std::vector<ImplicitContactTuple> candidate_pairs(PruneStats* stats = nullptr) const;
 
@@ -110,6 +114,9 @@ class ImplicitContactBuilder {
   bool robot_strictly_convex() const { return strictly_convex_; }
   /// True when both pieces lie on one straight line, each with a tangent that never vanishes.
   bool on_one_line(const ObstaclePieceRef& a, const ObstaclePieceRef& b) const;
+  /// True when both pieces lie on one obstacle curve that is closed and convex, or are joined by
+  /// a run of its pieces turning left (toward the solid) by less than pi (convex_prune.hpp).
+  bool on_convex_wall(const ObstaclePieceRef& a, const ObstaclePieceRef& b) const;
 
   /// The (x, y) box of a tuple (file comment): {xmin, ymin, xmax, ymax}; empty (lo > hi) when
   /// the pieces are too far apart for one robot to touch both.
@@ -144,6 +151,8 @@ class ImplicitContactBuilder {
   /// Per piece: a point and direction of its line when the piece is straight (file comment),
   /// else empty.
   std::vector<std::vector<std::vector<Rational>>> lines_;
+  /// Per obstacle curve, its convexity facts (convex_prune.hpp).
+  std::vector<std::shared_ptr<const detail::ConvexArcs>> arcs_;
 };
 
 }  // namespace kc

@@ -42,12 +42,17 @@
 // 1e-7 rad every arc test adds (proofs/rigid_two_contact.md section 3).
 #include <array>
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "kcontact/bezier/nurbs_curve.hpp"
 #include "kcontact/kernel/rational.hpp"
 #include "kcontact/solver/poly_system.hpp"
+
+namespace kc::detail {
+class ConvexArcs;
+}
 
 namespace kc {
 
@@ -118,8 +123,20 @@ class RigidTwoContactBuilder {
   /// in that order) in both charts that survives the pruning tests above.
   struct PruneStats {
     std::size_t total = 0, pruned_distance = 0, pruned_angle = 0;
+    std::size_t pruned_convex = 0;  ///< strictly convex robot, both contacts on a convex wall (below)
   };
   std::vector<TwoContactTuple> candidate_tuples(PruneStats* stats = nullptr) const;
+
+  /// The robot bounds a strictly convex region: every piece has curvature > 0 and every join
+  /// turns left, once around in all (exact; convex_prune.hpp).
+  bool robot_strictly_convex() const { return strictly_convex_; }
+  /// Obstacle pieces a and b lie on one straight line, or on one obstacle curve that is closed
+  /// and convex, or are joined by a run of its pieces turning left (toward the solid) by less
+  /// than pi. With a strictly convex robot such a pair has no 2-contact (two distinct contact
+  /// points): the second point would lie on the solid side of the first one's tangent line, where
+  /// the robot has only the first point (proofs/rigid_two_contact.md, "Convex robot, convex
+  /// wall"). candidate_tuples drops these pairs when the robot is strictly convex.
+  bool convex_wall(const ObstaclePieceRef& a, const ObstaclePieceRef& b) const;
 
   /// Certified rotation ranges of one contact: sorted disjoint intervals [lo, hi] of s in
   /// [-1, 1] (chart `chart`) outside of which robot piece `rpiece` and the obstacle piece
@@ -177,6 +194,9 @@ class RigidTwoContactBuilder {
   std::vector<RationalBezierPiece> robot_pieces_;
   std::vector<std::vector<RationalBezierPiece>> obstacle_pieces_;
   std::vector<bool> obstacle_wraps_;  ///< closed, or open with coinciding ends
+  bool strictly_convex_ = false;
+  std::vector<std::vector<std::vector<Rational>>> lines_;  ///< per piece: its line, or empty
+  std::vector<std::shared_ptr<const detail::ConvexArcs>> arcs_;  ///< per obstacle curve
 };
 
 }  // namespace kc
