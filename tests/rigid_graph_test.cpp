@@ -338,6 +338,46 @@ TEST(RigidTwoContact, ConvexityOfTheRobotAndTheWallsIsExact) {
   EXPECT_EQ(none.pruned_convex, 0u);
 }
 
+TEST(RigidTwoContact, ConvexityIsInvariantUnderRigidMotionAndKnotInsertion) {
+  // The turning count looks at where the tangent passes the direction (1, 0), so rotate the
+  // shapes through exact rational angles (cos, sin) = ((1 - t^2), 2 t) / (1 + t^2), t = k / 4
+  // (the identity and quarter turns, t = 0 and +-1, are included: joins with tangents exactly
+  // along the axes), move them, and insert a knot: the answers must not change.
+  const NurbsCurve e = ellipse(q(3, 2), q(2, 3)), twice = ellipse_twice(q(3, 2), q(2, 3));
+  const std::vector<RPoint> sq = {{q(0), q(0)}, {q(4), q(0)}, {q(4), q(4)}, {q(0), q(4)}, {q(0), q(0)}, {q(4), q(0)}};
+  const NurbsCurve rounded(2, {q(0), q(1), q(2), q(3), q(4), q(5), q(6), q(7), q(8)}, sq, {}, true);
+#ifdef KCONTACT_SANITIZED
+  const std::vector<long> ks = {0, 3, 4};
+#else
+  const std::vector<long> ks = {-12, -4, -1, 0, 1, 3, 4, 12};
+#endif
+  for (const long k : ks) {
+    const Rational t = q(k, 4), d = q(1) + t * t;
+    const Rational c = (q(1) - t * t) / d, sn = q(2) * t / d;
+    const RPoint shift = {q(k, 3), q(-k, 5)};
+    const auto place = [&](const NurbsCurve& curve, bool insert) {
+      const NurbsCurve m = moved(curve, c, sn, shift);
+      const Rational u = m.domain_lo() + (m.domain_hi() - m.domain_lo()) * q(12 + k + 1, 27);
+      return insert ? m.insert_knot(u) : m;
+    };
+    for (const bool insert : {false, true}) {
+      const std::string ctx = "t = " + std::to_string(k) + "/4" + (insert ? ", knot inserted" : "");
+      const std::vector<NurbsCurve> walls = {place(ellipse(q(1), q(1), q(5), q(0)), insert),
+                                             place(ellipse(q(1), q(1), q(-5), q(0), false), insert)};
+      const RigidTwoContactBuilder b(place(e, insert), walls);
+      EXPECT_TRUE(b.robot_strictly_convex()) << ctx;
+      EXPECT_TRUE(RigidTwoContactBuilder(place(rounded, insert), walls).robot_strictly_convex()) << ctx;
+      EXPECT_FALSE(RigidTwoContactBuilder(place(twice, insert), walls).robot_strictly_convex()) << ctx;
+      const int n = b.obstacle_piece_count(0);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          EXPECT_TRUE(b.convex_wall({0, i}, {0, j})) << ctx << ": blob " << i << " " << j;
+          EXPECT_FALSE(b.convex_wall({1, i}, {1, j})) << ctx << ": clockwise " << i << " " << j;
+        }
+    }
+  }
+}
+
 #ifndef KCONTACT_SANITIZED
 TEST(RigidTwoContact, PrunedConvexWallTuplesHaveNoSolution) {
   // What the pruning claims, checked by the certified curve solver: the ellipse (2, 1) against a
