@@ -347,7 +347,7 @@ TEST(RigidTwoContact, ConvexityIsInvariantUnderRigidMotionAndKnotInsertion) {
   const std::vector<RPoint> sq = {{q(0), q(0)}, {q(4), q(0)}, {q(4), q(4)}, {q(0), q(4)}, {q(0), q(0)}, {q(4), q(0)}};
   const NurbsCurve rounded(2, {q(0), q(1), q(2), q(3), q(4), q(5), q(6), q(7), q(8)}, sq, {}, true);
 #ifdef KCONTACT_SANITIZED
-  const std::vector<long> ks = {0, 3, 4};
+  const std::vector<long> ks = {0, 4};
 #else
   const std::vector<long> ks = {-12, -4, -1, 0, 1, 3, 4, 12};
 #endif

@@ -16,6 +16,12 @@ using Dir = std::array<Rational, 2>;
 Rational cross(const Dir& a, const Dir& b) { return a[0] * b[1] - a[1] * b[0]; }
 Rational dot(const Dir& a, const Dir& b) { return a[0] * b[0] + a[1] * b[1]; }
 
+/// k = W^2 cross(N, N') (N the tangent numerator): the sign of the curvature.
+RPoly curvature_sign_poly(const PiecePolys& p) {
+  const RPoly cross = p.dx * p.dy.derivative(0) - p.dy * p.dx.derivative(0);
+  return trim_degrees(p.polynomial ? cross : p.w * p.w * cross);
+}
+
 /// Every Bernstein coefficient >= 0 (exact): the polynomial is >= 0 on its box.
 bool nonnegative(const RPoly& p) {
   for (const auto& c : p.coefficients())
@@ -105,7 +111,7 @@ bool closed_convex(const std::vector<RationalBezierPiece>& pieces, bool strict) 
   for (std::size_t i = 0; i < pieces.size(); ++i) {
     const RationalBezierPiece& p = pieces[i];
     const PiecePolys pp = piece_polys(p, 0);
-    const RPoly k = curvature_polys(pp, 0).k;
+    const RPoly k = curvature_sign_poly(pp);
     if (strict ? !positive_on(k, p.u0, p.u1, 3) : !nonnegative(k)) return false;
     const Dir a = tangent_at(pp, p.u0), b = tangent_at(pp, p.u1);
     if (i == 0) {
@@ -125,7 +131,7 @@ bool closed_convex(const std::vector<RationalBezierPiece>& pieces, bool strict) 
 ConvexArcs::ConvexArcs(const std::vector<RationalBezierPiece>& pieces, bool wraps) : pieces_(pieces), wraps_(wraps) {
   for (const auto& p : pieces_) {
     const PiecePolys pp = piece_polys(p, 0);
-    left_.push_back(nonnegative(curvature_polys(pp, 0).k));
+    left_.push_back(nonnegative(curvature_sign_poly(pp)));
     t0_.push_back(tangent_at(pp, p.u0));
     t1_.push_back(tangent_at(pp, p.u1));
   }
@@ -156,6 +162,19 @@ bool ConvexArcs::convex_run(int a, int b) const {
   if (a > b) std::swap(a, b);
   if (run_ok(a, b - a + 1)) return true;
   return wraps_ && run_ok(b, n - (b - a) + 1);
+}
+
+void LazyConvexity::fill(const std::vector<RationalBezierPiece>* robot,
+                         const std::vector<std::vector<RationalBezierPiece>>& obstacles, const std::vector<bool>& wraps) {
+  std::call_once(once, [&] {
+    if (robot) robot_strictly_convex = closed_convex(*robot, true);
+    for (std::size_t k = 0; k < obstacles.size(); ++k) {
+      std::vector<std::vector<Rational>> l;
+      for (const auto& p : obstacles[k]) l.push_back(straight_line(p));
+      lines.push_back(std::move(l));
+      arcs.emplace_back(obstacles[k], wraps[k]);
+    }
+  });
 }
 
 }  // namespace kc::detail

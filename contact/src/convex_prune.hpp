@@ -6,6 +6,7 @@
 // "Convex robot, convex wall". Curves are oriented with the solid on the left (DESIGN.md
 // section 1), so "turning left" bends toward the solid.
 #include <array>
+#include <mutex>
 #include <vector>
 
 #include "kcontact/bezier/nurbs_curve.hpp"
@@ -47,6 +48,19 @@ class ConvexArcs {
   bool whole_ = false;
   std::vector<bool> left_;                      ///< curvature >= 0 on the piece (exact)
   std::vector<std::array<Rational, 2>> t0_, t1_;  ///< exact tangent numerators at the ends
+};
+
+/// The convexity facts of a builder, computed on first use (std::call_once): most builders
+/// (one per slice, or per configuration in the deformable checks) never prune.
+struct LazyConvexity {
+  std::once_flag once;
+  bool robot_strictly_convex = false;
+  std::vector<std::vector<std::vector<Rational>>> lines;  ///< per curve, per piece: straight_line
+  std::vector<ConvexArcs> arcs;                           ///< per curve
+  /// Fills lines and arcs (and robot_strictly_convex from closed_convex(robot, true) when
+  /// `robot` is given) once; later calls return at once.
+  void fill(const std::vector<RationalBezierPiece>* robot, const std::vector<std::vector<RationalBezierPiece>>& obstacles,
+            const std::vector<bool>& wraps);
 };
 
 }  // namespace kc::detail

@@ -191,15 +191,15 @@ ImplicitContactBuilder::ImplicitContactBuilder(ImplicitRobotSlice robot, std::ve
     lines_.push_back(std::move(lines));
   }
   strictly_convex_ = strictly_convex(robot_);
-  for (std::size_t k = 0; k < obstacle_pieces_.size(); ++k)
-    arcs_.push_back(std::make_shared<const detail::ConvexArcs>(obstacle_pieces_[k], obstacle_wraps_[k]));
+  convexity_ = std::make_shared<detail::LazyConvexity>();
 }
 
 bool ImplicitContactBuilder::on_convex_wall(const ObstaclePieceRef& a, const ObstaclePieceRef& b) const {
   obstacle_piece(a);
   obstacle_piece(b);
   if (a.curve != b.curve) return false;
-  const detail::ConvexArcs& arcs = *arcs_[static_cast<std::size_t>(a.curve)];
+  convexity_->fill(nullptr, obstacle_pieces_, obstacle_wraps_);
+  const detail::ConvexArcs& arcs = convexity_->arcs[static_cast<std::size_t>(a.curve)];
   return arcs.whole_curve_convex() || arcs.convex_run(a.piece, b.piece);
 }
 

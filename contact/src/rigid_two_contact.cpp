@@ -205,22 +205,26 @@ RigidTwoContactBuilder::RigidTwoContactBuilder(NurbsCurve robot, std::vector<Nur
     const NurbsCurve& o = obstacles_[k];
     obstacle_wraps_.push_back(o.closed() ||
                               o.evaluate_as<Rational>(o.domain_lo()) == o.evaluate_as<Rational>(o.domain_hi()));
-    std::vector<std::vector<Rational>> lines;
-    for (const auto& p : obstacle_pieces_.back()) lines.push_back(detail::straight_line(p));
-    lines_.push_back(std::move(lines));
-    arcs_.push_back(std::make_shared<const detail::ConvexArcs>(obstacle_pieces_.back(), obstacle_wraps_.back()));
   }
-  strictly_convex_ = detail::closed_convex(robot_pieces_, true);
+  convexity_ = std::make_shared<detail::LazyConvexity>();
 }
+
+const detail::LazyConvexity& RigidTwoContactBuilder::convexity() const {
+  convexity_->fill(&robot_pieces_, obstacle_pieces_, obstacle_wraps_);
+  return *convexity_;
+}
+
+bool RigidTwoContactBuilder::robot_strictly_convex() const { return convexity().robot_strictly_convex; }
 
 bool RigidTwoContactBuilder::convex_wall(const ObstaclePieceRef& a, const ObstaclePieceRef& b) const {
   obstacle_piece(a);
   obstacle_piece(b);
-  const auto& la = lines_[static_cast<std::size_t>(a.curve)][static_cast<std::size_t>(a.piece)];
-  const auto& lb = lines_[static_cast<std::size_t>(b.curve)][static_cast<std::size_t>(b.piece)];
+  const detail::LazyConvexity& cv = convexity();
+  const auto& la = cv.lines[static_cast<std::size_t>(a.curve)][static_cast<std::size_t>(a.piece)];
+  const auto& lb = cv.lines[static_cast<std::size_t>(b.curve)][static_cast<std::size_t>(b.piece)];
   if (!la.empty() && !lb.empty() && detail::same_line(la, lb)) return true;
   if (a.curve != b.curve) return false;
-  const detail::ConvexArcs& arcs = *arcs_[static_cast<std::size_t>(a.curve)];
+  const detail::ConvexArcs& arcs = cv.arcs[static_cast<std::size_t>(a.curve)];
   return arcs.whole_curve_convex() || arcs.convex_run(a.piece, b.piece);
 }
 
@@ -581,6 +585,7 @@ std::vector<TwoContactTuple> RigidTwoContactBuilder::candidate_tuples(PruneStats
     }
   const Arc charts[2] = {{0.0, 0.5 * std::numbers::pi + kAngleSlack}, {std::numbers::pi, 0.5 * std::numbers::pi + kAngleSlack}};
   std::vector<TwoContactTuple> out;
+  const bool robot_convex = robot_strictly_convex();
   std::map<std::array<int, 4>, bool> walls;  // convex_wall per obstacle piece pair
   auto wall = [&](const ObstaclePieceRef& p, const ObstaclePieceRef& q) {
     const auto [it, fresh] = walls.try_emplace({p.curve, p.piece, q.curve, q.piece}, false);
@@ -599,7 +604,7 @@ std::vector<TwoContactTuple> RigidTwoContactBuilder::candidate_tuples(PruneStats
         st.pruned_distance += 2;
         continue;
       }
-      if (strictly_convex_ && wall(c1.obstacle, c2.obstacle)) {
+      if (robot_convex && wall(c1.obstacle, c2.obstacle)) {
         st.pruned_convex += 2;
         continue;
       }

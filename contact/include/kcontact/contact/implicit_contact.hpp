@@ -151,8 +151,8 @@ class ImplicitContactBuilder {
   /// Per piece: a point and direction of its line when the piece is straight (file comment),
   /// else empty.
   std::vector<std::vector<std::vector<Rational>>> lines_;
-  /// Per obstacle curve, its convexity facts (convex_prune.hpp).
-  std::vector<std::shared_ptr<const detail::ConvexArcs>> arcs_;
+  /// The obstacles' convexity facts (convex_prune.hpp), computed on first use.
+  std::shared_ptr<detail::LazyConvexity> convexity_;
 };
 
 }  // namespace kc

@@ -51,7 +51,7 @@
 #include "kcontact/solver/poly_system.hpp"
 
 namespace kc::detail {
-class ConvexArcs;
+struct LazyConvexity;
 }
 
 namespace kc {
@@ -129,7 +129,7 @@ class RigidTwoContactBuilder {
 
   /// The robot bounds a strictly convex region: every piece has curvature > 0 and every join
   /// turns left, once around in all (exact; convex_prune.hpp).
-  bool robot_strictly_convex() const { return strictly_convex_; }
+  bool robot_strictly_convex() const;
   /// Obstacle pieces a and b lie on one straight line, or on one obstacle curve that is closed
   /// and convex, or are joined by a run of its pieces turning left (toward the solid) by less
   /// than pi. With a strictly convex robot such a pair has no 2-contact (two distinct contact
@@ -194,9 +194,9 @@ class RigidTwoContactBuilder {
   std::vector<RationalBezierPiece> robot_pieces_;
   std::vector<std::vector<RationalBezierPiece>> obstacle_pieces_;
   std::vector<bool> obstacle_wraps_;  ///< closed, or open with coinciding ends
-  bool strictly_convex_ = false;
-  std::vector<std::vector<std::vector<Rational>>> lines_;  ///< per piece: its line, or empty
-  std::vector<std::shared_ptr<const detail::ConvexArcs>> arcs_;  ///< per obstacle curve
+  /// The convexity facts (convex_prune.hpp), computed on first use; shared by copies.
+  const detail::LazyConvexity& convexity() const;
+  std::shared_ptr<detail::LazyConvexity> convexity_;
 };
 
 }  // namespace kc
