@@ -50,8 +50,8 @@ class ConvexArcs {
   std::vector<std::array<Rational, 2>> t0_, t1_;  ///< exact tangent numerators at the ends
 };
 
-/// The convexity facts of a builder, computed on first use (std::call_once): most builders
-/// (one per slice, or per configuration in the deformable checks) never prune.
+/// The convexity facts of a builder, computed on first use (std::call_once): builders made for
+/// other uses (the deformable checks make one per configuration) never ask for them.
 struct LazyConvexity {
   std::once_flag once;
   bool robot_strictly_convex = false;
