@@ -186,9 +186,6 @@ ImplicitContactBuilder::ImplicitContactBuilder(ImplicitRobotSlice robot, std::ve
     }
     hulls_.push_back(std::move(hulls));
     obstacle_wraps_.push_back(o.closed() || o.evaluate_as<Rational>(o.domain_lo()) == o.evaluate_as<Rational>(o.domain_hi()));
-    std::vector<std::vector<Rational>> lines;
-    for (const auto& p : obstacle_pieces_.back()) lines.push_back(detail::straight_line(p));
-    lines_.push_back(std::move(lines));
   }
   strictly_convex_ = strictly_convex(robot_);
   convexity_ = std::make_shared<detail::LazyConvexity>();
@@ -206,8 +203,9 @@ bool ImplicitContactBuilder::on_convex_wall(const ObstaclePieceRef& a, const Obs
 bool ImplicitContactBuilder::on_one_line(const ObstaclePieceRef& a, const ObstaclePieceRef& b) const {
   obstacle_piece(a);
   obstacle_piece(b);
-  const auto& la = lines_[static_cast<std::size_t>(a.curve)][static_cast<std::size_t>(a.piece)];
-  const auto& lb = lines_[static_cast<std::size_t>(b.curve)][static_cast<std::size_t>(b.piece)];
+  convexity_->fill(nullptr, obstacle_pieces_, obstacle_wraps_);
+  const auto& la = convexity_->lines[static_cast<std::size_t>(a.curve)][static_cast<std::size_t>(a.piece)];
+  const auto& lb = convexity_->lines[static_cast<std::size_t>(b.curve)][static_cast<std::size_t>(b.piece)];
   if (la.empty() || lb.empty()) return false;
   return detail::same_line(la, lb);
 }

@@ -148,10 +148,8 @@ class ImplicitContactBuilder {
   std::vector<bool> obstacle_wraps_;
   Rational radius_;
   bool strictly_convex_ = false;
-  /// Per piece: a point and direction of its line when the piece is straight (file comment),
-  /// else empty.
-  std::vector<std::vector<std::vector<Rational>>> lines_;
-  /// The obstacles' convexity facts (convex_prune.hpp), computed on first use.
+  /// The obstacles' convexity facts (convex_prune.hpp), computed on first use: per piece its
+  /// line when it is straight (file comment), per curve its convex runs.
   std::shared_ptr<detail::LazyConvexity> convexity_;
 };
 
