@@ -10,7 +10,8 @@ add_library(kcontact_solver
   src/curve_solver_double.cpp
   src/curve_solver_interval.cpp
   src/curve_solver_mpfr.cpp
-  src/curve_solver_rational.cpp)
+  src/curve_solver_rational.cpp
+  src/dense.cpp)
 add_library(kcontact::solver ALIAS kcontact_solver)
 target_include_directories(kcontact_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(kcontact_solver PUBLIC kcontact::bezier PRIVATE Eigen3::Eigen)

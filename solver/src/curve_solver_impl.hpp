@@ -8,7 +8,7 @@
 
 #include "enclosure.hpp"
 
-#include <Eigen/Dense>
+#include "dense.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -310,8 +310,7 @@ class CurveSolver {
         lv += v[j] * x[j];
       }
       F(n_ - 1) = lv - level;
-      Eigen::PartialPivLU<Eigen::MatrixXd> lu(A);
-      Eigen::VectorXd dx = lu.solve(F);
+      Eigen::VectorXd dx = dense::partial_lu_solve(A, F);
       if (!dx.allFinite()) return false;
       double step = 0;
       for (int j = 0; j < n_; ++j) {
@@ -338,13 +337,13 @@ class CurveSolver {
       Eigen::MatrixXd J = jac_at(x);
       for (int i = 0; i < n_ - 1; ++i)
         for (int j = 0; j < n_; ++j) J(i, j) *= W_[j] / scale_[i];
-      const Eigen::MatrixXd JtJ = J.transpose() * J;
-      const Eigen::VectorXd g = J.transpose() * f;
+      const Eigen::MatrixXd JtJ = dense::gram(J);
+      const Eigen::VectorXd g = dense::transpose_times(J, f);
       bool improved = false;
       for (int tries = 0; tries < 12 && !improved; ++tries) {
         Eigen::MatrixXd A = JtJ;
         A.diagonal().array() += mu * (1.0 + JtJ.diagonal().maxCoeff());
-        Eigen::VectorXd dx = A.ldlt().solve(g);
+        Eigen::VectorXd dx = dense::ldlt_solve(A, g);
         if (!dx.allFinite()) return false;
         std::vector<double> y = x;
         for (int j = 0; j < n_; ++j) y[j] -= dx(j) * W_[j];
@@ -372,11 +371,11 @@ class CurveSolver {
     Eigen::MatrixXd J = jac_at(x);
     for (int i = 0; i < n_ - 1; ++i)
       for (int j = 0; j < n_; ++j) J(i, j) *= W_[j] / scale_[i];
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullV);
-    const auto& s = svd.singularValues();
+    Eigen::MatrixXd V;
+    const Eigen::VectorXd s = dense::singular_values(J, &V);
     const double smax = s(0), smin = s(s.size() - 1);
     bool def = smax <= 1e-10 || smin <= 1e-7 * smax;
-    if (def && null2) *null2 = svd.matrixV().rightCols(2);
+    if (def && null2) *null2 = V.rightCols(2);
     return def;
   }
 
@@ -421,18 +420,17 @@ class CurveSolver {
     Eigen::MatrixXd Ms = M;
     for (int i = 0; i < n_ - 1; ++i)
       for (int j = 0; j < n_; ++j) Ms(i, j) *= W_[j];
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Ms, Eigen::ComputeFullV);
-    Eigen::VectorXd ts = svd.matrixV().col(n_ - 1);  // null vector in scaled coordinates
+    Eigen::MatrixXd V;
+    dense::singular_values(Ms, &V);
+    Eigen::VectorXd ts = V.col(n_ - 1);  // null vector in scaled coordinates
     std::vector<double> vv(n_);
     for (int j = 0; j < n_; ++j) vv[j] = ts(j) / W_[j];  // v . x with x scaled back: v_j = ts_j / W_j
     // A = [M; v^T], C ~ A^-1.
     Eigen::MatrixXd A(n_, n_);
     A.topRows(n_ - 1) = M;
     for (int j = 0; j < n_; ++j) A(n_ - 1, j) = vv[j];
-    Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
-    if (!lu.isInvertible()) return false;
-    Eigen::MatrixXd C = lu.inverse();
-    if (!C.allFinite()) return false;
+    Eigen::MatrixXd C;
+    if (!dense::full_lu_inverse(A, C) || !C.allFinite()) return false;
     double norm = 0;
     for (int r = 0; r < n_; ++r) {
       double row = 0;
@@ -465,8 +463,9 @@ class CurveSolver {
     Eigen::MatrixXd M(n_ - 1, n_);
     for (int i = 0; i < n_ - 1; ++i)
       for (int j = 0; j < n_; ++j) M(i, j) = J[i][j].mid() * W_[j];
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeFullV);
-    Eigen::VectorXd t = svd.matrixV().col(n_ - 1);
+    Eigen::MatrixXd V;
+    dense::singular_values(M, &V);
+    Eigen::VectorXd t = V.col(n_ - 1);
     int drop = 0;
     for (int j = 1; j < n_; ++j)
       if (std::abs(t(j)) > std::abs(t(drop))) drop = j;
@@ -474,10 +473,8 @@ class CurveSolver {
     for (int i = 0; i < n_ - 1; ++i)
       for (int j = 0, c = 0; j < n_; ++j)
         if (j != drop) S(i, c++) = J[i][j].mid();
-    Eigen::FullPivLU<Eigen::MatrixXd> lu(S);
-    if (!lu.isInvertible()) return false;
-    Eigen::MatrixXd Y = lu.inverse();
-    if (!Y.allFinite()) return false;
+    Eigen::MatrixXd Y;
+    if (!dense::full_lu_inverse(S, Y) || !Y.allFinite()) return false;
     // Raise every equation once to the common axes and degrees; then each combination is a plain
     // weighted sum of coefficient vectors.
     std::vector<BernsteinPoly<T>> E;
@@ -569,8 +566,7 @@ class CurveSolver {
         if (D.col(col).norm() < 0.3 * h) return false;
         ++col;
       }
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(D);
-    return svd.singularValues()(1) >= 0.2 * h;
+    return dense::singular_values(D)(1) >= 0.2 * h;
   }
 
   /// The 2-dimensional probe. Start points: the node's witnesses (points of a 2-dimensional part
@@ -700,7 +696,7 @@ class CurveSolver {
       } else {
         break;
       }
-      Eigen::VectorXd dx = Eigen::FullPivLU<Eigen::MatrixXd>(A).solve(F);
+      Eigen::VectorXd dx = dense::full_lu_solve(A, F);
       std::vector<double> y = x;
       bool in = dx.allFinite();
       for (int j = 0; j < n_ && in; ++j) {
@@ -1244,7 +1240,7 @@ class CurveSolver {
         for (int j = 0; j < n_; ++j) A(n_ - 1, j) = v[j];
         Eigen::VectorXd e = Eigen::VectorXd::Zero(n_);
         e(n_ - 1) = dir;
-        Eigen::VectorXd d = Eigen::PartialPivLU<Eigen::MatrixXd>(A).solve(e);
+        Eigen::VectorXd d = dense::partial_lu_solve(A, e);
         double dn = 0;
         for (int j = 0; j < n_; ++j) dn += (d(j) / W_[j]) * (d(j) / W_[j]);
         dn = std::sqrt(dn);

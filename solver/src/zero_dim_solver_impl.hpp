@@ -8,7 +8,7 @@
 
 #include "enclosure.hpp"
 
-#include <Eigen/Dense>
+#include "dense.hpp"
 #include <mpfr.h>
 
 #include <algorithm>
@@ -95,10 +95,8 @@ KrawczykResult krawczyk(const std::vector<BernsteinPoly<T>>& eqs, const RBox& bo
       M(i, j) = J[i][j].mid();
     }
   }
-  Eigen::FullPivLU<Eigen::MatrixXd> lu(M);
-  if (!lu.isInvertible()) return res;
-  Eigen::MatrixXd Y = lu.inverse();
-  if (!Y.allFinite()) return res;
+  Eigen::MatrixXd Y;
+  if (!dense::full_lu_inverse(M, Y) || !Y.allFinite()) return res;
   res.Y = Y;
   res.k.resize(n);
   bool inside = true;
@@ -547,9 +545,9 @@ class ZeroDimSolver {
         for (int j = 0; j < n; ++j)
           J(i, j) = sys_.equations[i].depends_on(j) ? to_double_of(sys_.equations[i].derivative(j).evaluate(xt)) : 0.0;
       }
-      Eigen::FullPivLU<Eigen::MatrixXd> lu(J);
-      if (!lu.isInvertible()) break;
-      Eigen::VectorXd dx = lu.solve(f);
+      bool invertible = false;
+      Eigen::VectorXd dx = dense::full_lu_solve(J, f, &invertible);
+      if (!invertible) break;
       std::vector<double> y(n);
       bool inside = true;
       for (int j = 0; j < n; ++j) {
@@ -849,9 +847,8 @@ void ZeroDimSolver<T>::polish_mpfr() {
           f[i] = eqs[i].evaluate(xm).mid_exact();
           for (int j = 0; j < n; ++j) M(i, j) = eqs[i].depends_on(j) ? eqs[i].derivative(j).evaluate(xm).mid() : 0.0;
         }
-        Eigen::FullPivLU<Eigen::MatrixXd> lu(M);
-        if (!lu.isInvertible()) break;
-        Eigen::MatrixXd Y = lu.inverse();
+        Eigen::MatrixXd Y;
+        if (!dense::full_lu_inverse(M, Y)) break;
         for (int j = 0; j < n; ++j) {
           Rational dx(0);
           for (int i = 0; i < n; ++i) dx += Rational(Y(j, i)) * f[i];
@@ -883,9 +880,8 @@ void ZeroDimSolver<T>::polish_mpfr() {
           M(i, j) = J[i][j].mid();
         }
       }
-      Eigen::FullPivLU<Eigen::MatrixXd> lu(M);
-      if (!lu.isInvertible()) proved = false;
-      Eigen::MatrixXd Y = proved ? Eigen::MatrixXd(lu.inverse()) : Eigen::MatrixXd();
+      Eigen::MatrixXd Y;
+      if (!dense::full_lu_inverse(M, Y)) proved = false;
       std::vector<MpfrInterval> kz(n);
       for (int j = 0; j < n && proved; ++j) {
         MpfrInterval acc(x[j]);
