@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <numbers>
 #include <string>
@@ -512,6 +513,54 @@ TEST(RigidGraph, InvariantUnderKnotInsertion) {
   // the inserted knots.
   EXPECT_EQ(base.stats.edges_free_certified, 4u);
   EXPECT_EQ(g.stats.edges_free_certified, base.stats.edges_free_certified);
+}
+
+TEST(RigidGraph, EdgesEndingAtBudgetBoxesAreProvedUpToTheirLastSample) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
+#endif
+  // Per-tuple box caps small enough that the solver leaves boxes of the sliding curves
+  // unresolved: edges then end at budget vertices, at a proved boundary point of the last
+  // resolved box, and the edge proof reaches that last sample and claims nothing beyond it.
+  const NurbsCurve robot = ellipse(q(2), q(1));
+  const auto lines = parallel_lines(q(3), q(10));
+  RigidGraphOptions o;
+  o.tuple_time_limit_seconds = 0;  // box caps only: deterministic
+  o.tuple_max_boxes = 100;
+  const RigidGraph g = build_rigid_graph(robot, lines, o);
+  EXPECT_EQ(g.status, "budget");
+  const double a = 2, bb = 1, d = 3;
+  const double t0 = std::asin(std::sqrt((d * d / 4 - bb * bb) / (a * a - bb * bb)));
+  auto open = [&](int v) {
+    const GraphVertexKind k = g.vertices[static_cast<std::size_t>(v)].kind;
+    return k == GraphVertexKind::Budget || k == GraphVertexKind::Unresolved || k == GraphVertexKind::Singular;
+  };
+  int open_edges = 0, proved = 0;
+  for (const auto& e : g.edges) {
+    if (e.closed || !(open(e.from) || open(e.to))) continue;
+    ++open_edges;
+    for (const auto& s : e.samples) {
+      // On the closed-form curve: centre on y = 0, |sin theta| = sin t0, both contacts touching.
+      ASSERT_EQ(s.contacts.size(), 2u) << "edge " << e.id;
+      expect_touches(robot, lines, s);
+      EXPECT_NEAR(s.q[1], 0.0, 1e-10) << "edge " << e.id;
+      EXPECT_NEAR(std::abs(std::sin(s.q[2])), std::sin(t0), 1e-10) << "edge " << e.id;
+    }
+    if (e.certified) {
+      ++proved;
+      EXPECT_EQ(e.free_status, "certified");
+      EXPECT_NE(e.reason.find("the curve beyond that sample is not analysed"), std::string::npos) << e.reason;
+    }
+  }
+  for (const auto& v : g.vertices) {
+    if (v.kind == GraphVertexKind::Budget || v.kind == GraphVertexKind::Unresolved) {
+      EXPECT_FALSE(v.certified) << v.reason;
+    }
+  }
+  std::printf("tuple cap %zu boxes: %zu edges, %d ending at unresolved boxes, %d of them proved free\n",
+              o.tuple_max_boxes, g.edges.size(), open_edges, proved);
+  EXPECT_GT(open_edges, 0) << "the cap must leave boxes of the sliding curves unresolved";
+  EXPECT_GT(proved, 0);
 }
 
 TEST(RigidGraph, EverySampleTouchesTwiceAndIsFree) {

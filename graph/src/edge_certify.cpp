@@ -31,6 +31,13 @@ using Z = std::array<Interval, 5>;  // u1 v1 u2 v2 s
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+/// Ends where the solver stopped short of the arc's true end (the box beyond the edge's last
+/// sample is not resolved): the edge's proof says nothing past that sample.
+bool open_end(GraphVertexKind k) {
+  return k == GraphVertexKind::Budget || k == GraphVertexKind::Unresolved || k == GraphVertexKind::Singular ||
+         k == GraphVertexKind::Degenerate;
+}
+
 /// The tuple of one segment: pieces and chart.
 struct Key {
   int rp1 = 0, ok1 = 0, op1 = 0, rp2 = 0, ok2 = 0, op2 = 0, chart = 0;
@@ -193,14 +200,14 @@ class Certifier {
     for (int s = 0; s < 2; ++s) {
       if (e.closed) break;
       const GraphVertexKind k = ends[s]->kind;
+      // At every other kind the edge ends at one of its own samples, and the proof covers the
+      // arc up to that sample and no further (no padding past it): at budget, unresolved,
+      // singular and degenerate boxes that sample is a proved boundary point of the box the
+      // solver left unresolved, a regular point of the arc; at a curvature contact (band edges)
+      // the tubes or the neighbourhood conditions fail there, and the edge is not proved.
       if (k == GraphVertexKind::ThreeContact) {
         if (!ends[s]->certified) return "a 3-contact end is not certified";
         three[s] = true;
-      } else if (k != GraphVertexKind::ObstacleEnd && k != GraphVertexKind::DiagonalMargin &&
-                 k != GraphVertexKind::Penetration && k != GraphVertexKind::Loop) {
-        // The edge ends at one of its samples at these; elsewhere (curvature contacts, singular,
-        // unresolved or budget boxes) the end is not a regular point of a proved arc.
-        return std::string("an end is a ") + to_string(k) + " vertex";
       }
     }
     std::vector<GraphSample> s = e.samples;
@@ -1109,6 +1116,12 @@ void certify_edges(RigidGraph& g, const RigidTwoContactBuilder& builder, const S
       e.certified = true;
       e.free_status = "certified";
       e.reason = "topology certified; free status proved along the whole edge (Krawczyk tubes and swept placement checks)";
+      for (const int end : {e.from, e.to}) {
+        const GraphVertexKind k = g.vertices[static_cast<std::size_t>(end)].kind;
+        if (!e.closed && open_end(k) && (end == e.from || e.to != e.from))
+          e.reason += std::string("; it stops at its last sample before a ") + to_string(k) +
+                      " vertex: the curve beyond that sample is not analysed";
+      }
       ++c.edges_proved;
     } else {
       e.reason = "the free status is decided by sampling: its certification failed: " + why;

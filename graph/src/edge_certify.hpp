@@ -18,8 +18,10 @@
 // segment is proved, the tubes chain (each joint's point lies in both tubes), one certified
 // placement check at a sample proved contact-only (containment, constant along the edge), and
 // each end is an obstacle end, a diagonal-margin face, a penetration vertex (the edge then ends
-// at its last free sample), the closing point of a loop, or a 3-contact vertex whose approach is
-// proved: on the last segment, the third contact's
+// at its last free sample), the closing point of a loop, a box the solver left unresolved
+// (budget, unresolved, singular, degenerate: the edge ends at its last sample, a proved boundary
+// point of the last resolved box, and the proof stops there), or a 3-contact vertex whose
+// approach is proved: on the last segment, the third contact's
 // neighbourhood is added, the 3-contact system (7 x 7) has exactly one root in the tube times
 // that neighbourhood (certified solve), and the segment before is proved without it.
 #include "kcontact/contact/rigid_two_contact.hpp"
