@@ -563,6 +563,36 @@ TEST(RigidGraph, EdgesEndingAtBudgetBoxesAreProvedUpToTheirLastSample) {
   EXPECT_GT(proved, 0);
 }
 
+TEST(RigidGraph, EdgeProofsDoNotDependOnTheThreadCount) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
+#endif
+  // The edges are proved on worker threads, each with its own cache: every edge's flags and
+  // reason are the same with one thread and with three (box caps only, so that the graph itself
+  // does not depend on timing).
+  const NurbsCurve robot = ellipse(q(2), q(1));
+  const auto lines = parallel_lines(q(3), q(10));
+  for (const std::size_t cap : {std::size_t{100}, std::size_t{20000}}) {
+    RigidGraphOptions o;
+    o.tuple_time_limit_seconds = 0;
+    o.tuple_max_boxes = cap;
+    o.threads = 1;
+    const RigidGraph one = build_rigid_graph(robot, lines, o);
+    o.threads = 3;
+    const RigidGraph three = build_rigid_graph(robot, lines, o);
+    ASSERT_EQ(one.edges.size(), three.edges.size()) << "cap " << cap;
+    ASSERT_FALSE(one.edges.empty()) << "cap " << cap;
+    for (std::size_t i = 0; i < one.edges.size(); ++i) {
+      EXPECT_EQ(one.edges[i].certified, three.edges[i].certified) << "cap " << cap << " edge " << i;
+      EXPECT_EQ(one.edges[i].free_status, three.edges[i].free_status) << "cap " << cap << " edge " << i;
+      EXPECT_EQ(one.edges[i].reason, three.edges[i].reason) << "cap " << cap << " edge " << i;
+    }
+    EXPECT_EQ(one.stats.edges_free_certified, three.stats.edges_free_certified) << "cap " << cap;
+    EXPECT_EQ(one.stats.edge_segments, three.stats.edge_segments) << "cap " << cap;
+    EXPECT_EQ(one.stats.edge_segments_proved, three.stats.edge_segments_proved) << "cap " << cap;
+  }
+}
+
 TEST(RigidGraph, EverySampleTouchesTwiceAndIsFree) {
 #ifdef KCONTACT_SANITIZED
   GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";

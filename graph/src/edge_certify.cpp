@@ -2,13 +2,16 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <mutex>
 #include <numbers>
 #include <optional>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -185,7 +188,7 @@ class Certifier {
     }
   }
 
-  std::size_t segments = 0, segments_proved = 0, edges_proved = 0;
+  std::size_t segments = 0, segments_proved = 0;
 
   /// Certifies edge e; empty string when proved, else why not.
   std::string edge(GraphEdge& e) {
@@ -1094,46 +1097,73 @@ class Certifier {
 void certify_edges(RigidGraph& g, const RigidTwoContactBuilder& builder, const SweptPlacement& swept,
                    const RigidGraphOptions& options, double seconds) {
   const auto t0 = Clock::now();
-  Certifier c(g, builder, swept);
-  std::size_t skipped = 0, done = 0;
-  for (GraphEdge& e : g.edges) {
-    ++done;
-    if (options.progress)
-      std::fprintf(stderr, "\r[edge proofs] edge %zu / %zu, segments %zu, %.1f s   ", done, g.edges.size(), c.segments,
-                   since(t0));
-    if (!e.topology_certified || e.free_status != "sampled") continue;
-    if (seconds > 0 && since(t0) > seconds) {
-      ++skipped;
-      continue;
-    }
-    std::string why;
+  // Edges are proved independently, on worker threads: each has its own Certifier (its own
+  // cache of segment systems); an edge's result does not depend on the thread that proves it.
+  // Only the edge itself is written (its flags and reason); the vertices are read.
+  std::atomic<std::size_t> next{0}, skipped{0}, done{0}, segments{0}, segments_proved{0}, edges_proved{0};
+  std::mutex progress_mutex;
+  std::exception_ptr failure;
+  auto worker = [&]() {
     try {
-      why = c.edge(e);
-    } catch (const DomainError& err) {
-      why = err.what();
-    }
-    if (why.empty()) {
-      e.certified = true;
-      e.free_status = "certified";
-      e.reason = "topology certified; free status proved along the whole edge (Krawczyk tubes and swept placement checks)";
-      for (const int end : {e.from, e.to}) {
-        const GraphVertexKind k = g.vertices[static_cast<std::size_t>(end)].kind;
-        if (!e.closed && open_end(k) && (end == e.from || e.to != e.from))
-          e.reason += std::string("; it stops at its last sample before a ") + to_string(k) +
-                      " vertex: the curve beyond that sample is not analysed";
+      Certifier c(g, builder, swept);
+      for (std::size_t i = next++; i < g.edges.size(); i = next++) {
+        GraphEdge& e = g.edges[i];
+        const std::size_t d = ++done;
+        if (options.progress) {
+          std::lock_guard<std::mutex> lock(progress_mutex);
+          std::fprintf(stderr, "\r[edge proofs] edge %zu / %zu, segments %zu, %.1f s   ", d, g.edges.size(),
+                       segments.load() + c.segments, since(t0));
+        }
+        if (!e.topology_certified || e.free_status != "sampled") continue;
+        if (seconds > 0 && since(t0) > seconds) {
+          ++skipped;
+          continue;
+        }
+        std::string why;
+        try {
+          why = c.edge(e);
+        } catch (const DomainError& err) {
+          why = err.what();
+        }
+        if (why.empty()) {
+          e.certified = true;
+          e.free_status = "certified";
+          e.reason = "topology certified; free status proved along the whole edge (Krawczyk tubes and swept placement checks)";
+          for (const int end : {e.from, e.to}) {
+            const GraphVertexKind k = g.vertices[static_cast<std::size_t>(end)].kind;
+            if (!e.closed && open_end(k) && (end == e.from || e.to != e.from))
+              e.reason += std::string("; it stops at its last sample before a ") + to_string(k) +
+                          " vertex: the curve beyond that sample is not analysed";
+          }
+          ++edges_proved;
+        } else {
+          e.reason = "the free status is decided by sampling: its certification failed: " + why;
+        }
       }
-      ++c.edges_proved;
-    } else {
-      e.reason = "the free status is decided by sampling: its certification failed: " + why;
+      segments += c.segments;
+      segments_proved += c.segments_proved;
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      if (!failure) failure = std::current_exception();
+      next = g.edges.size();  // the others stop at their next edge
     }
+  };
+  {
+    const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+    const unsigned threads = std::max(1u, std::min<unsigned>(options.threads > 0 ? options.threads : hw,
+                                                             static_cast<unsigned>(std::max<std::size_t>(1, g.edges.size()))));
+    std::vector<std::jthread> pool;
+    for (unsigned k = 1; k < threads; ++k) pool.emplace_back(worker);
+    worker();
   }
+  if (failure) std::rethrow_exception(failure);
   if (options.progress && !g.edges.empty()) std::fprintf(stderr, "\n");
   if (skipped > 0)
-    g.notes.push_back("the free-status certification of " + std::to_string(skipped) +
+    g.notes.push_back("the free-status certification of " + std::to_string(skipped.load()) +
                       " edge(s) was not run (time limit): their free status is sampled");
-  g.stats.edge_segments += c.segments;
-  g.stats.edge_segments_proved += c.segments_proved;
-  g.stats.edges_free_certified += c.edges_proved;
+  g.stats.edge_segments += segments;
+  g.stats.edge_segments_proved += segments_proved;
+  g.stats.edges_free_certified += edges_proved;
   g.stats.seconds_edges += since(t0);
 }
 
