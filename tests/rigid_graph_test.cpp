@@ -515,6 +515,16 @@ TEST(RigidGraph, InvariantUnderKnotInsertion) {
   EXPECT_EQ(g.stats.edges_free_certified, base.stats.edges_free_certified);
 }
 
+/// Options with per-tuple box caps and no per-tuple time cap: the graph does not depend on
+/// timing or load.
+RigidGraphOptions box_capped(std::size_t cap, unsigned threads = 0) {
+  RigidGraphOptions o;
+  o.tuple_time_limit_seconds = 0;
+  o.tuple_max_boxes = cap;
+  o.threads = threads;
+  return o;
+}
+
 TEST(RigidGraph, EdgesEndingAtBudgetBoxesAreProvedUpToTheirLastSample) {
 #ifdef KCONTACT_SANITIZED
   GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
@@ -524,9 +534,7 @@ TEST(RigidGraph, EdgesEndingAtBudgetBoxesAreProvedUpToTheirLastSample) {
   // resolved box, and the edge proof reaches that last sample and claims nothing beyond it.
   const NurbsCurve robot = ellipse(q(2), q(1));
   const auto lines = parallel_lines(q(3), q(10));
-  RigidGraphOptions o;
-  o.tuple_time_limit_seconds = 0;  // box caps only: deterministic
-  o.tuple_max_boxes = 100;
+  const RigidGraphOptions o = box_capped(100);
   const RigidGraph g = build_rigid_graph(robot, lines, o);
   EXPECT_EQ(g.status, "budget");
   const double a = 2, bb = 1, d = 3;
@@ -573,13 +581,8 @@ TEST(RigidGraph, EdgeProofsDoNotDependOnTheThreadCount) {
   const NurbsCurve robot = ellipse(q(2), q(1));
   const auto lines = parallel_lines(q(3), q(10));
   for (const std::size_t cap : {std::size_t{100}, std::size_t{20000}}) {
-    RigidGraphOptions o;
-    o.tuple_time_limit_seconds = 0;
-    o.tuple_max_boxes = cap;
-    o.threads = 1;
-    const RigidGraph one = build_rigid_graph(robot, lines, o);
-    o.threads = 3;
-    const RigidGraph three = build_rigid_graph(robot, lines, o);
+    const RigidGraph one = build_rigid_graph(robot, lines, box_capped(cap, 1));
+    const RigidGraph three = build_rigid_graph(robot, lines, box_capped(cap, 3));
     ASSERT_EQ(one.edges.size(), three.edges.size()) << "cap " << cap;
     ASSERT_FALSE(one.edges.empty()) << "cap " << cap;
     for (std::size_t i = 0; i < one.edges.size(); ++i) {
