@@ -206,8 +206,8 @@ class Certifier {
       // At every other kind the edge ends at one of its own samples, and the proof covers the
       // arc up to that sample and no further (no padding past it): at budget, unresolved,
       // singular and degenerate boxes that sample is a proved boundary point of the box the
-      // solver left unresolved, a regular point of the arc; at a curvature contact (band edges)
-      // the tubes or the neighbourhood conditions fail there, and the edge is not proved.
+      // solver left unresolved, a regular point of the arc. (Curvature contacts end only band
+      // edges, whose topology is not certified: they are not tried.)
       if (k == GraphVertexKind::ThreeContact) {
         if (!ends[s]->certified) return "a 3-contact end is not certified";
         three[s] = true;
