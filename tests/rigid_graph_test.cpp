@@ -227,12 +227,18 @@ std::map<GraphVertexKind, int> kinds(const RigidGraph& g) {
   return m;
 }
 
+/// The angle t0 in [0, pi/2] at which the ellipse (2, 1) is 3 wide normal to the lines:
+/// 4 (a^2 sin^2 t0 + b^2 cos^2 t0) = d^2.
+double ellipse_lines_angle() {
+  const double a = 2, bb = 1, d = 3;
+  return std::asin(std::sqrt((d * d / 4 - bb * bb) / (a * a - bb * bb)));
+}
+
 /// The ellipse-between-lines answer, in the frame moved by (alpha, t): every sample's centre,
 /// moved back, lies on y = 0 and its theta - alpha is one of the four closed-form angles; the
 /// edges cover the four angles once each.
 void expect_ellipse_lines(const RigidGraph& g, double alpha, double tx, double ty) {
-  const double a = 2, bb = 1, d = 3;
-  const double t0 = std::asin(std::sqrt((d * d / 4 - bb * bb) / (a * a - bb * bb)));
+  const double t0 = ellipse_lines_angle();
   const double thetas[4] = {t0, std::numbers::pi - t0, -t0, -(std::numbers::pi - t0)};
   ASSERT_EQ(g.edges.size(), 4u);
   std::vector<int> seen(4, 0);
@@ -537,8 +543,7 @@ TEST(RigidGraph, EdgesEndingAtBudgetBoxesAreProvedUpToTheirLastSample) {
   const RigidGraphOptions o = box_capped(100);
   const RigidGraph g = build_rigid_graph(robot, lines, o);
   EXPECT_EQ(g.status, "budget");
-  const double a = 2, bb = 1, d = 3;
-  const double t0 = std::asin(std::sqrt((d * d / 4 - bb * bb) / (a * a - bb * bb)));
+  const double t0 = ellipse_lines_angle();
   auto open = [&](int v) {
     const GraphVertexKind k = g.vertices[static_cast<std::size_t>(v)].kind;
     return k == GraphVertexKind::Budget || k == GraphVertexKind::Unresolved || k == GraphVertexKind::Singular;

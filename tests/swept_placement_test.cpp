@@ -115,9 +115,48 @@ TEST(SweptPlacement, RotationBetweenLinesMatchesTheClosedFormWidth) {
   EXPECT_TRUE(narrow.check(turn(0, 0, 0, 0.1), {}).proved);  // half-height 1.0149 at 0.1
 }
 
-/// Soundness against the exact check: for random small sweeps of the ellipse near a blob and a
-/// line, a proved sweep has every one of 12 exact configurations of the set proved free by
-/// check_placement; a sweep where one of them is proved in collision is never proved.
+/// The circular arc of radius r about (0, cy) from angle pi/2 + phi to pi/2 - phi (clockwise, so
+/// its tangent at the top is +x), with sin phi = 9/41, cos phi = 40/41 (phi = 12.7 degrees): an
+/// exact rational quadratic.
+NurbsCurve cap_arc(const Rational& r, const Rational& cy) {
+  const Rational sn = q(9, 41), cs = q(40, 41);
+  return NurbsCurve(2, {q(0), q(0), q(0), q(1), q(1), q(1)}, {{-r * sn, cy + r * cs}, {q(0), cy + r / cs}, {r * sn, cy + r * cs}},
+                    {q(1), cs, q(1)}, false);
+}
+
+TEST(SweptPlacement, CurvatureIsComparedOnlyWhereTheTangentsAreAntiParallel) {
+  // The ellipse (a, b) = (1, 2) has curvature 2 / (1 + 3 sin^2 tau)^1.5 at eccentric angle
+  // pi/2 + tau: 2 at its top (0, 2), 1.41 at tau = 0.3. Inside it, touching at the top, the arc
+  // of radius 11/20 (curvature -1.82 along it): the ellipse stays inside that circle (by 1e-3 at
+  // the arc's ends) up to tau = 0.37, so the top is the only contact. Over the robot range
+  // tau in [-0.3, 0.3] the curvature hulls give 1.41 - 1.82 < 0, but the robot points whose
+  // tangents are anti-parallel to the arc's (turned by at most 12.7 degrees) have tau < 0.12
+  // and curvature > 1.89: the sum is positive there.
+  const NurbsCurve robot = ellipse(q(1), q(2));
+  const double ut = extreme_u(robot, 0.0, 1.4, true);  // the unit circle's speed is 2: du = dtau / 2
+  const SweptConfiguration still = slide(0, 0, 0);
+  const std::vector<SweptNeighbourhood> top = {{0, ut - 0.15, ut + 0.15, 0, 1}};
+  ASSERT_LT(2 / std::pow(1 + 3 * std::pow(std::sin(0.3), 2), 1.5), 20.0 / 11);
+  const std::vector<NurbsCurve> cap = {cap_arc(q(11, 20), q(29, 20))};
+  const SweptResult fits = SweptPlacement(robot, cap).check(still, top);
+  EXPECT_TRUE(fits.proved) << fits.reason;
+  SweptOptions hulls_only;  // no sub-arc pairs: the hulls alone refuse it
+  hulls_only.max_curvature_pairs = 0;
+  const SweptResult coarse = SweptPlacement(robot, cap, hulls_only).check(still, top);
+  EXPECT_FALSE(coarse.proved);
+  EXPECT_NE(coarse.reason.find("(hulls: robot ["), std::string::npos) << coarse.reason;
+  // Radius 1/2, the top's own radius of curvature: the sum is 0 at the contact itself.
+  // Radius 12/25: the ellipse's top is flatter than the arc, so it leaves the circle next to the
+  // contact (on the arc's solid side); nothing may be proved.
+  for (const Rational& r : {q(1, 2), q(12, 25)}) {
+    const SweptResult res = SweptPlacement(robot, {cap_arc(r, q(2) - r)}).check(still, top);
+    EXPECT_FALSE(res.proved) << "radius " << r.to_double();
+    EXPECT_NE(res.reason.find("kappa_robot + kappa_obstacle > 0 is not proved at its pairs of anti-parallel tangents"),
+              std::string::npos) << res.reason;
+    EXPECT_TRUE(res.narrower_may_help);
+  }
+}
+
 TEST(SweptPlacement, ASeamKinkOfOneUlpIsRefusedAndNamed) {
   // A closed clamped cubic whose seam is exactly C^1 (P6 = 2 P0 - P1, equal end knot spans), and
   // the same curve with P6 moved by 2^-50 (as a decimal seam read as binary doubles can be): the
@@ -145,6 +184,9 @@ TEST(SweptPlacement, ASeamKinkOfOneUlpIsRefusedAndNamed) {
   }
 }
 
+/// Soundness against the exact check: for random small sweeps of the ellipse near a blob and a
+/// line, a proved sweep has every one of 12 exact configurations of the set proved free by
+/// check_placement; a sweep where one of them is proved in collision is never proved.
 TEST(SweptPlacement, PropertyAgreesWithTheExactCheckAtConfigurationsOfTheSet) {
   const NurbsCurve robot = ellipse(q(2), q(1));
   const std::vector<NurbsCurve> obstacles = {ellipse(q(1), q(3, 4), q(3), q(1)), segment({q(4), q(-2)}, {q(-4), q(-2)})};

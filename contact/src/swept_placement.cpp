@@ -164,6 +164,13 @@ struct Tangent {
   Interval x, y;
 };
 
+/// The signed curvature of a piece on [lo, hi] from its numerator and squared speed ranges
+/// (entire when the speed is not bounded away from 0).
+Interval kappa_on(const BernsteinPoly<Interval>& num, const BernsteinPoly<Interval>& speed2, const Rational& lo, const Rational& hi) {
+  const Interval q = detail::range_on(speed2, lo, hi);
+  return q.is_valid() && q.lower() > 0 ? detail::range_on(num, lo, hi) / (q * sqrt(q)) : Interval::entire();
+}
+
 
 }  // namespace
 
@@ -178,6 +185,74 @@ PieceRanges piece_ranges(const detail::PiecePolys& pp) {
   return {pp.dx.cast<Interval>(), pp.dy.cast<Interval>(), num.cast<Interval>(), (pp.dx * pp.dx + pp.dy * pp.dy).cast<Interval>()};
 }
 
+
+/// A sub-arc of a neighbourhood: the exact range [lo, hi] of one piece, with its tangent box and
+/// curvature range there.
+struct SubArc {
+  int piece = 0;
+  Rational lo, hi;
+  Tangent t;
+  Interval kappa;
+  int depth = 0;
+};
+
+SubArc sub_arc(const PieceRanges& pr, int piece, const Rational& lo, const Rational& hi, int depth) {
+  return {piece, lo, hi, {detail::range_on(pr.dx, lo, hi), detail::range_on(pr.dy, lo, hi)}, kappa_on(pr.num, pr.speed2, lo, hi), depth};
+}
+
+/// Halvings of one sub-arc in the curvature condition (below its pair budget, any depth is sound).
+constexpr int kSubArcHalvings = 30;
+
+/// Approximate turn of a sub-arc's tangent box, in radians (split heuristics only).
+double turn_of(const SubArc& a) {
+  const double m = std::hypot(a.t.x.mid(), a.t.y.mid());
+  if (!(m > 0) || !std::isfinite(m)) return INFINITY;
+  return (a.t.x.upper() - a.t.x.lower() + a.t.y.upper() - a.t.y.lower()) / m;
+}
+
+/// Item 2's curvature condition where the hulls over the whole neighbourhood do not give it:
+/// kappa_robot(u) + kappa_obstacle(v) > 0 is needed only at the pairs (u, v) whose tangents are
+/// anti-parallel under some rotation of the set (proofs/rigid_two_contact.md, item 5). Pairs of
+/// sub-arcs are accepted when their curvature sum is positive or when cross(R S'(u), D'(v))
+/// avoids 0 for all of them (no such pair there); others are halved (exact rational midpoints),
+/// the sub-arc with the larger tangent turn first, within `budget` pairs and `max_depth` halvings
+/// of a sub-arc. On failure, `bad_r` and `bad_o` are the curvature ranges of the pair left over.
+bool curvature_at_parallel_pairs(const std::vector<PieceRanges>& rr, const std::vector<PieceRanges>& orr, const std::vector<SubArc>& rs,
+                                 const std::vector<SubArc>& os, const Interval& cr, const Interval& sr, std::size_t budget,
+                                 int max_depth, Interval& bad_r, Interval& bad_o) {
+  std::vector<std::pair<SubArc, SubArc>> stack;
+  for (const auto& a : rs)
+    for (const auto& b : os) stack.emplace_back(a, b);
+  std::size_t pairs = 0;
+  const Rational half(1, 2);
+  while (!stack.empty()) {
+    auto [a, b] = std::move(stack.back());
+    stack.pop_back();
+    const Interval sum = a.kappa + b.kappa;
+    if (sum.is_valid() && sum.lower() > 0) continue;
+    const Interval rx = cr * a.t.x - sr * a.t.y, ry = sr * a.t.x + cr * a.t.y;
+    const Interval cross = rx * b.t.y - ry * b.t.x;
+    if (cross.is_valid() && !cross.contains_zero()) continue;
+    const bool split_a = a.depth < max_depth, split_b = b.depth < max_depth;
+    if (++pairs > budget || (!split_a && !split_b)) {
+      bad_r = a.kappa, bad_o = b.kappa;
+      return false;
+    }
+    const bool first = split_a && (!split_b || turn_of(a) >= turn_of(b));
+    SubArc& c = first ? a : b;
+    const PieceRanges& pr = (first ? rr : orr)[static_cast<std::size_t>(c.piece)];
+    const Rational m = (c.lo + c.hi) * half;
+    SubArc l = sub_arc(pr, c.piece, c.lo, m, c.depth + 1), h = sub_arc(pr, c.piece, m, c.hi, c.depth + 1);
+    if (first) {
+      stack.emplace_back(std::move(l), b);
+      stack.emplace_back(std::move(h), std::move(b));
+    } else {
+      stack.emplace_back(a, std::move(l));
+      stack.emplace_back(std::move(a), std::move(h));
+    }
+  }
+  return true;
+}
 
 /// A curve's pieces with what the check needs of them.
 struct CurveData {
@@ -218,7 +293,7 @@ struct SweptPlacement::Data {
   /// turn (a narrower range may pass; a kink or a missed curve stays).
   std::string arc_conditions(const std::vector<RationalBezierPiece>& ps, const std::vector<detail::PiecePolys>& polys,
                              const std::vector<PieceRanges>& ranges, bool periodic, const Rational& period, double lo, double hi, const std::string& what,
-                             std::vector<Tangent>& tangents, Interval& kappa, bool& narrower) const {
+                             std::vector<SubArc>& subs, Interval& kappa, bool& narrower) const {
     const std::vector<Span> spans = spans_in(ps, periodic, period, Rational(lo), Rational(hi));
     if (spans.empty()) return what + ": the neighbourhood misses the curve";
     bool any = false;
@@ -241,16 +316,13 @@ struct SweptPlacement::Data {
                  "; exact decimal strings in the scene avoid kinks made by binary rounding)";
         }
       }
-      const PieceRanges& pr = ranges[static_cast<std::size_t>(sp.piece)];
-      tangents.push_back({detail::range_on(pr.dx, sp.lo, sp.hi), detail::range_on(pr.dy, sp.lo, sp.hi)});
-      const Interval q = detail::range_on(pr.speed2, sp.lo, sp.hi);
-      const Interval kk = q.is_valid() && q.lower() > 0 ? detail::range_on(pr.num, sp.lo, sp.hi) / (q * sqrt(q)) : Interval::entire();
-      kappa = any ? hull(kappa, kk) : kk;
+      subs.push_back(sub_arc(ranges[static_cast<std::size_t>(sp.piece)], sp.piece, sp.lo, sp.hi, 0));
+      kappa = any ? hull(kappa, subs.back().kappa) : subs.back().kappa;
       any = true;
     }
-    for (const auto& a : tangents)
-      for (const auto& b : tangents) {
-        const Interval d = a.x * b.x + a.y * b.y;
+    for (const auto& a : subs)
+      for (const auto& b : subs) {
+        const Interval d = a.t.x * b.t.x + a.t.y * b.t.y;
         if (!(d.is_valid() && d.lower() > 0)) {
           narrower = true;
           return what + ": its tangent turns by pi/2 or more in the neighbourhood";
@@ -315,7 +387,7 @@ SweptResult SweptPlacement::check(const SweptConfiguration& set, const std::vect
     const auto& nb = nbs[i];
     const Data::Obstacle& ob = d.obstacles[static_cast<std::size_t>(nb.obstacle)];
     const std::string what = "neighbourhood " + std::to_string(i + 1) + " (obstacle " + std::to_string(nb.obstacle) + ")";
-    std::vector<Tangent> tr, to;
+    std::vector<SubArc> tr, to;
     Interval kr, ko;
     std::string why = d.arc_conditions(d.robot.pieces, d.robot.polys, d.robot.ranges, true, d.robot.period, nb.u_lo, nb.u_hi,
                                        what + ", robot arc", tr, kr, res.narrower_may_help);
@@ -324,15 +396,18 @@ SweptResult SweptPlacement::check(const SweptConfiguration& set, const std::vect
                              res.narrower_may_help);
     if (!why.empty()) return fail(why);
     const Interval sum = kr + ko;
-    if (!(sum.is_valid() && sum.lower() > 0)) {
-      char range[96];
-      std::snprintf(range, sizeof range, " (robot [%.3g, %.3g], obstacle [%.3g, %.3g])", kr.lower(), kr.upper(), ko.lower(), ko.upper());
+    Interval bad_r = kr, bad_o = ko;
+    if (!(sum.is_valid() && sum.lower() > 0) &&
+        !curvature_at_parallel_pairs(d.robot.ranges, ob.ranges, tr, to, cr, sr, d.options.max_curvature_pairs, kSubArcHalvings, bad_r, bad_o)) {
+      char range[256];
+      std::snprintf(range, sizeof range, " at its pairs of anti-parallel tangents (hulls: robot [%.3g, %.3g], obstacle [%.3g, %.3g]; left over: robot [%.3g, %.3g], obstacle [%.3g, %.3g])",
+                    kr.lower(), kr.upper(), ko.lower(), ko.upper(), bad_r.lower(), bad_r.upper(), bad_o.lower(), bad_o.upper());
       res.narrower_may_help = true;
-      return fail(what + ": kappa_robot + kappa_obstacle > 0 is not proved over it" + range);
+      return fail(what + ": kappa_robot + kappa_obstacle > 0 is not proved" + range);
     }
     for (const auto& a : tr)
       for (const auto& b : to) {
-        const Interval dot = (cr * a.x - sr * a.y) * b.x + (sr * a.x + cr * a.y) * b.y;
+        const Interval dot = (cr * a.t.x - sr * a.t.y) * b.t.x + (sr * a.t.x + cr * a.t.y) * b.t.y;
         if (!(dot.is_valid() && dot.upper() < 0)) {
           res.narrower_may_help = true;
           return fail(what + ": the rotated tangents are not proved anti-parallel over it");

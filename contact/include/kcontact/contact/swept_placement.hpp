@@ -13,8 +13,10 @@
 //    with the largest spatial effect; a box inside a neighbourhood of that obstacle is skipped.
 // 2. In each neighbourhood (a robot range x an obstacle range): both arcs are C^1 (the tangent
 //    numerators at every knot inside are exactly parallel, same sense), the tangents of each arc
-//    pairwise make an angle < pi/2, kappa_robot(u) + kappa_obstacle(v) > 0 for all u, v, and the
-//    rotated tangents are anti-parallel, dot(R S'(u), D'(v)) < 0, for every rotation of the set.
+//    pairwise make an angle < pi/2, the rotated tangents are anti-parallel,
+//    dot(R S'(u), D'(v)) < 0, for every rotation of the set, and kappa_robot(u) +
+//    kappa_obstacle(v) > 0 wherever R S'(u) and D'(v) are parallel for a rotation of the set
+//    (pairs of sub-arcs are halved until each has a positive sum or provably no parallel pair).
 // Interval arithmetic throughout (outward rounded, from the exact rational control points).
 // What the graph concludes from a proved result (a neighbourhood holding a contact of every
 // configuration of the set: only that touching point in it; a neighbourhood approached by a
@@ -49,6 +51,8 @@ struct SweptNeighbourhood {
 struct SweptOptions {
   std::size_t max_boxes_per_pair = 20000;  ///< exclusion boxes per robot piece x obstacle piece
   int max_depth = 40;                      ///< halvings per coordinate of one box
+  /// Sub-arc pairs per neighbourhood for the curvature condition at anti-parallel tangents (2.)
+  std::size_t max_curvature_pairs = 4000;
 };
 
 struct SweptResult {
