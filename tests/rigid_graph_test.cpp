@@ -632,15 +632,23 @@ TEST(RigidGraph, EverySampleTouchesTwiceAndIsFree) {
   EXPECT_GT(three, 0) << "some free part must end at a proved 3-contact configuration";
   // The certified placement checks: no edge sample in collision, most contact-only, and the
   // 3-contact vertices whose placement is proved contact-only are certified.
-  int contact = 0, checks = 0, certified_three = 0;
+  // An end sample at a 3-contact vertex is checked with the vertex's three contacts: the same
+  // answer as the vertex's own check.
+  int contact = 0, checks = 0, certified_three = 0, three_ends = 0;
   for (const auto& e : g.edges) {
     EXPECT_NE(e.free_status, "collision") << "edge " << e.id;
     for (const auto& c : e.placement) {
       ++checks;
       EXPECT_NE(c.status, "collision") << "edge " << e.id << " sample " << c.sample << ": " << c.reason;
       contact += c.status == "contact";
+      const int end = c.sample == 0 ? e.from : c.sample + 1 == static_cast<int>(e.samples.size()) ? e.to : -1;
+      if (end < 0 || g.vertices[static_cast<std::size_t>(end)].kind != GraphVertexKind::ThreeContact) continue;
+      ++three_ends;
+      EXPECT_EQ(c.status, g.vertices[static_cast<std::size_t>(end)].placement) << "edge " << e.id << ": " << c.reason;
+      EXPECT_NE(c.reason.find("with its three contacts"), std::string::npos) << c.reason;
     }
   }
+  EXPECT_GT(three_ends, 0);
   for (const auto& v : g.vertices) {
     if (v.kind != GraphVertexKind::ThreeContact) continue;
     EXPECT_NE(v.placement, "collision") << v.reason;

@@ -1116,9 +1116,23 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
         const std::size_t idx = k == 1 ? n / 2 : (n - 1) * static_cast<std::size_t>(i) / static_cast<std::size_t>(k - 1);
         if (at.empty() || at.back() != idx) at.push_back(idx);
       }
+      // An end sample at a 3-contact vertex is that vertex's configuration with its third contact
+      // dropped: it is checked with all three contacts (with two, the third touching point would
+      // leave it unknown).
+      auto three_at = [&](std::size_t idx) -> const GraphVertex* {
+        const int vid = idx == 0 ? e.from : idx + 1 == n ? e.to : -1;
+        if (vid < 0) return nullptr;
+        const GraphVertex& v = g.vertices[static_cast<std::size_t>(vid)];
+        return v.kind == GraphVertexKind::ThreeContact && v.at.contacts.size() == 3 ? &v : nullptr;
+      };
       std::vector<PlacementResult> res;
       for (std::size_t idx : at) {
-        res.push_back(m.certify(e.samples[idx]));
+        if (const GraphVertex* v = three_at(idx)) {
+          res.push_back(m.certify(v->at));
+          res.back().reason = "at the 3-contact vertex, with its three contacts: " + res.back().reason;
+        } else {
+          res.push_back(m.certify(e.samples[idx]));
+        }
         ++st.placement_checks;
       }
       // Cut an end in collision back to the nearest contact-only check, when the edge is open.
