@@ -164,14 +164,6 @@ struct Tangent {
   Interval x, y;
 };
 
-/// The signed curvature of a piece on [lo, hi] from its numerator and squared speed ranges
-/// (entire when the speed is not bounded away from 0).
-Interval kappa_on(const BernsteinPoly<Interval>& num, const BernsteinPoly<Interval>& speed2, const Rational& lo, const Rational& hi) {
-  const Interval q = detail::range_on(speed2, lo, hi);
-  return q.is_valid() && q.lower() > 0 ? detail::range_on(num, lo, hi) / (q * sqrt(q)) : Interval::entire();
-}
-
-
 }  // namespace
 
 /// Interval forms of a piece's tangent numerator and curvature parts (ranges on sub-spans).
@@ -186,18 +178,59 @@ PieceRanges piece_ranges(const detail::PiecePolys& pp) {
 }
 
 
-/// A sub-arc of a neighbourhood: the exact range [lo, hi] of one piece, with its tangent box and
-/// curvature range there.
+/// A sub-arc of a neighbourhood: a part of one piece, with the interval Bernstein coefficients
+/// of its tangent numerator, curvature numerator and squared speed there, and their ranges
+/// (the coefficients' hulls).
 struct SubArc {
   int piece = 0;
-  Rational lo, hi;
+  IV dx, dy, num, speed2;
   Tangent t;
   Interval kappa;
   int depth = 0;
 };
 
-SubArc sub_arc(const PieceRanges& pr, int piece, const Rational& lo, const Rational& hi, int depth) {
-  return {piece, lo, hi, {detail::range_on(pr.dx, lo, hi), detail::range_on(pr.dy, lo, hi)}, kappa_on(pr.num, pr.speed2, lo, hi), depth};
+IV coefficients_on(const BernsteinPoly<Interval>& p, const Rational& lo, const Rational& hi) {
+  if (p.axes().empty()) return p.coefficients();
+  return p.restrict_to(p.axes().front().var, lo, hi).coefficients();
+}
+
+/// The hull of interval coefficients (entire when one is not finite).
+Interval hull_of(const IV& c) {
+  Interval h = c.front();
+  for (const auto& x : c) {
+    if (!x.is_valid()) return Interval::entire();
+    h = hull(h, x);
+  }
+  return h.is_valid() ? h : Interval::entire();
+}
+
+void set_ranges(SubArc& a) {
+  a.t = {hull_of(a.dx), hull_of(a.dy)};
+  const Interval q = hull_of(a.speed2);
+  a.kappa = q.is_valid() && q.lower() > 0 ? hull_of(a.num) / (q * sqrt(q)) : Interval::entire();
+}
+
+SubArc sub_arc(const PieceRanges& pr, int piece, const Rational& lo, const Rational& hi) {
+  SubArc a;
+  a.piece = piece;
+  a.dx = coefficients_on(pr.dx, lo, hi), a.dy = coefficients_on(pr.dy, lo, hi);
+  a.num = coefficients_on(pr.num, lo, hi), a.speed2 = coefficients_on(pr.speed2, lo, hi);
+  set_ranges(a);
+  return a;
+}
+
+/// The two halves of a sub-arc (de Casteljau at 1/2 on every coefficient list, outward rounded).
+std::pair<SubArc, SubArc> halves(const SubArc& a) {
+  std::pair<SubArc, SubArc> r;
+  r.first.piece = r.second.piece = a.piece;
+  r.first.depth = r.second.depth = a.depth + 1;
+  halve(a.dx, r.first.dx, r.second.dx);
+  halve(a.dy, r.first.dy, r.second.dy);
+  halve(a.num, r.first.num, r.second.num);
+  halve(a.speed2, r.first.speed2, r.second.speed2);
+  set_ranges(r.first);
+  set_ranges(r.second);
+  return r;
 }
 
 /// Halvings of one sub-arc in the curvature condition (below its pair budget, any depth is sound).
@@ -214,17 +247,15 @@ double turn_of(const SubArc& a) {
 /// kappa_robot(u) + kappa_obstacle(v) > 0 is needed only at the pairs (u, v) whose tangents are
 /// anti-parallel under some rotation of the set (proofs/rigid_two_contact.md, item 5). Pairs of
 /// sub-arcs are accepted when their curvature sum is positive or when cross(R S'(u), D'(v))
-/// avoids 0 for all of them (no such pair there); others are halved (exact rational midpoints),
+/// avoids 0 for all of them (no such pair there); others are halved (de Casteljau at 1/2),
 /// the sub-arc with the larger tangent turn first, within `budget` pairs and `max_depth` halvings
 /// of a sub-arc. On failure, `bad_r` and `bad_o` are the curvature ranges of the pair left over.
-bool curvature_at_parallel_pairs(const std::vector<PieceRanges>& rr, const std::vector<PieceRanges>& orr, const std::vector<SubArc>& rs,
-                                 const std::vector<SubArc>& os, const Interval& cr, const Interval& sr, std::size_t budget,
-                                 int max_depth, Interval& bad_r, Interval& bad_o) {
+bool curvature_at_parallel_pairs(const std::vector<SubArc>& rs, const std::vector<SubArc>& os, const Interval& cr, const Interval& sr,
+                                 std::size_t budget, int max_depth, Interval& bad_r, Interval& bad_o) {
   std::vector<std::pair<SubArc, SubArc>> stack;
   for (const auto& a : rs)
     for (const auto& b : os) stack.emplace_back(a, b);
   std::size_t pairs = 0;
-  const Rational half(1, 2);
   while (!stack.empty()) {
     auto [a, b] = std::move(stack.back());
     stack.pop_back();
@@ -239,10 +270,7 @@ bool curvature_at_parallel_pairs(const std::vector<PieceRanges>& rr, const std::
       return false;
     }
     const bool first = split_a && (!split_b || turn_of(a) >= turn_of(b));
-    SubArc& c = first ? a : b;
-    const PieceRanges& pr = (first ? rr : orr)[static_cast<std::size_t>(c.piece)];
-    const Rational m = (c.lo + c.hi) * half;
-    SubArc l = sub_arc(pr, c.piece, c.lo, m, c.depth + 1), h = sub_arc(pr, c.piece, m, c.hi, c.depth + 1);
+    auto [l, h] = halves(first ? a : b);
     if (first) {
       stack.emplace_back(std::move(l), b);
       stack.emplace_back(std::move(h), std::move(b));
@@ -316,7 +344,7 @@ struct SweptPlacement::Data {
                  "; exact decimal strings in the scene avoid kinks made by binary rounding)";
         }
       }
-      subs.push_back(sub_arc(ranges[static_cast<std::size_t>(sp.piece)], sp.piece, sp.lo, sp.hi, 0));
+      subs.push_back(sub_arc(ranges[static_cast<std::size_t>(sp.piece)], sp.piece, sp.lo, sp.hi));
       kappa = any ? hull(kappa, subs.back().kappa) : subs.back().kappa;
       any = true;
     }
@@ -398,7 +426,7 @@ SweptResult SweptPlacement::check(const SweptConfiguration& set, const std::vect
     const Interval sum = kr + ko;
     Interval bad_r = kr, bad_o = ko;
     if (!(sum.is_valid() && sum.lower() > 0) &&
-        !curvature_at_parallel_pairs(d.robot.ranges, ob.ranges, tr, to, cr, sr, d.options.max_curvature_pairs, kSubArcHalvings, bad_r, bad_o)) {
+        !curvature_at_parallel_pairs(tr, to, cr, sr, d.options.max_curvature_pairs, kSubArcHalvings, bad_r, bad_o)) {
       char range[256];
       std::snprintf(range, sizeof range, " at its pairs of anti-parallel tangents (hulls: robot [%.3g, %.3g], obstacle [%.3g, %.3g]; left over: robot [%.3g, %.3g], obstacle [%.3g, %.3g])",
                     kr.lower(), kr.upper(), ko.lower(), ko.upper(), bad_r.lower(), bad_r.upper(), bad_o.lower(), bad_o.upper());
