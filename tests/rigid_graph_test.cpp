@@ -32,6 +32,14 @@ std::vector<NurbsCurve> parallel_lines(const Rational& d, const Rational& L) {
   return {segment({L, -h}, {-L, -h}), segment({-L, h}, {L, h})};
 }
 
+/// The whole-graph tests run in the Release suite only.
+#ifdef KCONTACT_SANITIZED
+#define SKIP_WHOLE_GRAPHS_UNDER_SANITIZERS() \
+  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)"
+#else
+#define SKIP_WHOLE_GRAPHS_UNDER_SANITIZERS() static_cast<void>(0)
+#endif
+
 TEST(RigidTwoContact, EllipseCurveIsValid) {
   const NurbsCurve e = ellipse(q(2), q(1));
   EXPECT_TRUE(e.validate(2).empty());
@@ -445,9 +453,7 @@ TEST(RigidGraph, ASpikeBetweenSamplesIsNeverCertifiedFree) {
   // about sqrt(2e-4 / kappa) ~ 0.02 of it, far less than the sample spacing, so neither the
   // sampled free test nor the certified checks at three samples see it. The edges that pass over
   // it must not be certified free.
-#ifdef KCONTACT_SANITIZED
-  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
-#endif
+  SKIP_WHOLE_GRAPHS_UNDER_SANITIZERS();
   const NurbsCurve robot = ellipse(q(2), q(1));
   const double L = 5;
   auto obstacles = parallel_lines(q(3), q(5));
@@ -482,9 +488,7 @@ TEST(RigidGraph, ASpikeBetweenSamplesIsNeverCertifiedFree) {
 }
 
 TEST(RigidGraph, InvariantUnderRigidMotionOfTheScene) {
-#ifdef KCONTACT_SANITIZED
-  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
-#endif
+  SKIP_WHOLE_GRAPHS_UNDER_SANITIZERS();
   // Move the obstacles rigidly by alpha (cos 3/5, sin 4/5) and a translation: the robot's own
   // frame stays, so the graph is the same one moved (x, y) -> R (x, y) + t, theta -> theta + alpha
   // (the curves now meet the charts' boundaries elsewhere).
@@ -500,9 +504,7 @@ TEST(RigidGraph, InvariantUnderRigidMotionOfTheScene) {
 }
 
 TEST(RigidGraph, InvariantUnderKnotInsertion) {
-#ifdef KCONTACT_SANITIZED
-  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
-#endif
+  SKIP_WHOLE_GRAPHS_UNDER_SANITIZERS();
   // Knots inserted into the obstacles (each line becomes two pieces, so every edge crosses a
   // piece boundary and must be stitched) and into the robot: the same graph.
   std::vector<NurbsCurve> lines;
@@ -532,9 +534,7 @@ RigidGraphOptions box_capped(std::size_t cap, unsigned threads = 0) {
 }
 
 TEST(RigidGraph, EdgesEndingAtBudgetBoxesAreProvedUpToTheirLastSample) {
-#ifdef KCONTACT_SANITIZED
-  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
-#endif
+  SKIP_WHOLE_GRAPHS_UNDER_SANITIZERS();
   // Per-tuple box caps small enough that the solver leaves boxes of the sliding curves
   // unresolved: edges then end at budget vertices, at a proved boundary point of the last
   // resolved box, and the edge proof reaches that last sample and claims nothing beyond it.
@@ -577,9 +577,7 @@ TEST(RigidGraph, EdgesEndingAtBudgetBoxesAreProvedUpToTheirLastSample) {
 }
 
 TEST(RigidGraph, EdgeProofsDoNotDependOnTheThreadCount) {
-#ifdef KCONTACT_SANITIZED
-  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
-#endif
+  SKIP_WHOLE_GRAPHS_UNDER_SANITIZERS();
   // The edges are proved on worker threads, each with its own cache: every edge's flags and
   // reason are the same with one thread and with three (box caps only, so that the graph itself
   // does not depend on timing).
@@ -602,9 +600,7 @@ TEST(RigidGraph, EdgeProofsDoNotDependOnTheThreadCount) {
 }
 
 TEST(RigidGraph, EverySampleTouchesTwiceAndIsFree) {
-#ifdef KCONTACT_SANITIZED
-  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
-#endif
+  SKIP_WHOLE_GRAPHS_UNDER_SANITIZERS();
   // The ellipse between the lines with a small disc (radius 1/4, centre (0, -5/4)) sitting on the
   // lower line: sliding curves now end where the ellipse would hit the disc, and new curves touch
   // the disc. Independent check of every edge sample: both claimed contacts touch (1e-10), the
@@ -685,9 +681,7 @@ TEST(RigidGraph, EverySampleTouchesTwiceAndIsFree) {
 }
 
 TEST(RigidGraph, CircleBetweenParallelLinesIsDegenerate) {
-#ifdef KCONTACT_SANITIZED
-  GTEST_SKIP() << "Release-only: the whole-graph builds take minutes under ASan/UBSan (the ellipse case runs there)";
-#endif
+  SKIP_WHOLE_GRAPHS_UNDER_SANITIZERS();
   // The paper's Fig. 3: the unit circle between y = -1 and y = 1 can roll and slide.
   RigidGraphOptions opt;
   opt.time_limit_seconds = 120;

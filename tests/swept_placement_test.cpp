@@ -140,7 +140,7 @@ TEST(SweptPlacement, CurvatureIsComparedOnlyWhereTheTangentsAreAntiParallel) {
   const std::vector<NurbsCurve> cap = {cap_arc(q(11, 20), q(29, 20))};
   const SweptResult fits = SweptPlacement(robot, cap).check(still, top);
   EXPECT_TRUE(fits.proved) << fits.reason;
-  SweptOptions hulls_only;  // no sub-arc pairs: the hulls alone refuse it
+  SweptOptions hulls_only;  // no halving: the hulls of the pieces' spans alone refuse it
   hulls_only.max_curvature_pairs = 0;
   const SweptResult coarse = SweptPlacement(robot, cap, hulls_only).check(still, top);
   EXPECT_FALSE(coarse.proved);

@@ -243,8 +243,7 @@ double turn_of(const SubArc& a) {
   return (a.t.x.upper() - a.t.x.lower() + a.t.y.upper() - a.t.y.lower()) / m;
 }
 
-/// Item 2's curvature condition where the hulls over the whole neighbourhood do not give it:
-/// kappa_robot(u) + kappa_obstacle(v) > 0 is needed only at the pairs (u, v) whose tangents are
+/// Item 2's curvature condition: kappa_robot(u) + kappa_obstacle(v) > 0 is needed only at the pairs (u, v) whose tangents are
 /// anti-parallel under some rotation of the set (proofs/rigid_two_contact.md, item 5). Pairs of
 /// sub-arcs are accepted when their curvature sum is positive or when cross(R S'(u), D'(v))
 /// avoids 0 for all of them (no such pair there); others are halved (de Casteljau at 1/2),
@@ -423,10 +422,10 @@ SweptResult SweptPlacement::check(const SweptConfiguration& set, const std::vect
       why = d.arc_conditions(ob.pieces, ob.polys, ob.ranges, ob.closed, ob.period, nb.v_lo, nb.v_hi, what + ", obstacle arc", to, ko,
                              res.narrower_may_help);
     if (!why.empty()) return fail(why);
-    const Interval sum = kr + ko;
+    // The pairs of the neighbourhood's own spans come first (a positive sum of the hulls passes
+    // there without a halving); kr and ko only name the hulls in the refusal.
     Interval bad_r = kr, bad_o = ko;
-    if (!(sum.is_valid() && sum.lower() > 0) &&
-        !curvature_at_parallel_pairs(tr, to, cr, sr, d.options.max_curvature_pairs, kSubArcHalvings, bad_r, bad_o)) {
+    if (!curvature_at_parallel_pairs(tr, to, cr, sr, d.options.max_curvature_pairs, kSubArcHalvings, bad_r, bad_o)) {
       char range[256];
       std::snprintf(range, sizeof range, " at its pairs of anti-parallel tangents (hulls: robot [%.3g, %.3g], obstacle [%.3g, %.3g]; left over: robot [%.3g, %.3g], obstacle [%.3g, %.3g])",
                     kr.lower(), kr.upper(), ko.lower(), ko.upper(), bad_r.lower(), bad_r.upper(), bad_o.lower(), bad_o.upper());

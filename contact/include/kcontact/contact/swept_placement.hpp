@@ -51,7 +51,8 @@ struct SweptNeighbourhood {
 struct SweptOptions {
   std::size_t max_boxes_per_pair = 20000;  ///< exclusion boxes per robot piece x obstacle piece
   int max_depth = 40;                      ///< halvings per coordinate of one box
-  /// Sub-arc pairs per neighbourhood for the curvature condition at anti-parallel tangents (2.)
+  /// Halved sub-arc pairs per neighbourhood for the curvature condition at anti-parallel tangents
+  /// (2.); 0: only the pairs of the neighbourhood's own piece spans are tried.
   std::size_t max_curvature_pairs = 4000;
 };
 
