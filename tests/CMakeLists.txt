@@ -3,12 +3,19 @@
 set(KCONTACT_RC_CASES 10000 CACHE STRING "rapidcheck cases per property")
 set(KCONTACT_RC_SEED 20261212 CACHE STRING "rapidcheck seed")
 set(KCONTACT_TEST_LABEL "unit" CACHE STRING "CTest label of this configuration's tests")
+# The test sources are compiled at a lower optimisation level than the libraries they exercise:
+# the work of a test runs in the libraries (built with the configuration's flags), and at -O3 the
+# test sources were half of the Release build's compile time. Empty keeps the configuration's level.
+set(KCONTACT_TEST_OPT "-O1" CACHE STRING "optimisation flag for the test sources only")
 include(GoogleTest)
 
 function(kcontact_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE kcontact::app GTest::gtest GTest::gtest_main rapidcheck rapidcheck_gtest)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  if(KCONTACT_TEST_OPT)
+    target_compile_options(${name} PRIVATE ${KCONTACT_TEST_OPT})
+  endif()
   if(KCONTACT_SANITIZE)
     target_compile_definitions(${name} PRIVATE KCONTACT_SANITIZED=1)
   endif()
