@@ -21,13 +21,7 @@ using test_curves::ellipse;
 using test_curves::q;
 using test_curves::segment;
 
-/// (X / a)^2 + (Y / b)^2 - 1 < 0 in the box [-a - 1/2, a + 1/2] x [-b - 1/2, b + 1/2].
-ImplicitRobotSlice implicit_ellipse(const Rational& a, const Rational& b) {
-  ImplicitRobotSlice r;
-  r.terms = {{2, 0, Rational(1) / (a * a)}, {0, 2, Rational(1) / (b * b)}, {0, 0, q(-1)}};
-  r.box = {-a - q(1, 2), -b - q(1, 2), a + q(1, 2), b + q(1, 2)};
-  return r;
-}
+using test_curves::implicit_ellipse;
 
 
 /// y = lo (solid below, running right to left) and y = hi (solid above), x in [-L, L].
@@ -256,6 +250,14 @@ TEST(ImplicitGraph, EllipseBetweenLinesMatchesTheClosedForm) {
   }
   EXPECT_GE(g.stats.placement_checks, 2 * g.edges.size());
   EXPECT_EQ(g.stats.placement_collisions, 0u);
+  // The free status proved along every edge (Krawczyk tubes of the implicit system and the swept
+  // implicit placement check).
+  for (const auto& e : g.edges) {
+    EXPECT_EQ(e.free_status, "certified") << "edge " << e.id << ": " << e.reason;
+    EXPECT_TRUE(e.certified);
+  }
+  EXPECT_EQ(g.stats.edges_free_certified, g.edges.size());
+  EXPECT_GT(g.stats.edge_segments_proved, 0u);
 }
 
 TEST(ImplicitGraph, DiscBetweenLinesIsDegenerate) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "kcontact/contact/placement.hpp"
+#include "kcontact/contact/swept_implicit_placement.hpp"
 #include "kcontact/contact/swept_placement.hpp"
 #include "kcontact/kernel/error.hpp"
 #include "test_curves.hpp"
@@ -222,6 +223,102 @@ TEST(SweptPlacement, PropertyAgreesWithTheExactCheckAtConfigurationsOfTheSet) {
   std::printf("%d cases: %d proved, %d with a collision\n", cases, proved, refuted);
   EXPECT_GT(proved, cases / 15);
   EXPECT_GT(refuted, cases / 15);
+}
+
+// ---- implicit robots (contact/swept_implicit_placement.hpp) ---------------------------------
+
+using test_curves::implicit_ellipse;
+
+/// The two contacts of the implicit ellipse (2, 1) sliding between y = -1 and y = 1 over
+/// x in [x0, x1] (bottom: v = (4 - x) / 8, top: v = (x + 4) / 8), each widened by dv.
+std::vector<SweptImplicitNeighbourhood> implicit_contacts(double x0, double x1, double dv) {
+  return {{0, 0, (4 - x1) / 8 - dv, (4 - x0) / 8 + dv}, {1, 0, (x0 + 4) / 8 - dv, (x1 + 4) / 8 + dv}};
+}
+
+TEST(SweptImplicitPlacement, SlidingBetweenTheLinesIsProvedAndASlideBelowIsNot) {
+  const SweptImplicitPlacement sp(implicit_ellipse(q(2), q(1)), lines(q(1)));
+  const auto r = sp.check(slide(-1, 1, 0), implicit_contacts(-1, 1, 0.005));
+  EXPECT_TRUE(r.proved) << r.reason;
+  EXPECT_GT(r.boxes, 0u);
+  // 1e-3 lower, the ellipse crosses y = -1 at x = +-0.089 from its bottom, outside the
+  // neighbourhoods (0.04 in x): a true crossing.
+  const auto low = sp.check(slide(-1, 1, -1e-3), implicit_contacts(-1, 1, 0.005));
+  EXPECT_FALSE(low.proved);
+  EXPECT_NE(low.reason.find("may enter the robot outside the neighbourhoods"), std::string::npos) << low.reason;
+  EXPECT_FALSE(low.narrower_may_help);
+  // A 1e-3 long segment 1e-4 below the top line at x = 0.3: the slide passes under it (the
+  // ellipse swallows it while its top is within about 0.03 of it), nowhere near the slide's ends.
+  std::vector<NurbsCurve> spiked = lines(q(1));
+  spiked.push_back(segment({q(3, 10) - q(1, 2000), q(1) - q(1, 10000)}, {q(3, 10) + q(1, 2000), q(1) - q(1, 10000)}));
+  const auto spike = SweptImplicitPlacement(implicit_ellipse(q(2), q(1)), spiked).check(slide(-1, 1, 0), implicit_contacts(-1, 1, 0.005));
+  EXPECT_FALSE(spike.proved);
+  EXPECT_NE(spike.reason.find("obstacle 2"), std::string::npos) << spike.reason;
+  // Without the neighbourhoods the touching points themselves are not excluded.
+  EXPECT_FALSE(sp.check(slide(-1, 1, 0), {}).proved);
+  EXPECT_THROW(sp.check(slide(-1, 1, 0), {{2, 0, 0, 1}}), DomainError);
+  EXPECT_THROW(sp.check(slide(-1, 1, 0), {{0, 1, 0, 1}}), DomainError);
+  EXPECT_THROW(sp.check(slide(-1, 1, 0), {{0, 0, 1, 0}}), DomainError);
+}
+
+TEST(SweptImplicitPlacement, RotationBetweenLinesMatchesTheClosedFormWidth) {
+  // The ellipse (2, 1) turned by theta has half-height sqrt(4 sin^2 + cos^2): 1.1233 at 0.3,
+  // 1.0149 at 0.1.
+  const ImplicitRobotSlice robot = implicit_ellipse(q(2), q(1));
+  EXPECT_TRUE(SweptImplicitPlacement(robot, lines(q(3, 2))).check(turn(0, 0, 0, 0.3), {}).proved);
+  const SweptImplicitPlacement narrow(robot, lines(q(11, 10)));
+  EXPECT_FALSE(narrow.check(turn(0, 0, 0, 0.3), {}).proved);
+  EXPECT_TRUE(narrow.check(turn(0, 0, 0, 0.1), {}).proved);
+}
+
+TEST(SweptImplicitPlacement, TheContactMustBeConvexAndOnTheFreeSide) {
+  // The implicit ellipse (1, 2) (curvature 2 at its top (0, 2)) inside the arc of radius r
+  // touching it there, at the arc's middle v = 1/2: proved for r = 11/20; refused for r = 1/2
+  // (g_vv = 0 at the contact) and r = 12/25 (the ellipse leaves the circle beside the contact).
+  const ImplicitRobotSlice robot = implicit_ellipse(q(1), q(2));
+  const SweptConfiguration still = slide(0, 0, 0);
+  const std::vector<SweptImplicitNeighbourhood> top = {{0, 0, 0.4, 0.6}};
+  const SweptResult fits = SweptImplicitPlacement(robot, {cap_arc(q(11, 20), q(29, 20))}).check(still, top);
+  EXPECT_TRUE(fits.proved) << fits.reason;
+  for (const Rational& r : {q(1, 2), q(12, 25)}) {
+    const SweptResult res = SweptImplicitPlacement(robot, {cap_arc(r, q(2) - r)}).check(still, top);
+    EXPECT_FALSE(res.proved) << "radius " << r.to_double();
+    EXPECT_NE(res.reason.find("h'' > 0"), std::string::npos) << res.reason;
+    EXPECT_TRUE(res.narrower_may_help);
+  }
+  // The bottom line run the other way (solid above, on the robot's side): the robot touches it
+  // from inside the solid, refused by the tangent condition.
+  const SweptImplicitPlacement wrong(implicit_ellipse(q(2), q(1)), {segment({q(-4), q(-1)}, {q(4), q(-1)}), lines(q(1))[1]});
+  const auto r = wrong.check(slide(-1, 1, 0), {{0, 0, (-1 + 4) / 8.0 - 0.005, (1 + 4) / 8.0 + 0.005}, implicit_contacts(-1, 1, 0.005)[1]});
+  EXPECT_FALSE(r.proved);
+  EXPECT_NE(r.reason.find("tangents are not proved opposed"), std::string::npos) << r.reason;
+}
+
+TEST(SweptImplicitPlacement, AContactAtAKnotIsProvedAcrossIt) {
+  // The line y = -1 from x = 4 to x = -4 as two rational quadratic pieces joined at (0, -1),
+  // v = 1/2, by a double knot (weights 1 2 1 | 1 1/2 1: the parametrisation is only C^0 there,
+  // the curve G^1). The implicit ellipse (2, 1) at the origin touches it exactly at the knot, so
+  // h = F(obstacle point) has h = h' = 0 there and h' > 0 cannot be shown on the other piece's
+  // part: it is shown convex, and the curve's tangent continuity carries the slope's sign over.
+  NurbsCurve split(2, {q(0), q(0), q(0), q(1, 2), q(1, 2), q(1), q(1), q(1)},
+                   {{q(4), q(-1)}, {q(2), q(-1)}, {q(0), q(-1)}, {q(-2), q(-1)}, {q(-4), q(-1)}},
+                   {q(1), q(2), q(1), q(1, 2), q(1)}, false);
+  const SweptImplicitPlacement sp(implicit_ellipse(q(2), q(1)), {split});
+  for (int piece : {0, 1}) {
+    const auto r = sp.check(slide(0, 0, 0), {{0, piece, 0.45, 0.55}});
+    EXPECT_TRUE(r.proved) << "contact piece " << piece << ": " << r.reason;
+  }
+  // The same curve with a kink at the knot. Turned down (away from the robot), the second piece
+  // grows by its own slope: proved. Turned up (into the robot): refused, named.
+  auto kinked = [](const Rational& y1, const Rational& y2) {
+    return NurbsCurve(2, {q(0), q(0), q(0), q(1, 2), q(1, 2), q(1), q(1), q(1)},
+                      {{q(4), q(-1)}, {q(2), q(-1)}, {q(0), q(-1)}, {q(-2), y1}, {q(-4), y2}}, {q(1), q(2), q(1), q(1, 2), q(1)}, false);
+  };
+  const ImplicitRobotSlice robot = implicit_ellipse(q(2), q(1));
+  const auto away = SweptImplicitPlacement(robot, {kinked(q(-11, 10), q(-6, 5))}).check(slide(0, 0, 0), {{0, 0, 0.45, 0.55}});
+  EXPECT_TRUE(away.proved) << away.reason;
+  const auto into = SweptImplicitPlacement(robot, {kinked(q(-9, 10), q(-4, 5))}).check(slide(0, 0, 0), {{0, 0, 0.45, 0.55}});
+  EXPECT_FALSE(into.proved);
+  EXPECT_NE(into.reason.find("not tangent-continuous at the knot into it"), std::string::npos) << into.reason;
 }
 
 }  // namespace

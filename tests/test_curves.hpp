@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "kcontact/bezier/nurbs_curve.hpp"
+#include "kcontact/contact/implicit_contact.hpp"
 
 namespace kc::test_curves {
 
@@ -39,6 +40,14 @@ inline NurbsCurve segment(const RPoint& p, const RPoint& r) {
 /// x in [-4, 4].
 inline std::vector<NurbsCurve> lines(const Rational& h) {
   return {segment({q(4), -h}, {q(-4), -h}), segment({q(-4), h}, {q(4), h})};
+}
+
+/// The implicit robot (X / a)^2 + (Y / b)^2 - 1 < 0 in the box [-a - 1/2, a + 1/2] x [-b - 1/2, b + 1/2].
+inline ImplicitRobotSlice implicit_ellipse(const Rational& a, const Rational& b) {
+  ImplicitRobotSlice r;
+  r.terms = {{2, 0, Rational(1) / (a * a)}, {0, 2, Rational(1) / (b * b)}, {0, 0, q(-1)}};
+  r.box = {-a - q(1, 2), -b - q(1, 2), a + q(1, 2), b + q(1, 2)};
+  return r;
 }
 
 /// The parameter in [lo, hi] where the curve's y is extreme (max when top), by golden-section

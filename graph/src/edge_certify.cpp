@@ -48,10 +48,13 @@ struct Key {
   bool operator<(const Key& o) const { return tie() < o.tie(); }
 };
 
-/// The 2-contact system of a key in interval form, its Jacobian, the spans of u1 v1 u2 v2 and
-/// the pieces of contact 1 (the configuration is (x, y) = D(v1) - R S(u1)).
+/// The 2-contact system of a key in interval form, its Jacobian, the spans of its first four
+/// unknowns and the pieces of contact 1. Parametric robot: unknowns u1 v1 u2 v2 s, the
+/// configuration (x, y) = D(v1) - R S(u1). Implicit robot: unknowns v1 X1 Y1 v2 s,
+/// (x, y) = D(v1) - R (X1, Y1); the robot piece (r, rt) is not used.
 struct SegSystem {
   int chart = 0;
+  bool implicit = false;
   std::vector<IPoly> f;
   std::array<std::array<IPoly, 5>, 4> jac;
   std::array<std::array<double, 2>, 4> span{};
@@ -165,27 +168,23 @@ bool in_set(const SweptConfiguration& m, const RigidConfigurationExact& q) {
 
 class Certifier {
  public:
-  Certifier(RigidGraph& g, const RigidTwoContactBuilder& b, const SweptPlacement& sp)
-      : g_(g), builder_(b), swept_(sp) {
+  Certifier(RigidGraph& g, const RigidTwoContactBuilder& b, const SweptPlacement& sp) : g_(g), builder_(&b), swept_(&sp) {
     robot_period_ = b.robot_period().to_double();
     robot_period_i_ = Interval(b.robot_period());
     const auto bb = b.robot().bounding_box();
     robot_radius_ = std::max({std::abs(bb[0]), std::abs(bb[1]), std::abs(bb[2]), std::abs(bb[3])}) * std::sqrt(2.0);
     robot_lo_ = b.robot().domain_lo().to_double();
     for (int i = 0; i < b.robot_piece_count(); ++i) robot_spans_.push_back({b.robot_piece(i).u0.to_double(), b.robot_piece(i).u1.to_double()});
-    for (int k = 0; k < b.obstacle_count(); ++k) {
-      const NurbsCurve& c = b.obstacles()[static_cast<std::size_t>(k)];
-      obstacle_closed_.push_back(c.closed());
-      obstacle_lo_.push_back(c.domain_lo().to_double());
-      obstacle_period_.push_back((c.domain_hi() - c.domain_lo()).to_double());
-      obstacle_period_i_.push_back(Interval(c.domain_hi() - c.domain_lo()));
-      std::vector<std::array<double, 2>> spans;
-      for (int j = 0; j < b.obstacle_piece_count(k); ++j) {
-        const auto& p = b.obstacle_piece({k, j});
-        spans.push_back({p.u0.to_double(), p.u1.to_double()});
-      }
-      obstacle_spans_.push_back(std::move(spans));
-    }
+    set_obstacles(b.obstacles());
+  }
+
+  Certifier(RigidGraph& g, const ImplicitContactBuilder& b, const SweptImplicitPlacement& sp)
+      : g_(g), implicit_builder_(&b), implicit_swept_(&sp) {
+    const auto& bx = b.robot().box;
+    robot_radius_ = 0;
+    for (const auto& c : bx) robot_radius_ = std::max(robot_radius_, std::abs(c.to_double()));
+    robot_radius_ *= std::sqrt(2.0);
+    set_obstacles(b.obstacles());
   }
 
   std::size_t segments = 0, segments_proved = 0;
@@ -209,6 +208,9 @@ class Certifier {
       // solver left unresolved, a regular point of the arc. (Curvature contacts end only band
       // edges, whose topology is not certified: they are not tried.)
       if (k == GraphVertexKind::ThreeContact) {
+        if (implicit())
+          return "it ends at a 3-contact vertex: the approach of an implicit robot's edge to one is not proved (the 6 x 6 "
+                 "system near the end is not built)";
         if (!ends[s]->certified) return "a 3-contact end is not certified";
         three[s] = true;
       }
@@ -302,8 +304,11 @@ class Certifier {
 
  private:
   RigidGraph& g_;
-  const RigidTwoContactBuilder& builder_;
-  const SweptPlacement& swept_;
+  // One of the two robot kinds: the parametric builder and check, or the implicit ones.
+  const RigidTwoContactBuilder* builder_ = nullptr;
+  const SweptPlacement* swept_ = nullptr;
+  const ImplicitContactBuilder* implicit_builder_ = nullptr;
+  const SweptImplicitPlacement* implicit_swept_ = nullptr;
   double robot_period_ = 1, robot_lo_ = 0, robot_radius_ = 1;
   std::vector<std::array<double, 2>> robot_spans_;
   std::vector<bool> obstacle_closed_;
@@ -312,6 +317,29 @@ class Certifier {
   std::vector<Interval> obstacle_period_i_;
   std::vector<std::vector<std::array<double, 2>>> obstacle_spans_;
   std::map<Key, SegSystem> systems_;
+
+  bool implicit() const { return implicit_builder_ != nullptr; }
+
+  void set_obstacles(const std::vector<NurbsCurve>& obstacles) {
+    for (const NurbsCurve& c : obstacles) {
+      obstacle_closed_.push_back(c.closed());
+      obstacle_lo_.push_back(c.domain_lo().to_double());
+      obstacle_period_.push_back((c.domain_hi() - c.domain_lo()).to_double());
+      obstacle_period_i_.push_back(Interval(c.domain_hi() - c.domain_lo()));
+      std::vector<std::array<double, 2>> spans;
+      for (const auto& p : c.bezier_pieces()) spans.push_back({p.u0.to_double(), p.u1.to_double()});
+      obstacle_spans_.push_back(std::move(spans));
+    }
+  }
+
+  const RationalBezierPiece& obstacle_piece(const ObstaclePieceRef& r) const {
+    return implicit() ? implicit_builder_->obstacle_piece(r) : builder_->obstacle_piece(r);
+  }
+
+  /// The index in z of contact c's robot parameter (-1 for an implicit robot: its robot point is
+  /// X1 Y1 for contact 0) and of its obstacle parameter.
+  int u_index(int c) const { return implicit() ? -1 : 2 * c; }
+  int v_index(int c) const { return implicit() ? (c == 0 ? 0 : 3) : 2 * c + 1; }
 
   static int piece_in(const std::vector<std::array<double, 2>>& spans, double t) {
     for (std::size_t i = 0; i < spans.size(); ++i)
@@ -357,20 +385,24 @@ class Certifier {
     }
     l.key.chart = chart;
     l.za[4] = sa, l.zb[4] = sb;
+    if (implicit()) {  // the robot point of contact 0: X1 Y1
+      if (a.robot_points.size() != 2 || b.robot_points.size() != 2) return std::nullopt;
+      for (std::size_t j = 0; j < 2; ++j) l.za[1 + j] = a.robot_points[0][j], l.zb[1 + j] = b.robot_points[0][j];
+    }
     for (int c = 0; c < 2; ++c) {
       const auto& ga = a.contacts[static_cast<std::size_t>(c)];
       const auto& gb = b.contacts[static_cast<std::size_t>(c)];
       if (ga.obstacle != gb.obstacle) return std::nullopt;
       double ua = ga.u, ub = gb.u, va = ga.v, vb = gb.v;
-      const int rp = place(ua, ub, true, robot_lo_, robot_period_, robot_spans_);
+      const int rp = implicit() ? 0 : place(ua, ub, true, robot_lo_, robot_period_, robot_spans_);
       const auto ok = static_cast<std::size_t>(ga.obstacle);
       const int op = place(va, vb, obstacle_closed_[ok], obstacle_lo_[ok], obstacle_period_[ok], obstacle_spans_[ok]);
       if (rp < 0 || op < 0) return std::nullopt;
       (c == 0 ? l.key.rp1 : l.key.rp2) = rp;
       (c == 0 ? l.key.ok1 : l.key.ok2) = ga.obstacle;
       (c == 0 ? l.key.op1 : l.key.op2) = op;
-      l.za[static_cast<std::size_t>(2 * c)] = ua, l.zb[static_cast<std::size_t>(2 * c)] = ub;
-      l.za[static_cast<std::size_t>(2 * c + 1)] = va, l.zb[static_cast<std::size_t>(2 * c + 1)] = vb;
+      if (u_index(c) >= 0) l.za[static_cast<std::size_t>(u_index(c))] = ua, l.zb[static_cast<std::size_t>(u_index(c))] = ub;
+      l.za[static_cast<std::size_t>(v_index(c))] = va, l.zb[static_cast<std::size_t>(v_index(c))] = vb;
     }
     return l;
   }
@@ -385,7 +417,7 @@ class Certifier {
       if (ga.obstacle != gb.obstacle) return INFINITY;
       const auto ok = static_cast<std::size_t>(ga.obstacle);
       const double pv = obstacle_period_[ok];
-      d += std::abs(near_copy(gb.u, ga.u, true, robot_period_) - ga.u) / robot_period_;
+      if (!implicit()) d += std::abs(near_copy(gb.u, ga.u, true, robot_period_) - ga.u) / robot_period_;
       d += std::abs(near_copy(gb.v, ga.v, obstacle_closed_[ok], pv) - ga.v) / pv;
     }
     return d;
@@ -411,12 +443,18 @@ class Certifier {
     const ChartPoint cb = theta_to_chart(b.q[2]);
     zb[4] = cb.chart == la->key.chart ? cb.s : (cb.s == 0 ? INFINITY : -1 / cb.s);
     if (!std::isfinite(zb[4])) return std::nullopt;
-    for (std::size_t c = 0; c < 2; ++c) {
-      const GraphContact& gb = b.contacts[c];
-      if (gb.obstacle != a.contacts[c].obstacle) return std::nullopt;
+    if (implicit()) {
+      if (b.robot_points.size() != 2) return std::nullopt;
+      zb[1] = b.robot_points[0][0], zb[2] = b.robot_points[0][1];
+    }
+    for (int c = 0; c < 2; ++c) {
+      const GraphContact& gb = b.contacts[static_cast<std::size_t>(c)];
+      if (gb.obstacle != a.contacts[static_cast<std::size_t>(c)].obstacle) return std::nullopt;
       const auto ok = static_cast<std::size_t>(gb.obstacle);
-      zb[2 * c] = near_copy(gb.u, za[2 * c], true, robot_period_);
-      zb[2 * c + 1] = near_copy(gb.v, za[2 * c + 1], obstacle_closed_[ok], obstacle_period_[ok]);
+      const int ui = u_index(c);
+      const auto vi = static_cast<std::size_t>(v_index(c));
+      if (ui >= 0) zb[static_cast<std::size_t>(ui)] = near_copy(gb.u, za[static_cast<std::size_t>(ui)], true, robot_period_);
+      zb[vi] = near_copy(gb.v, za[vi], obstacle_closed_[ok], obstacle_period_[ok]);
     }
     // The first face crossed: the smallest fraction lambda of the step.
     int k = -1;
@@ -473,7 +511,17 @@ class Certifier {
     g.q = {q[0].mid(), q[1].mid(), chart_to_theta(sys.chart, z[4]), a.q[3]};
     // theta continuous with a's (the graph's samples are unwrapped along an edge).
     g.q[2] += std::round((a.q[2] - g.q[2]) / (2 * std::numbers::pi)) * 2 * std::numbers::pi;
-    for (std::size_t c = 0; c < 2; ++c) g.contacts.push_back({z[2 * c], a.contacts[c].obstacle, z[2 * c + 1]});
+    for (int c = 0; c < 2; ++c) {
+      const int ui = u_index(c);
+      g.contacts.push_back({ui >= 0 ? z[static_cast<std::size_t>(ui)] : 0.0, a.contacts[static_cast<std::size_t>(c)].obstacle,
+                            z[static_cast<std::size_t>(v_index(c))]});
+    }
+    if (implicit()) {  // the robot points: X1 Y1, and contact 1's obstacle point in the robot's frame
+      RigidConfiguration rq;
+      rq.x = g.q[0], rq.y = g.q[1], rq.theta = g.q[2];
+      const Vec2 d = implicit_builder_->obstacles()[static_cast<std::size_t>(g.contacts[1].obstacle)].evaluate(g.contacts[1].v);
+      g.robot_points = {{z[1], z[2]}, ImplicitContactBuilder::robot_point(rq, {d[0], d[1]})};
+    }
     return g;
   }
 
@@ -482,8 +530,23 @@ class Certifier {
     if (it != systems_.end()) return it->second;
     SegSystem s;
     s.chart = k.chart;
-    const PolySystem<Rational> sys =
-        builder_.build_rigid({{k.rp1, {k.ok1, k.op1}}, {k.rp2, {k.ok2, k.op2}}}, k.chart);
+    s.implicit = implicit();
+    PolySystem<Rational> sys;
+    if (implicit()) {
+      ImplicitContactTuple t;
+      t.obstacles = {{k.ok1, k.op1}, {k.ok2, k.op2}};
+      t.chart = k.chart;
+      // A tuple that may meet the diagonal is built on its whole pieces (the builder wants
+      // spans there): the tube needs the polynomials, not the solver's cover.
+      if (implicit_builder_->touches_diagonal(t))
+        for (std::size_t c = 0; c < 2; ++c) {
+          const auto& pc = implicit_builder_->obstacle_piece(t.obstacles[c]);
+          t.v_spans.push_back({pc.u0, pc.u1});
+        }
+      sys = implicit_builder_->build(t);
+    } else {
+      sys = builder_->build_rigid({{k.rp1, {k.ok1, k.op1}}, {k.rp2, {k.ok2, k.op2}}}, k.chart);
+    }
     for (const auto& e : sys.equations) s.f.push_back(e.cast<Interval>());
     for (std::size_t i = 0; i < 4; ++i)
       for (int j = 0; j < 5; ++j)
@@ -499,8 +562,8 @@ class Certifier {
       for (std::size_t i = 0; i < 3; ++i) v[i] = h[i].cast<Interval>();
       for (std::size_t i = 0; i < 2; ++i) t[i] = (d(h[i]) * h[2] - h[i] * d(h[2])).cast<Interval>();
     };
-    pieces(builder_.robot_piece(k.rp1), s.r, s.rt);
-    pieces(builder_.obstacle_piece({k.ok1, k.op1}), s.o, s.ot);
+    if (!implicit()) pieces(builder_->robot_piece(k.rp1), s.r, s.rt);
+    pieces(obstacle_piece({k.ok1, k.op1}), s.o, s.ot);
     return systems_.emplace(k, std::move(s)).first->second;
   }
 
@@ -729,9 +792,14 @@ class Certifier {
     const Interval w = Interval(1.0) + square(s);
     const double sg = sys.chart == 0 ? 1.0 : -1.0;
     const Interval c = Interval(sg) * (Interval(1.0) - square(s)) / w, sn = Interval(sg) * Interval(2.0) * s / w;
-    const Interval rx = range1(sys.r[0], z[0]), ry = range1(sys.r[1], z[0]), rw = range1(sys.r[2], z[0]);
-    const Interval ox = range1(sys.o[0], z[1]), oy = range1(sys.o[1], z[1]), ow = range1(sys.o[2], z[1]);
-    const Interval sx = rx / rw, sy = ry / rw;
+    // The robot point of contact 1 (S(u1), or X1 Y1) and the obstacle parameter v1.
+    const std::size_t vi = sys.implicit ? 0 : 1;
+    const Interval ox = range1(sys.o[0], z[vi]), oy = range1(sys.o[1], z[vi]), ow = range1(sys.o[2], z[vi]);
+    Interval sx = z[1], sy = z[2], rw(1.0);
+    if (!sys.implicit) {
+      rw = range1(sys.r[2], z[0]);
+      sx = range1(sys.r[0], z[0]) / rw, sy = range1(sys.r[1], z[0]) / rw;
+    }
     q[0] = ox / ow - (c * sx - sn * sy);
     q[1] = oy / ow - (sn * sx + c * sy);
     q[2] = c;
@@ -739,12 +807,21 @@ class Certifier {
     if (!dz) return;
     const Interval w2 = square(w);
     const Interval dc = Interval(sg) * Interval(-4.0) * s / w2, dsn = Interval(sg) * Interval(2.0) * (Interval(1.0) - square(s)) / w2;
-    const Interval rw2 = square(rw), ow2 = square(ow);
-    const Interval sxp = range1(sys.rt[0], z[0]) / rw2, syp = range1(sys.rt[1], z[0]) / rw2;
-    const Interval dxp = range1(sys.ot[0], z[1]) / ow2, dyp = range1(sys.ot[1], z[1]) / ow2;
-    const Interval du = (*dz)[0], dv = (*dz)[1], ds = (*dz)[4];
-    (*dq)[0] = dxp * dv - (c * sxp - sn * syp) * du - (dc * sx - dsn * sy) * ds;
-    (*dq)[1] = dyp * dv - (sn * sxp + c * syp) * du - (dsn * sx + dc * sy) * ds;
+    const Interval ow2 = square(ow);
+    const Interval dxp = range1(sys.ot[0], z[vi]) / ow2, dyp = range1(sys.ot[1], z[vi]) / ow2;
+    const Interval dv = (*dz)[vi], ds = (*dz)[4];
+    // The rotated robot point's derivative along the tube: R S'(u1) du1, or R (dX1, dY1).
+    Interval mx, my;
+    if (sys.implicit) {
+      const Interval dX = (*dz)[1], dY = (*dz)[2];
+      mx = c * dX - sn * dY, my = sn * dX + c * dY;
+    } else {
+      const Interval rw2 = square(rw), du = (*dz)[0];
+      const Interval sxp = range1(sys.rt[0], z[0]) / rw2, syp = range1(sys.rt[1], z[0]) / rw2;
+      mx = (c * sxp - sn * syp) * du, my = (sn * sxp + c * syp) * du;
+    }
+    (*dq)[0] = dxp * dv - mx - (dc * sx - dsn * sy) * ds;
+    (*dq)[1] = dyp * dv - my - (dsn * sx + dc * sy) * ds;
     (*dq)[2] = dc * ds;
     (*dq)[3] = dsn * ds;
   }
@@ -811,8 +888,8 @@ class Certifier {
     for (int c = 0; c < 2; ++c) {
       const auto cs = static_cast<std::size_t>(c);
       const Key& key = l.key;
-      const auto& rp = builder_.robot_piece(c == 0 ? key.rp1 : key.rp2);
-      const auto& op = builder_.obstacle_piece(c == 0 ? ObstaclePieceRef{key.ok1, key.op1} : ObstaclePieceRef{key.ok2, key.op2});
+      const auto& rp = builder_->robot_piece(c == 0 ? key.rp1 : key.rp2);
+      const auto& op = builder_->obstacle_piece(c == 0 ? ObstaclePieceRef{key.ok1, key.op1} : ObstaclePieceRef{key.ok2, key.op2});
       const Interval& U = t.z[2 * cs];
       const Interval& V = t.z[2 * cs + 1];
       lr[cs] = local(rp, U.mid());
@@ -820,11 +897,7 @@ class Certifier {
       motion = std::max({motion, lr[cs].speed * U.width(), lo[cs].speed * V.width()});
       kappa = std::min(kappa, lr[cs].kappa + lo[cs].kappa);
     }
-    double blur = 0;
-    for (std::size_t e = 0; e < 2; ++e)
-      blur = std::max(blur, 0.5 * (m.x[e].width() + m.y[e].width()) + 0.5 * (m.c[e].width() + m.s[e].width()) * robot_radius_);
-    blur = std::max(blur, 1e-13 * (1 + robot_radius_));
-    const double d = factor * std::max(0.1 * motion, kappa > 0 ? std::sqrt(2 * blur / kappa) : 0.0);
+    const double d = factor * std::max(0.1 * motion, kappa > 0 ? std::sqrt(2 * blur(m) / kappa) : 0.0);
     for (std::size_t c = 0; c < 2; ++c) {
       const Interval& U = t.z[2 * c];
       const Interval& V = t.z[2 * c + 1];
@@ -836,10 +909,51 @@ class Certifier {
       const int rp = piece_in(robot_spans_, c3.u);
       const int op = piece_in(obstacle_spans_[static_cast<std::size_t>(c3.obstacle)], c3.v);
       if (rp >= 0 && op >= 0) {
-        const double du = d / local(builder_.robot_piece(rp), c3.u).speed;
-        const double dv = d / local(builder_.obstacle_piece({c3.obstacle, op}), c3.v).speed;
+        const double du = d / local(builder_->robot_piece(rp), c3.u).speed;
+        const double dv = d / local(builder_->obstacle_piece({c3.obstacle, op}), c3.v).speed;
         out.push_back({c3.obstacle, c3.u - du, c3.u + du, c3.v - dv, c3.v + dv});
       }
+    }
+    return out;
+  }
+
+  /// The model's spatial blur: how far a robot point moves over the set beyond its linear motion.
+  double blur(const SweptConfiguration& m) const {
+    double b = 0;
+    for (std::size_t e = 0; e < 2; ++e)
+      b = std::max(b, 0.5 * (m.x[e].width() + m.y[e].width()) + 0.5 * (m.c[e].width() + m.s[e].width()) * robot_radius_);
+    return std::max(b, 1e-13 * (1 + robot_radius_));
+  }
+
+  /// The neighbourhoods of an implicit robot's segment (as above; the robot's curvature at the
+  /// contacts' robot points, its spatial motion read off X1 Y1): the tube's v ranges widened,
+  /// each with its contact piece (the key's), which holds the tube's contacts on the true curve.
+  std::vector<SweptImplicitNeighbourhood> implicit_neighbourhoods(const SegSystem& sys, const Located& l, const Tube& t,
+                                                                  const SweptConfiguration& m, double factor) const {
+    const ImplicitRobotSlice& robot = implicit_builder_->robot();
+    // The configuration at the tube's middle (doubles: sizing only) and the contacts' robot points.
+    std::array<Interval, 4> qm;
+    config(sys, t.zm, nullptr, qm, nullptr);
+    RigidConfiguration rq;
+    rq.x = qm[0].mid(), rq.y = qm[1].mid(), rq.theta = std::atan2(qm[3].mid(), qm[2].mid());
+    double motion = std::max(t.z[1].width(), t.z[2].width()), kappa = INFINITY;
+    std::array<Local, 2> lo{};
+    for (int c = 0; c < 2; ++c) {
+      const auto cs = static_cast<std::size_t>(c);
+      const ObstaclePieceRef ref = c == 0 ? ObstaclePieceRef{l.key.ok1, l.key.op1} : ObstaclePieceRef{l.key.ok2, l.key.op2};
+      const Interval& V = t.z[static_cast<std::size_t>(v_index(c))];
+      lo[cs] = local(obstacle_piece(ref), V.mid());
+      const Vec2 w = implicit_builder_->obstacles()[static_cast<std::size_t>(ref.curve)].evaluate(V.mid());
+      const auto p = c == 0 ? std::array<double, 2>{t.zm[1].mid(), t.zm[2].mid()} : ImplicitContactBuilder::robot_point(rq, {w[0], w[1]});
+      motion = std::max(motion, lo[cs].speed * V.width());
+      kappa = std::min(kappa, robot.curvature(p[0], p[1]) + lo[cs].kappa);
+    }
+    const double d = factor * std::max(0.1 * motion, kappa > 0 ? std::sqrt(2 * blur(m) / kappa) : 0.0);
+    std::vector<SweptImplicitNeighbourhood> out;
+    for (int c = 0; c < 2; ++c) {
+      const Interval& V = t.z[static_cast<std::size_t>(v_index(c))];
+      const double dv = d / lo[static_cast<std::size_t>(c)].speed;
+      out.push_back({c == 0 ? l.key.ok1 : l.key.ok2, c == 0 ? l.key.op1 : l.key.op2, V.lower() - dv, V.upper() + dv});
     }
     return out;
   }
@@ -873,7 +987,7 @@ class Certifier {
       for (const auto& [op, vr] : ops) {
         PolySystem<Rational> sys;
         try {
-          sys = builder_.build_rigid({{l.key.rp1, {l.key.ok1, l.key.op1}}, {l.key.rp2, {l.key.ok2, l.key.op2}}, {rp, {c3.obstacle, op}}},
+          sys = builder_->build_rigid({{l.key.rp1, {l.key.ok1, l.key.op1}}, {l.key.rp2, {l.key.ok2, l.key.op2}}, {rp, {c3.obstacle, op}}},
                                      l.key.chart);
         } catch (const DomainError& e) {
           *why = e.what();
@@ -953,7 +1067,17 @@ class Certifier {
     }
     const GraphContact* three = first ? first : last;
     bool narrower = false;  // the last refusal was a neighbourhood condition that shorter segments may pass
-    if (t) {
+    if (t && m && implicit()) {  // (edge() refuses 3-contact ends of implicit robots)
+      for (double factor : {2.0, 6.0}) {
+        const SweptResult r = implicit_swept_->check(*m, implicit_neighbourhoods(sys, l, *t, *m, factor));
+        if (r.proved) {
+          out.push_back({*t, *m});
+          return true;
+        }
+        tw = r.reason;
+        narrower = r.narrower_may_help;
+      }
+    } else if (t) {
       if (m) {
         for (double factor : {2.0, 6.0}) {
           const auto nbs = neighbourhoods(l, *t, *m, factor, three);
@@ -965,7 +1089,7 @@ class Certifier {
             tw = "the third contact's neighbourhood meets another contact's";
             break;
           }
-          const SweptResult r = swept_.check(*m, nbs);
+          const SweptResult r = swept_->check(*m, nbs);
           if (r.proved) {
             if (!three || one_three_contact_root(l, *t, nbs[2], *three, &tw)) {
               out.push_back({*t, *m});
@@ -1013,9 +1137,13 @@ class Certifier {
     const auto kp = point_enclosure(sa, pa.tube, p, pa.tube.z);
     if (!kp) return false;
     Z kb = *kp;
-    const std::array<const Interval*, 4> period{&robot_period_i_, &obstacle_period_i_[static_cast<std::size_t>(la.key.ok1)],
-                                                &robot_period_i_, &obstacle_period_i_[static_cast<std::size_t>(la.key.ok2)]};
+    // The periods of the first four unknowns (none for an implicit robot's X1 Y1).
+    const Interval* p1 = &obstacle_period_i_[static_cast<std::size_t>(la.key.ok1)];
+    const Interval* p2 = &obstacle_period_i_[static_cast<std::size_t>(la.key.ok2)];
+    const std::array<const Interval*, 4> period =
+        implicit() ? std::array<const Interval*, 4>{p1, nullptr, nullptr, p2} : std::array<const Interval*, 4>{&robot_period_i_, p1, &robot_period_i_, p2};
     for (std::size_t j = 0; j < 4; ++j) {
+      if (!period[j]) continue;
       // The same sample in the second segment's window: shifted by whole (exact) periods.
       const double d = lb.za[j] - la.zb[j];
       const double m = std::round(d / period[j]->mid());
@@ -1094,8 +1222,11 @@ class Certifier {
 
 }  // namespace
 
-void certify_edges(RigidGraph& g, const RigidTwoContactBuilder& builder, const SweptPlacement& swept,
-                   const RigidGraphOptions& options, double seconds) {
+namespace {
+
+/// The driver of both certify_edges: make_certifier() gives each worker thread its Certifier.
+template <class MakeCertifier>
+void certify_all(RigidGraph& g, const MakeCertifier& make_certifier, const RigidGraphOptions& options, double seconds) {
   const auto t0 = Clock::now();
   // Edges are proved independently, on worker threads: each has its own Certifier (its own
   // cache of segment systems); an edge's result does not depend on the thread that proves it.
@@ -1105,7 +1236,7 @@ void certify_edges(RigidGraph& g, const RigidTwoContactBuilder& builder, const S
   std::exception_ptr failure;
   auto worker = [&]() {
     try {
-      Certifier c(g, builder, swept);
+      Certifier c = make_certifier();
       for (std::size_t i = next++; i < g.edges.size(); i = next++) {
         GraphEdge& e = g.edges[i];
         const std::size_t d = ++done;
@@ -1165,6 +1296,18 @@ void certify_edges(RigidGraph& g, const RigidTwoContactBuilder& builder, const S
   g.stats.edge_segments_proved += segments_proved;
   g.stats.edges_free_certified += edges_proved;
   g.stats.seconds_edges += since(t0);
+}
+
+}  // namespace
+
+void certify_edges(RigidGraph& g, const RigidTwoContactBuilder& builder, const SweptPlacement& swept,
+                   const RigidGraphOptions& options, double seconds) {
+  certify_all(g, [&] { return Certifier(g, builder, swept); }, options, seconds);
+}
+
+void certify_edges(RigidGraph& g, const ImplicitContactBuilder& builder, const SweptImplicitPlacement& swept,
+                   const RigidGraphOptions& options, double seconds) {
+  certify_all(g, [&] { return Certifier(g, builder, swept); }, options, seconds);
 }
 
 }  // namespace kc::detail

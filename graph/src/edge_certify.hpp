@@ -1,5 +1,5 @@
 #pragma once
-// The certified free status along the 2-contact edges of a parametric robot's graph (private to
+// The certified free status along the 2-contact edges of a rigid robot's graph (private to
 // graph/; proofs/rigid_two_contact.md, "Free status along an edge").
 //
 // Each edge is cut at its samples into segments. A segment's piece of the true 2-contact curve
@@ -24,7 +24,9 @@
 // approach is proved: on the last segment, the third contact's
 // neighbourhood is added, the 3-contact system (7 x 7) has exactly one root in the tube times
 // that neighbourhood (certified solve), and the segment before is proved without it.
+#include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
+#include "kcontact/contact/swept_implicit_placement.hpp"
 #include "kcontact/contact/swept_placement.hpp"
 #include "kcontact/graph/rigid_graph.hpp"
 
@@ -33,6 +35,13 @@ namespace kc::detail {
 /// Certifies the free status of g's edges where it can (see the file comment); `seconds` bounds
 /// the work (0: none; edges left when it runs out keep their sampled status, with a note).
 void certify_edges(RigidGraph& g, const RigidTwoContactBuilder& builder, const SweptPlacement& swept,
+                   const RigidGraphOptions& options, double seconds);
+
+/// The same for an implicit robot's graph: the tubes follow the implicit 2-contact system
+/// (unknowns v1 X1 Y1 v2 s, implicit_contact.hpp) and the swept check is the implicit one
+/// (swept_implicit_placement.hpp). Edges that end at 3-contact vertices are not tried (their
+/// approach needs the 6 x 6 system near the end, not built here): their free status stays sampled.
+void certify_edges(RigidGraph& g, const ImplicitContactBuilder& builder, const SweptImplicitPlacement& swept,
                    const RigidGraphOptions& options, double seconds);
 
 }  // namespace kc::detail

@@ -1664,6 +1664,12 @@ RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<
         return checker.free(s, why, &hit);
       },
       options.certified_checks_per_edge > 0 ? m.certify : std::function<PlacementResult(const GraphSample&)>{}, options, left);
+  // The free status along the edges, as for a parametric robot.
+  if (options.certify_edges && options.certified_checks_per_edge > 0) {
+    const SweptImplicitPlacement swept(robot, obstacles);
+    const double rest = options.time_limit_seconds > 0 ? std::max(1.0, options.time_limit_seconds - since(t_start)) : 0.0;
+    detail::certify_edges(out, builder, swept, options, rest);
+  }
   return out;
 }
 
