@@ -260,6 +260,27 @@ TEST(ImplicitGraph, EllipseBetweenLinesMatchesTheClosedForm) {
   EXPECT_GT(g.stats.edge_segments_proved, 0u);
 }
 
+TEST(ImplicitGraph, ADiscTurningBetweenTwoDiscsIsProvedFree) {
+  // The implicit disc of radius 1/2 touching the discs of radius 1 about (-7/5, 0) and (7/5, 0):
+  // its centre is at distance 3/2 from both, (0, +-sqrt(9/4 - 49/25)), and it may turn freely
+  // there. Two loops of pure rotation (the contacts stay put, the robot points turn): the tubes
+  // follow the robot point X1 Y1 or s, never the obstacle parameters, and both loops are proved
+  // free.
+  RigidGraphOptions o;
+  o.tuple_time_limit_seconds = 0;
+  const RigidGraph g = build_rigid_graph(implicit_ellipse(q(1, 2), q(1, 2)), {ellipse(q(1), q(1), q(-7, 5), q(0)), ellipse(q(1), q(1), q(7, 5), q(0))}, o);
+  ASSERT_EQ(g.edges.size(), 2u) << g.status;
+  const double yc = std::sqrt(9.0 / 4 - 49.0 / 25);
+  for (const auto& e : g.edges) {
+    EXPECT_TRUE(e.closed);
+    for (const auto& s : e.samples) {
+      EXPECT_NEAR(s.q[0], 0, 1e-10);
+      EXPECT_NEAR(std::abs(s.q[1]), yc, 1e-10);
+    }
+    EXPECT_EQ(e.free_status, "certified") << "edge " << e.id << ": " << e.reason;
+  }
+}
+
 TEST(ImplicitGraph, DiscBetweenLinesIsDegenerate) {
   // The paper's Fig. 3 with an implicit disc: every rotation is a 2-contact.
   RigidGraphOptions o;

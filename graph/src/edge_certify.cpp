@@ -1127,34 +1127,45 @@ class Certifier {
     return t == sp[0] || t == sp[1];
   }
 
-  /// The curve point at the joint of two segments (where the first one's sample b is), enclosed
-  /// from the first tube, lies in the second tube (in its chart and period shifts).
+  /// The tubes of two consecutive segments share a point of the arc: the curve point at their
+  /// joint (the first one's sample b, the second one's sample a), enclosed from one tube, lies in
+  /// the box on which the other tube's Krawczyk test passed (in its chart and period shifts).
+  /// Tried from the first tube, then from the second: the two tubes may follow different
+  /// coordinates, and the enclosure of the joint in the other one's coordinate may reach past
+  /// that tube's padded end.
   bool joint(const Located& la, const Proved& pa, const Located& lb, const Proved& pb) {
-    const SegSystem& sa = system(la.key);
-    const double p = la.zb[static_cast<std::size_t>(pa.tube.k)];
-    if (!(pa.tube.lo <= p && p <= pa.tube.hi)) return false;
+    return joint_from(la, pa, la.zb, lb, pb, lb.za) || joint_from(lb, pb, lb.za, la, pa, la.zb);
+  }
+
+  /// One direction of joint(): the curve point of tube f at the joint sample zf (in f's window)
+  /// lies in tube t's box (the same sample is zt in t's window).
+  bool joint_from(const Located& lf, const Proved& pf, const std::array<double, 5>& zf, const Located& lt, const Proved& pt,
+                  const std::array<double, 5>& zt) {
+    const SegSystem& sf = system(lf.key);
+    const double p = zf[static_cast<std::size_t>(pf.tube.k)];
+    if (!(pf.tube.lo <= p && p <= pf.tube.hi)) return false;
     Interval::UpwardRounding upward;
-    const auto kp = point_enclosure(sa, pa.tube, p, pa.tube.z);
+    const auto kp = point_enclosure(sf, pf.tube, p, pf.tube.z);
     if (!kp) return false;
     Z kb = *kp;
     // The periods of the first four unknowns (none for an implicit robot's X1 Y1).
-    const Interval* p1 = &obstacle_period_i_[static_cast<std::size_t>(la.key.ok1)];
-    const Interval* p2 = &obstacle_period_i_[static_cast<std::size_t>(la.key.ok2)];
+    const Interval* p1 = &obstacle_period_i_[static_cast<std::size_t>(lf.key.ok1)];
+    const Interval* p2 = &obstacle_period_i_[static_cast<std::size_t>(lf.key.ok2)];
     const std::array<const Interval*, 4> period =
         implicit() ? std::array<const Interval*, 4>{p1, nullptr, nullptr, p2} : std::array<const Interval*, 4>{&robot_period_i_, p1, &robot_period_i_, p2};
     for (std::size_t j = 0; j < 4; ++j) {
       if (!period[j]) continue;
-      // The same sample in the second segment's window: shifted by whole (exact) periods.
-      const double d = lb.za[j] - la.zb[j];
+      // The same sample in the other segment's window: shifted by whole (exact) periods.
+      const double d = zt[j] - zf[j];
       const double m = std::round(d / period[j]->mid());
       if (m != 0) kb[j] = kb[j] + Interval(m) * *period[j];
     }
-    if (la.key.chart != lb.key.chart) {
+    if (lf.key.chart != lt.key.chart) {  // s -> -1/s (its own inverse)
       if (kb[4].contains_zero()) return false;
       kb[4] = Interval(-1.0) / kb[4];
     }
     for (std::size_t j = 0; j < 5; ++j)
-      if (!(kb[j].is_valid() && pb.tube.zbig[j].lower() <= kb[j].lower() && kb[j].upper() <= pb.tube.zbig[j].upper()))
+      if (!(kb[j].is_valid() && pt.tube.zbig[j].lower() <= kb[j].lower() && kb[j].upper() <= pt.tube.zbig[j].upper()))
         return false;
     return true;
   }
