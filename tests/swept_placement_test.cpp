@@ -273,7 +273,7 @@ TEST(SweptImplicitPlacement, RotationBetweenLinesMatchesTheClosedFormWidth) {
 TEST(SweptImplicitPlacement, TheContactMustBeConvexAndOnTheFreeSide) {
   // The implicit ellipse (1, 2) (curvature 2 at its top (0, 2)) inside the arc of radius r
   // touching it there, at the arc's middle v = 1/2: proved for r = 11/20; refused for r = 1/2
-  // (g_vv = 0 at the contact) and r = 12/25 (the ellipse leaves the circle beside the contact).
+  // (h'' = 0 at the contact) and r = 12/25 (the ellipse leaves the circle beside the contact).
   const ImplicitRobotSlice robot = implicit_ellipse(q(1), q(2));
   const SweptConfiguration still = slide(0, 0, 0);
   const std::vector<SweptImplicitNeighbourhood> top = {{0, 0, 0.4, 0.6}};

@@ -97,8 +97,8 @@ struct SweptImplicitPlacement::Data {
   SweptOptions options;
   ImplicitRobotSlice robot;
   int degree = 1;
-  double radius = 0;  ///< the largest |corner| of the robot's box
-  static constexpr int kHalvings = 30;  ///< per axis, in the neighbourhood conditions
+  double radius = 0;  ///< bounds |robot point|: the box's largest |coordinate| times sqrt 2
+  static constexpr int kHalvings = 30;  ///< a box of the neighbourhood conditions is halved at most 2 kHalvings times
   struct Curve {
     bool closed = false;
     Rational period;
@@ -310,9 +310,11 @@ SweptResult SweptImplicitPlacement::check(const SweptConfiguration& set,
         return fail(what + ": the robot's and the obstacle's tangents are not proved opposed over it");
       }
     }
-    // Outwards from the contact part, in both directions: h grows away from it. The curve is
-    // tangent-continuous (exactly, in the same sense) at each knot, so h' keeps its sign across
-    // it (times the positive ratio of the speeds); each part is convex (h'' > 0) or monotone.
+    // Outwards from the contact part, in both directions: h grows away from it. Each part is
+    // monotone (h' of the sign away from the contact; h starts >= 0 at the knot, the same point
+    // as the part before), or convex (h'' > 0) with the curve tangent-continuous at the knot into
+    // it, exactly and in the same sense, so that h' starts with the sign the part before ended
+    // with (times the positive ratio of the speeds).
     for (const int dir : {1, -1}) {
       std::size_t last = at;
       for (std::size_t j = at + static_cast<std::size_t>(dir); j < ps.size(); j += static_cast<std::size_t>(dir)) {
