@@ -1204,12 +1204,16 @@ class Certifier {
     const auto ks = static_cast<std::size_t>(k);
     double lo = sg.loc.za[ks], hi = sg.loc.zb[ks];
     // Interior joints and 3-contact ends reach a little past their sample (so that the tubes
-    // overlap, and the true 3-contact root is inside); piece faces and other ends do not.
-    const double pad = 1e-9 * std::abs(hi - lo) + 1e-13 * (1 + std::abs(lo));
+    // overlap by more than the width of a joint point's enclosure, and the true 3-contact root is
+    // inside); other ends do not. A piece face is passed by one unit in the last place: the
+    // double of an exact face may fall just short of it (a closed curve's seam, 14/5).
+    const double pad = 1e-9 * std::abs(hi - lo) + 1e-11 * (1 + std::abs(lo));
     const double dir = hi >= lo ? 1.0 : -1.0;
     const bool first = sg.i == 0, last = sg.j == n;
-    if ((!first || closed || three[0]) && !on_face(sys, sg.loc, k, true)) lo -= dir * pad;
-    if ((!last || closed || three[1]) && !on_face(sys, sg.loc, k, false)) hi += dir * pad;
+    if (on_face(sys, sg.loc, k, true)) lo = std::nextafter(lo, -dir * INFINITY);
+    else if (!first || closed || three[0]) lo -= dir * pad;
+    if (on_face(sys, sg.loc, k, false)) hi = std::nextafter(hi, dir * INFINITY);
+    else if (!last || closed || three[1]) hi += dir * pad;
     const GraphContact* first_three = first && three[0] && !closed ? third_contact(*ends[0], sg.loc, true) : nullptr;
     const GraphContact* last_three = last && three[1] && !closed ? third_contact(*ends[1], sg.loc, false) : nullptr;
     if ((first && three[0] && !closed && !first_three) || (last && three[1] && !closed && !last_three)) {
