@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "kcontact/kernel/error.hpp"
+#include "piece_polys.hpp"
 
 namespace kc {
 
@@ -21,6 +22,7 @@ using RPoly = BernsteinPoly<Rational>;
 
 RPoly d_dv(const RPoly& q) { return q.depends_on(kV) ? q.derivative(kV) : RPoly::constant(Rational(0)); }
 
+/// The exact value at v of a polynomial in unknown kV (detail::value_at takes unknown 0 only).
 Rational value_at(const RPoly& q, const Rational& v) {
   return q.depends_on(kV) ? q.evaluate({Rational(0), v}) : q.coefficients().front();
 }
@@ -48,13 +50,7 @@ Piece piece_of(const RationalBezierPiece& p) {
   return out;
 }
 
-/// The range of a polynomial in v over [lo, hi] (restricted there, then the coefficients' hull).
-Interval range_v(const IPoly& q, const Rational& lo, const Rational& hi) {
-  if (!q.depends_on(kV)) return q.coefficients().front();
-  const auto r = q.restrict_to(kV, lo, hi).range();
-  if (!r.lo.is_valid() || !r.hi.is_valid()) return Interval::entire();
-  return Interval(r.lo.lower(), r.hi.upper());
-}
+using detail::range_on;
 
 /// One piece under the configuration set: g and the robot-box polynomials, in (p, v).
 struct View {
@@ -152,31 +148,45 @@ struct SweptImplicitPlacement::Data {
     return out;
   }
 
+  /// What local() gives on a box: the enclosure asked for and an upper bound of the obstacle's
+  /// speed |D'| over the box's v range (for the choice of the axis to halve).
+  struct LocalValue {
+    Interval value;
+    double speed = 0;
+  };
+
   /// On a box (p in [pl, ph] of the set, v in [lo, hi] of piece pc), with h(v) = F(L(v)) and
-  /// L = R^T (D - T) the obstacle point in the robot's frame, enclosures of
-  ///   [0] W^2 h'  = grad F . R^T T,
-  ///   [1] W^4 h'' = (R^T T)^T Hess F (R^T T) + W grad F . R^T K,
-  ///   [2] cross(grad F, R^T T)  (< 0: the robot's counter-clockwise tangent opposes D'),
+  /// L = R^T (D - T) the obstacle point in the robot's frame, the enclosure `which` of
+  ///   0: W^2 h'  = grad F . R^T T,
+  ///   1: W^4 h'' = (R^T T)^T Hess F (R^T T) + W grad F . R^T K,
+  ///   2: cross(grad F, R^T T)  (< 0: the robot's counter-clockwise tangent opposes D'),
   /// all by positive factors (interval arithmetic on the ranges of the exact numerators).
-  std::array<Interval, 3> local(const Piece& pc, const Rational& lo, const Rational& hi, const SweptConfiguration& set,
-                                double pl, double ph) const {
+  LocalValue local(const Piece& pc, const Rational& lo, const Rational& hi, const SweptConfiguration& set, double pl,
+                   double ph, std::size_t which) const {
     // (1 - p) e0 + p e1 is linear in p: over [pl, ph] it lies between its values at the ends.
     auto at = [&](const std::array<Interval, 2>& e) {
       auto point = [&](double p) { return (Interval(1.0) - Interval(p)) * e[0] + Interval(p) * e[1]; };
       return hull(point(pl), point(ph));
     };
     const Interval x = at(set.x), y = at(set.y), c = at(set.c), sn = at(set.s);
-    const Interval w = range_v(pc.w, lo, hi);
-    const Interval dx = range_v(pc.x, lo, hi) / w - x, dy = range_v(pc.y, lo, hi) / w - y;
+    const Interval w = range_on(pc.w, lo, hi);
+    const Interval dx = range_on(pc.x, lo, hi) / w - x, dy = range_on(pc.y, lo, hi) / w - y;
     const Interval LX = c * dx + sn * dy, LY = c * dy - sn * dx;
-    const Interval tx = range_v(pc.tx, lo, hi), ty = range_v(pc.ty, lo, hi);
-    const Interval kx = range_v(pc.kx, lo, hi), ky = range_v(pc.ky, lo, hi);
+    const Interval tx = range_on(pc.tx, lo, hi), ty = range_on(pc.ty, lo, hi);
     const Interval ux = c * tx + sn * ty, uy = c * ty - sn * tx;  // R^T T
-    const Interval vx = c * kx + sn * ky, vy = c * ky - sn * kx;  // R^T K
     const auto f = derivatives(LX, LY);
-    const Interval h1 = f[0] * ux + f[1] * uy;
-    const Interval h2 = f[2] * square(ux) + Interval(2.0) * f[3] * ux * uy + f[4] * square(uy) + w * (f[0] * vx + f[1] * vy);
-    return {h1, h2, f[0] * uy - f[1] * ux};
+    LocalValue out;
+    out.speed = (sqrt(square(tx) + square(ty)) / square(w)).upper();
+    if (which == 0) {
+      out.value = f[0] * ux + f[1] * uy;
+    } else if (which == 1) {
+      const Interval kx = range_on(pc.kx, lo, hi), ky = range_on(pc.ky, lo, hi);
+      const Interval vx = c * kx + sn * ky, vy = c * ky - sn * kx;  // R^T K
+      out.value = f[2] * square(ux) + Interval(2.0) * f[3] * ux * uy + f[4] * square(uy) + w * (f[0] * vx + f[1] * vy);
+    } else {
+      out.value = f[0] * uy - f[1] * ux;
+    }
+    return out;
   }
 
   /// Enclosure `which` of local() has sign `want` on [0, 1] x [lo, hi], proved by halving p or v
@@ -195,12 +205,11 @@ struct SweptImplicitPlacement::Data {
     while (!stack.empty()) {
       const Item it = stack.back();
       stack.pop_back();
-      const Interval e = local(pc, it.vl, it.vh, set, it.pl, it.ph)[which];
+      const LocalValue lv = local(pc, it.vl, it.vh, set, it.pl, it.ph, which);
+      const Interval& e = lv.value;
       if (e.is_valid() && (want == Sign3::Positive ? e.lower() > 0 : e.upper() < 0)) continue;
       if (++used > budget || it.depth >= 2 * kHalvings) return false;
-      const Interval w = range_v(pc.w, it.vl, it.vh);
-      const double speed = (sqrt(square(range_v(pc.tx, it.vl, it.vh)) + square(range_v(pc.ty, it.vl, it.vh))) / square(w)).upper();
-      const double ev = speed * (it.vh - it.vl).to_double(), ep = motion * (it.ph - it.pl);
+      const double ev = lv.speed * (it.vh - it.vl).to_double(), ep = motion * (it.ph - it.pl);
       if (ep > ev) {
         const double m = 0.5 * (it.pl + it.ph);
         stack.push_back({it.pl, m, it.vl, it.vh, it.depth + 1});
