@@ -806,6 +806,44 @@ TEST(CurveSolver, BudgetStopKeepsTheCurveCovered) {
   EXPECT_TRUE(pr.empty()) << pr.str() << "\n  result: " << describe(r);
 }
 
+TEST(CurveSolver, WorkCapIsAFunctionOfTheComputation) {
+  // The work cap: (curve boxes + face-solve boxes) x the system's size. It stops the solve like a
+  // box cap (Budget vertices, the curve still covered), and two runs stop at the same box.
+  const CurveFixture fx = kc::test::circle_3d();
+  const auto sys = fx.system.cast<kc::Interval>();
+  std::size_t size = 0;
+  for (const auto& e : sys.equations) size += e.size() * e.axes().size();
+  for (const auto& c : sys.conditions) size += c.poly.size() * c.poly.axes().size();
+  const CurveSolveResult full = kc::solve_curve(sys, CurveSolverOptions{});
+  ASSERT_EQ(full.status, CurveStatus::Complete) << describe(full);
+  EXPECT_EQ(full.stats.work_per_box, size);
+  EXPECT_EQ(full.stats.work, (full.stats.boxes + full.stats.face_boxes) * size);
+  ASSERT_GT(full.stats.boxes, 8u);
+
+  CurveSolverOptions opt;
+  opt.max_work = full.stats.work / 4;
+  const CurveSolveResult a = kc::solve_curve(sys, opt), b = kc::solve_curve(sys, opt);
+  EXPECT_EQ(a.status, CurveStatus::Budget) << describe(a);
+  EXPECT_TRUE(a.limit_reached);
+  EXPECT_GE(a.stats.work, opt.max_work);
+  EXPECT_LT(a.stats.boxes, full.stats.boxes);
+  EXPECT_EQ(a.stats.boxes, b.stats.boxes);
+  EXPECT_EQ(a.stats.work, b.stats.work);
+  EXPECT_EQ(a.vertices.size(), b.vertices.size());
+  EXPECT_EQ(a.edges.size(), b.edges.size());
+  Problems pr;
+  check_contract(fx, a, opt, true, pr);
+  check_coverage(fx, a, opt.sample_spacing, pr);
+  EXPECT_TRUE(pr.empty()) << pr.str() << "\n  result: " << describe(a);
+
+  // A cap above the work needed changes nothing.
+  opt.max_work = full.stats.work + 1;
+  const CurveSolveResult c = kc::solve_curve(sys, opt);
+  EXPECT_EQ(c.status, CurveStatus::Complete) << describe(c);
+  EXPECT_EQ(c.stats.boxes, full.stats.boxes);
+  EXPECT_EQ(c.edges.size(), full.edges.size());
+}
+
 TEST(CurveSolver, HarnessDetectsBrokenResults) {
   // The checks above are not vacuous: a correct result of the two loops, broken in one way at a
   // time, is rejected.

@@ -200,8 +200,8 @@ TEST(ImplicitGraph, EllipseBetweenLinesMatchesTheClosedForm) {
   // 4 (a^2 sin^2 theta + b^2 cos^2 theta) = d^2, i.e. sin^2 theta = 5/12, y = 0, x free until a
   // contact reaches a segment end. As the parametric golden case, with the implicit robot.
   RigidGraphOptions o;
-  o.tuple_max_boxes = 400'000;
-  o.tuple_time_limit_seconds = 120;
+  o.tuple_max_boxes = 400'000;  // the box cap alone (no work cap): deterministic
+  o.tuple_max_work = 0;
   const RigidGraph g = build_rigid_graph(implicit_ellipse(q(2), q(1)), lines(q(-3, 2), q(3, 2), q(4)), o);
   EXPECT_EQ(g.status, "complete");
   EXPECT_TRUE(g.implicit_robot);

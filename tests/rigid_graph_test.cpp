@@ -576,6 +576,42 @@ TEST(RigidGraph, EdgesEndingAtBudgetBoxesAreProvedUpToTheirLastSample) {
   EXPECT_GT(proved, 0);
 }
 
+TEST(RigidGraph, AWorkCapIsNamedAndGivesTheSameGraphOnAnyThreadCount) {
+  SKIP_WHOLE_GRAPHS_UNDER_SANITIZERS();
+  // The default per-tuple caps are boxes and work units, not seconds: a tuple stopped by its work
+  // cap is noted as such, and the graph (which tuples stop, where) is the same with one thread and
+  // with three.
+  const NurbsCurve robot = ellipse(q(2), q(1));
+  const auto lines = parallel_lines(q(3), q(10));
+  const RigidGraphOptions defaults;
+  EXPECT_EQ(defaults.tuple_time_limit_seconds, 0.0);
+  EXPECT_GT(defaults.tuple_max_work, 0u);
+  auto capped = [](unsigned threads) {
+    RigidGraphOptions o;
+    o.tuple_max_boxes = 1'000'000;
+    o.tuple_max_work = 300'000;  // a few dozen boxes of these systems
+    o.threads = threads;
+    return o;
+  };
+  const RigidGraph one = build_rigid_graph(robot, lines, capped(1));
+  const RigidGraph three = build_rigid_graph(robot, lines, capped(3));
+  EXPECT_EQ(one.status, "budget");
+  int work_notes = 0;
+  for (const auto& n : one.notes) work_notes += n.find("stopped by its work cap (300000 units") != std::string::npos;
+  EXPECT_GT(work_notes, 0);
+  EXPECT_GT(one.stats.work, 0u);
+  EXPECT_EQ(one.notes, three.notes);
+  EXPECT_EQ(one.stats.boxes, three.stats.boxes);
+  EXPECT_EQ(one.stats.work, three.stats.work);
+  ASSERT_EQ(one.vertices.size(), three.vertices.size());
+  for (std::size_t i = 0; i < one.vertices.size(); ++i) {
+    EXPECT_EQ(one.vertices[i].kind, three.vertices[i].kind) << "vertex " << i;
+    EXPECT_EQ(one.vertices[i].at.q, three.vertices[i].at.q) << "vertex " << i;
+  }
+  ASSERT_EQ(one.edges.size(), three.edges.size());
+  for (std::size_t i = 0; i < one.edges.size(); ++i) EXPECT_EQ(one.edges[i].samples.size(), three.edges[i].samples.size());
+}
+
 TEST(RigidGraph, EdgeProofsDoNotDependOnTheThreadCount) {
   SKIP_WHOLE_GRAPHS_UNDER_SANITIZERS();
   // The edges are proved on worker threads, each with its own cache: every edge's flags and

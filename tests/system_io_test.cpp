@@ -152,6 +152,8 @@ kc::CurveSolveResult hand_built(bool certified_kernel) {
   s.rejected_planes = 10;
   s.face_solves = 12;
   s.face_boxes = 13;
+  s.work_per_box = 15;
+  s.work = (11 + 13) * 15;
   s.samples = 7;
   s.length = e0.length + e1.length;
   s.certified_length = e0.length;
@@ -258,10 +260,11 @@ TEST(SystemIo, CurvesJsonFollowsTheContract) {
       {"boxes", 11},        {"excluded_range", 2}, {"excluded_condition", 3}, {"excluded_preconditioned", 4},
       {"no_loop_empty", 5}, {"arcs", 6},           {"singular_leaves", 7},    {"degenerate_leaves", 8},
       {"splits", 9},        {"rejected_planes", 10}, {"face_solves", 12},     {"face_boxes", 13},
-      {"samples", 7},       {"max_depth", 14},     {"seconds", 0.25},         {"certified_length", 2.8284271247461903}};
+      {"samples", 7},       {"max_depth", 14},     {"seconds", 0.25},         {"certified_length", 2.8284271247461903},
+      {"work", 360},        {"work_per_box", 15}};
   for (const auto& [key, value] : stats) EXPECT_EQ(s[key].get<double>(), value) << key;
   EXPECT_EQ(s["length"].get<double>(), 2.8284271247461903 + 1.2502499750049990);
-  EXPECT_EQ(s.size(), 17u);  // every CurveSolveStats field, nothing else
+  EXPECT_EQ(s.size(), 19u);  // every CurveSolveStats field, nothing else
 
   // Keys in the contract's order, format first.
   const std::string text = kc::curves_to_json(circle_system(), hand_built(true), "interval", false);

@@ -165,8 +165,14 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
                  "budget per piece tuple: curve-solver boxes (default 20000; a capped tuple is noted and makes the "
                  "status \"budget\")")
       ->check(CLI::PositiveNumber);
+  cmd.add_option("--tuple-max-work", g.graph.tuple_max_work,
+                 "budget per piece tuple: solver work units, (boxes + face-solve boxes) x the system's size "
+                 "(default 500000000, about 10 s here; 0 for none). Unlike a time limit it gives the same graph on every "
+                 "machine and under any load")
+      ->check(CLI::NonNegativeNumber);
   cmd.add_option("--tuple-time-limit", g.graph.tuple_time_limit_seconds,
-                 "budget per piece tuple in seconds (default 10; 0 for none)")
+                 "budget per piece tuple in seconds (default 0: none; the graph then depends on the machine's speed "
+                 "and load)")
       ->check(CLI::NonNegativeNumber);
   cmd.add_option("--diagonal-margin", g.graph.diagonal_margin,
                  "cell width h of the diagonal cover, as a fraction of the robot's parameter domain (0 < F < 0.5): "

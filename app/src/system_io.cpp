@@ -314,6 +314,8 @@ std::string curves_to_json(const PolySystem<Rational>& sys, const CurveSolveResu
                   {"rejected_planes", s.rejected_planes},
                   {"face_solves", s.face_solves},
                   {"face_boxes", s.face_boxes},
+                  {"work", s.work},
+                  {"work_per_box", s.work_per_box},
                   {"samples", s.samples},
                   {"length", s.length},
                   {"certified_length", r.certified_kernel ? s.certified_length : 0.0},

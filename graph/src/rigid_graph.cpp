@@ -707,6 +707,7 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
     CurveSolveResult r;
     double build_s = 0;
     double volume = 0;  ///< of the tuple's box, each side over its unknown's whole domain
+    std::string stopped_by;  ///< which cap stopped a Budget solve
   };
   std::vector<Solved> solved(m.tuples);
   std::atomic<std::size_t> next{0}, boxes_used{0}, finished{0};
@@ -756,9 +757,19 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
         const std::size_t left = options.max_boxes - std::min(options.max_boxes, used);
         so.max_boxes = std::max<std::size_t>(1, std::min({so.max_boxes, options.tuple_max_boxes, left / threads + 1}));
         auto cap = [&so](double x) { so.time_limit_seconds = so.time_limit_seconds > 0 ? std::min(so.time_limit_seconds, x) : x; };
+        if (options.tuple_max_work > 0)
+          so.max_work = so.max_work > 0 ? std::min(so.max_work, options.tuple_max_work) : options.tuple_max_work;
         if (options.tuple_time_limit_seconds > 0) cap(options.tuple_time_limit_seconds);
         if (options.time_limit_seconds > 0) cap(std::max(0.01, options.time_limit_seconds - since(t_start)));
         out.r = solve_curve(sys, so);
+        if (out.r.status == CurveStatus::Budget) {
+          const CurveSolveStats& rs = out.r.stats;
+          out.stopped_by = rs.boxes >= so.max_boxes ? "its box cap (" + std::to_string(so.max_boxes) + " boxes)"
+                           : so.max_work > 0 && rs.work >= so.max_work
+                               ? "its work cap (" + std::to_string(so.max_work) + " units, " +
+                                     std::to_string(rs.boxes) + " boxes)"
+                               : "a time limit (" + std::to_string(rs.boxes) + " boxes)";
+        }
         out.done = true;
         boxes_used += out.r.stats.boxes;
         ++finished;
@@ -792,6 +803,7 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
     }
     const CurveSolveResult& r = solved[ti].r;
     st.boxes += r.stats.boxes;
+    st.work += r.stats.work;
     st.solver_edges += r.edges.size();
     st.total_length += r.stats.length;
     st.certified_length += r.stats.certified_length;
@@ -802,7 +814,8 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
                         " region(s) (a rotationally symmetric contact, the paper's Fig. 3): not a curve");
     } else if (r.status == CurveStatus::Budget) {
       ++budget_tuples;
-      g.notes.push_back("tuple " + m.name(ti) + ": stopped by a budget; what is listed is true but incomplete");
+      g.notes.push_back("tuple " + m.name(ti) + ": stopped by " + solved[ti].stopped_by +
+                        "; what is listed is true but incomplete");
     }
     // Nodes: one per solver vertex.
     std::vector<int> node_of(r.vertices.size());

@@ -146,6 +146,8 @@ class CurveSolver {
         throw DomainError("equation " + std::to_string(k) + " is identically zero: the solution set is not a curve");
     }
     start_ = Clock::now();
+    for (const auto& e : sys_.equations) result_.stats.work_per_box += e.size() * e.axes().size();
+    for (const auto& c : sys_.conditions) result_.stats.work_per_box += c.poly.size() * c.poly.axes().size();
     result_.certified_kernel = ScalarTraits<T>::certified;
     prepare_double_system();
     std::optional<Interval::UpwardRounding> upward;
@@ -173,6 +175,7 @@ class CurveSolver {
     build_graph();
     if (!opt_.keep_certificate) result_.certificate = {};
     result_.stats.seconds = elapsed();
+    result_.stats.work = work();
     if (opt_.progress) std::fprintf(stderr, "\n");
     return std::move(result_);
   }
@@ -211,8 +214,10 @@ class CurveSolver {
   // ---- bookkeeping ------------------------------------------------------------------------
 
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  std::size_t work() const { return (result_.stats.boxes + result_.stats.face_boxes) * result_.stats.work_per_box; }
   bool budget_exhausted() const {
     if (result_.stats.boxes >= opt_.max_boxes) return true;
+    if (opt_.max_work > 0 && work() >= opt_.max_work) return true;
     if (opt_.time_limit_seconds > 0 && elapsed() > opt_.time_limit_seconds) return true;
     return false;
   }

@@ -118,9 +118,13 @@ struct RigidGraphOptions {
   std::size_t max_boxes = 2'000'000;  ///< curve boxes over all tuples before a Budget stop
   double time_limit_seconds = 0;  ///< 0: none
   /// Per tuple: a tuple that exceeds these is stopped (its part of the graph is partial, noted)
-  /// and the build goes on with the next one.
+  /// and the build goes on with the next one. The box and work caps (CurveSolverOptions::max_work;
+  /// 5e8 units is about 10 s on the machine the defaults were measured on) are functions of the
+  /// computation alone, so with them the graph is the same on every machine and under any load;
+  /// a time cap (0: none, the default) is not.
   std::size_t tuple_max_boxes = 20'000;
-  double tuple_time_limit_seconds = 10;
+  std::size_t tuple_max_work = 500'000'000;  ///< 0: none
+  double tuple_time_limit_seconds = 0;
   double diagonal_margin = 1.0 / 32;  ///< cell width h of the diagonal cover, fraction of the robot's domain
   double theta_weight = 1.0;      ///< metric weight of theta in edge lengths
   int free_check_samples = 64;    ///< robot / obstacle polyline samples per Bezier piece
@@ -151,6 +155,7 @@ struct RigidGraphStats {
   std::size_t tuples_proved_empty = 0;  ///< by range exclusion alone, before the curve solver
   std::size_t tuples_degenerate = 0;
   std::size_t boxes = 0;
+  std::size_t work = 0;  ///< the curve solves' work units (CurveSolverOptions::max_work)
   std::size_t solver_edges = 0;
   std::size_t three_contacts = 0;    ///< free-part ends located as proved 3-contact roots
   std::size_t placement_checks = 0;      ///< certified placement checks run

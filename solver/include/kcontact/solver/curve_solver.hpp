@@ -48,6 +48,13 @@ struct CurveSolverOptions {
   int max_depth = 400;
   std::size_t max_boxes = 200'000;  ///< curve boxes examined before a Budget stop
   double time_limit_seconds = 0;    ///< 0: none
+  /// Work units before a Budget stop (0: none). Work = (curve boxes + boxes of the face and
+  /// plane solves) x the system's size, the sum over its equations and side-conditions of
+  /// (Bernstein coefficients x unknowns the polynomial depends on). The time per unit is about
+  /// constant across systems (0.014 to 0.04 microseconds on the shipped scenes' systems), so this
+  /// bounds the effort like a time limit does, but it is a function of the computation alone:
+  /// the same on every machine and under any load.
+  std::size_t max_work = 0;
   /// Largest distance between consecutive samples, as a fraction of the domain (each unknown
   /// scaled to [0, 1]).
   double sample_spacing = 1.0 / 64;
@@ -157,6 +164,8 @@ struct CurveSolveStats {
   std::size_t rejected_planes = 0;    ///< split planes shifted because a point was unproved / near an edge
   std::size_t face_solves = 0;
   std::size_t face_boxes = 0;         ///< boxes examined by the face / plane solves
+  std::size_t work = 0;               ///< (boxes + face_boxes) x work_per_box (CurveSolverOptions::max_work)
+  std::size_t work_per_box = 0;       ///< the system's size: sum of coefficients x unknowns per polynomial
   std::size_t samples = 0;
   double length = 0;                  ///< total polyline length of the edges
   double certified_length = 0;        ///< of the certified edges
