@@ -1,0 +1,263 @@
+// The band system in blown-up coordinates (contact/band_system.hpp): exact identities with the
+// 2-contact system at random rational points, and certified curves through order-4 contacts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "kcontact/app/scene.hpp"
+#include "kcontact/bezier/rotation.hpp"
+#include "kcontact/contact/band_system.hpp"
+#include "kcontact/contact/curvature_contact.hpp"
+#include "kcontact/kernel/error.hpp"
+#include "kcontact/solver/curve_solver.hpp"
+#include "test_curves.hpp"
+
+namespace kc {
+namespace {
+
+using test_curves::ellipse;
+using test_curves::q;
+
+/// A piece's exact values in the builders' convention (contact/src/piece_polys.hpp): the
+/// homogeneous point (X, Y) and weight W, with W = 1 for a polynomial piece, and the tangent
+/// numerator N = X' W - X W' (C' = N / W^2).
+struct Exact {
+  std::array<Rational, 2> x, n;
+  Rational w;
+};
+
+Exact exact_at(const RationalBezierPiece& p, const Rational& u) {
+  auto h = p.to_bernstein<Rational>(0);
+  if (p.is_polynomial()) {
+    const Rational w0 = p.hpoints.front()[2];
+    for (auto& f : h) f = f * BernsteinPoly<Rational>::constant(Rational(1) / w0);
+  }
+  auto at = [&](const BernsteinPoly<Rational>& f) { return f.axes().empty() ? f.coefficients().front() : f.evaluate({u}); };
+  Exact e;
+  const Rational w = at(h[2]), dw = at(h[2].derivative(0));
+  e.w = w;
+  for (int i = 0; i < 2; ++i) {
+    e.x[static_cast<std::size_t>(i)] = at(h[static_cast<std::size_t>(i)]);
+    e.n[static_cast<std::size_t>(i)] = at(h[static_cast<std::size_t>(i)].derivative(0)) * w - e.x[static_cast<std::size_t>(i)] * dw;
+  }
+  return e;
+}
+
+Rational cross(const std::array<Rational, 2>& a, const std::array<Rational, 2>& b) { return a[0] * b[1] - a[1] * b[0]; }
+
+/// A random rational in [lo, hi] with denominator 997 (exact, reproducible).
+Rational pick(std::mt19937& rng, const Rational& lo, const Rational& hi) {
+  std::uniform_int_distribution<int> d(1, 996);
+  return lo + (hi - lo) * Rational(d(rng)) / Rational(997);
+}
+
+/// Checks the identities of proofs/rigid_two_contact.md 2b at random points of the band box:
+/// with F the 2-contact system (chord x, chord y, F1, F2) at (u1, v1, u2, v2, s) and the band
+/// system's equations (chord, M1 H1, K = (M1 H1 + M2 H2) / step),
+///   blow-up 0:  F_chord = -a chord,
+///               W2 V1^2 V2 F1 = W1 V1 cross(chord, N_D1) - a M1 H1,
+///               W1 V1 V2^2 F2 = W2 V2 cross(chord, N_D2) - a (a K - M1 H1);
+///   blow-up 1:  F_chord = b chord,
+///              -w V2 W1^2 W2 F1 = V1 W1 cross(chord, R~ N_S1) - w b M1 H1,
+///              -w V1 W1 W2^2 F2 = V2 W2 cross(chord, R~ N_S2) - w b (b K - M1 H1),
+/// which give the zero-set equivalence for a step != 0.
+void check_identities(const RigidTwoContactBuilder& builder, const BandTuple& t, unsigned seed) {
+  const PolySystem<Rational> band = build_band_system(builder, t);
+  ASSERT_EQ(band.equations.size(), 4u);
+  const PolySystem<Rational> rigid = builder.build_rigid({{t.robot_piece, t.obstacle}, {t.robot_piece, t.obstacle}}, t.chart);
+  const RationalBezierPiece& rp = builder.robot_piece(t.robot_piece);
+  const RationalBezierPiece& op = builder.obstacle_piece(t.obstacle);
+  std::mt19937 rng(seed);
+  for (int trial = 0; trial < 12; ++trial) {
+    std::vector<Rational> x;
+    for (const auto& [lo, hi] : band.box) x.push_back(pick(rng, lo, hi));
+    if (x[kBandStep].is_zero()) continue;
+    const Rational& step = x[kBandStep];
+    const Rational a = t.blow_up == 0 ? step : x[kBandRatio] * step;
+    const Rational b = t.blow_up == 0 ? x[kBandRatio] * step : step;
+    const Rational u1 = x[kBandU1], v1 = x[kBandV1], u2 = u1 + a, v2 = v1 + b, s = x[kBandS];
+    const std::vector<Rational> y{u1, v1, u2, v2, s};
+    std::vector<Rational> f, g;
+    for (const auto& e : rigid.equations) f.push_back(e.evaluate(y));
+    for (const auto& e : band.equations) g.push_back(e.evaluate(x));
+    const std::string where = "seed " + std::to_string(seed) + " trial " + std::to_string(trial);
+    const Exact S1 = exact_at(rp, u1), S2 = exact_at(rp, u2), D1 = exact_at(op, v1), D2 = exact_at(op, v2);
+    const Rational sgn(t.chart == 0 ? 1 : -1);
+    const Rational c = sgn * (Rational(1) - s * s), sn = sgn * Rational(2) * s, w = Rational(1) + s * s;
+    auto rot = [&](const std::array<Rational, 2>& v) { return std::array<Rational, 2>{c * v[0] - sn * v[1], sn * v[0] + c * v[1]}; };
+    const std::array<Rational, 2> chord{g[0], g[1]};
+    const Rational &W1 = S1.w, &W2 = S2.w, &V1 = D1.w, &V2 = D2.w;
+    if (t.blow_up == 0) {
+      EXPECT_EQ(f[0], -a * g[0]) << where;
+      EXPECT_EQ(f[1], -a * g[1]) << where;
+      EXPECT_EQ(W2 * V1 * V1 * V2 * f[2], W1 * V1 * cross(chord, D1.n) - a * g[2]) << where;
+      EXPECT_EQ(W1 * V1 * V2 * V2 * f[3], W2 * V2 * cross(chord, D2.n) - a * (a * g[3] - g[2])) << where;
+    } else {
+      EXPECT_EQ(f[0], b * g[0]) << where;
+      EXPECT_EQ(f[1], b * g[1]) << where;
+      EXPECT_EQ(-w * V2 * W1 * W1 * W2 * f[2], V1 * W1 * cross(chord, rot(S1.n)) - w * b * g[2]) << where;
+      EXPECT_EQ(-w * V1 * W1 * W2 * W2 * f[3], V2 * W2 * cross(chord, rot(S2.n)) - w * b * (b * g[3] - g[2])) << where;
+    }
+  }
+}
+
+TEST(BandSystem, MatchesTheTwoContactSystemOffTheDiagonal) {
+  // Rational pieces (an ellipse inside an elliptic wall) and polynomial ones (IRIT example 3's
+  // robot against a cubic B-spline), both blow-ups, both charts.
+  const RigidTwoContactBuilder ellipses(ellipse(q(2), q(1)), {ellipse(q(3), q(2), q(0), q(0), /*ccw=*/false)});
+  const Scene scene = read_scene(std::string(KCONTACT_TEST_DATA) + "/scenes/irit3-band.json");
+  const RigidTwoContactBuilder irit(robot_curve_at(scene.robot, 0.0), scene.obstacles);
+  unsigned seed = 1;
+  for (const RigidTwoContactBuilder* b : {&ellipses, &irit})
+    for (int blow_up = 0; blow_up < 2; ++blow_up)
+      for (int chart = 0; chart < 2; ++chart) {
+        BandTuple t;
+        t.robot_piece = b == &ellipses ? 1 : 7;
+        t.obstacle = {0, b == &ellipses ? 2 : 1};
+        t.chart = chart;
+        t.blow_up = blow_up;
+        t.width = q(1, 4);
+        t.ratio = q(3, 2);
+        check_identities(*b, t, seed++);
+      }
+}
+
+TEST(BandSystem, RejectsBadTuples) {
+  const RigidTwoContactBuilder b(ellipse(q(2), q(1)), {ellipse(q(3), q(2), q(0), q(0), false)});
+  BandTuple t;
+  t.width = q(1, 4);
+  t.ratio = q(1);
+  t.chart = 2;
+  EXPECT_THROW((void)build_band_system(b, t), DomainError);
+  t.chart = 0;
+  t.width = q(0);
+  EXPECT_THROW((void)build_band_system(b, t), DomainError);
+  t.width = q(1, 4);
+  t.robot_piece = 9;
+  EXPECT_THROW((void)build_band_system(b, t), DomainError);
+}
+
+/// The certified curve solver on the band system near each certified order-4 contact: one
+/// certified boundary point on the face step = 0, at the order-4 contact, and a certified arc
+/// leaving it into the band whose samples are 2-contact configurations (both contacts touching,
+/// tangents anti-parallel, the contacts apart).
+/// `distinct`: how many distinct robot parameters u to try (0: every contact; the ellipses'
+/// contacts repeat by symmetry, and each of their solves takes about 15 s).
+void expect_curves_through_order_four(const RigidTwoContactBuilder& builder, const char* what, std::size_t distinct = 0) {
+  const CurvatureContactResult cc = find_curvature_contacts(builder);
+  ASSERT_EQ(cc.status, "complete") << what;
+  ASSERT_FALSE(cc.contacts.empty()) << what;
+  const NurbsCurve& robot = builder.robot();
+  std::size_t through = 0;
+  std::vector<double> tried;
+  for (const CurvatureContact& k : cc.contacts) {
+    if (!k.certified) continue;
+    if (distinct > 0) {
+      bool seen = false;
+      for (const double u : tried) seen = seen || std::abs(u - k.u) < 1e-9;
+      if (seen) continue;
+      if (tried.size() == distinct) break;
+      tried.push_back(k.u);
+    }
+    const NurbsCurve& obstacle = builder.obstacles().at(static_cast<std::size_t>(k.obstacle.curve));
+    const RationalBezierPiece& rp = builder.robot_piece(k.robot_piece);
+    const RationalBezierPiece& op = builder.obstacle_piece(k.obstacle);
+    const ChartPoint cp = theta_to_chart(k.q.theta);
+    // lambda = dv / du at the merge: R S' = lambda D' with anti-parallel tangents, so
+    // lambda = -|S'| / |D'|.
+    const Vec2 sp = robot.derivatives(k.u, 1)[1], dp = obstacle.derivatives(k.v, 1)[1];
+    const double ratio = std::hypot(sp[0], sp[1]) / std::hypot(dp[0], dp[1]);
+    BandTuple t;
+    t.robot_piece = k.robot_piece;
+    t.obstacle = k.obstacle;
+    t.chart = cp.chart;
+    t.blow_up = 0;
+    t.width = (rp.u1 - rp.u0) / Rational(8);
+    t.ratio = Rational(4 * ratio);
+    PolySystem<Rational> sys = build_band_system(builder, t);
+    // A box about the order-4 contact: the curve leaves it through its faces.
+    auto near = [](const std::pair<Rational, Rational>& dom, double c, double r) {
+      return std::pair<Rational, Rational>{std::max(dom.first, Rational(c - r)), std::min(dom.second, Rational(c + r))};
+    };
+    const double du = (rp.u1 - rp.u0).to_double() / 8, dv = (op.u1 - op.u0).to_double() / 8;
+    sys.box[kBandU1] = near(sys.box[kBandU1], k.u, du);
+    sys.box[kBandV1] = near(sys.box[kBandV1], k.v, dv);
+    sys.box[kBandS] = near(sys.box[kBandS], cp.s, 0.125);
+    sys.box[kBandStep] = {Rational(0), t.width / Rational(2)};
+    sys.box[kBandRatio] = {Rational(-2 * ratio), Rational(-ratio / 2)};
+    for (auto& e : sys.equations) e = e.restrict_to_box(sys.box);
+    for (auto& c : sys.conditions) c.poly = c.poly.restrict_to_box(sys.box);
+    sys.exact_equations.reset();
+    CurveSolverOptions so;
+    so.max_boxes = 100'000;
+    const CurveSolveResult r = solve_curve(sys.cast<Interval>(), so);
+    std::printf("%s: order-4 contact at u = %.6f, v = %.6f: %s, %zu boxes, %zu vertices, %zu edges\n", what, k.u, k.v,
+                to_string(r.status), r.stats.boxes, r.vertices.size(), r.edges.size());
+    ASSERT_EQ(r.status, CurveStatus::Complete) << what;
+    // Exactly one solution point on the face step = 0 of the box: the order-4 contact.
+    int on_face = -1, count = 0;
+    for (std::size_t i = 0; i < r.vertices.size(); ++i) {
+      const CurveVertex& v = r.vertices[i];
+      if (v.kind != CurveVertexKind::DomainBoundary || !(v.box[kBandStep][0] <= 0)) continue;
+      ++count;
+      on_face = static_cast<int>(i);
+    }
+    ASSERT_EQ(count, 1) << what;
+    const CurveVertex& v0 = r.vertices[static_cast<std::size_t>(on_face)];
+    EXPECT_TRUE(v0.certified) << v0.reason;
+    EXPECT_LE(v0.box[kBandU1][0], k.box[0][1]);
+    EXPECT_GE(v0.box[kBandU1][1], k.box[0][0]);
+    EXPECT_NEAR(v0.point[kBandU1], k.u, 1e-9);
+    EXPECT_NEAR(v0.point[kBandV1], k.v, 1e-9);
+    EXPECT_NEAR(chart_to_theta(cp.chart, v0.point[kBandS]), k.q.theta, 1e-9);
+    ASSERT_EQ(v0.edges.size(), 1u) << what;
+    const CurveEdge& e = r.edges[static_cast<std::size_t>(v0.edges[0])];
+    EXPECT_TRUE(e.certified) << e.reason;
+    ASSERT_GE(e.samples.size(), 3u);
+    const TwoContactTuple tt{k.robot_piece, k.obstacle, k.robot_piece, k.obstacle, cp.chart, {}, {}};
+    for (std::size_t i = 1; i < e.samples.size(); ++i) {
+      const std::vector<double>& x = e.samples[i];
+      if (!(x[kBandStep] > 1e-6)) continue;
+      const std::array<double, 5> y = band_to_contacts(t, x);
+      const RigidConfiguration g = builder.configuration(tt, {y[0], y[1], y[2], y[3], y[4]});
+      // Both contacts touch with anti-parallel tangents.
+      for (int c = 0; c < 2; ++c) {
+        const double u = y[static_cast<std::size_t>(2 * c)], v = y[static_cast<std::size_t>(2 * c + 1)];
+        const auto p = robot.evaluate(u), d = obstacle.evaluate(v);
+        const double cs = std::cos(g.theta), sn = std::sin(g.theta);
+        const double px = cs * p[0] - sn * p[1] + g.x, py = sn * p[0] + cs * p[1] + g.y;
+        EXPECT_LT(std::hypot(px - d[0], py - d[1]), 1e-10) << what << " sample " << i << " contact " << c;
+        const Vec2 ds = robot.derivatives(u, 1)[1], dd = obstacle.derivatives(v, 1)[1];
+        const double tx = cs * ds[0] - sn * ds[1], ty = sn * ds[0] + cs * ds[1];
+        const double nt = std::hypot(tx, ty) * std::hypot(dd[0], dd[1]);
+        EXPECT_LT(std::abs(tx * dd[1] - ty * dd[0]) / nt, 1e-9) << what << " sample " << i;
+        EXPECT_LT(tx * dd[0] + ty * dd[1], 0) << what << " sample " << i;
+      }
+      EXPECT_GT(y[2] - y[0], 1e-7);
+    }
+    ++through;
+  }
+  EXPECT_GT(through, 0u) << what;
+}
+
+TEST(BandSystem, ACertifiedCurveLeavesTheOrderFourContactsOfAnEllipseInAnEllipticWall) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "two 15 s solves in Release: too slow under the sanitizers";
+#endif
+  // The rational pieces' weights raise the degrees: two of the four distinct robot points (the
+  // other two are their images under the ellipses' common symmetry).
+  expect_curves_through_order_four(
+      RigidTwoContactBuilder(ellipse(q(2), q(1)), {ellipse(q(3), q(2), q(0), q(0), /*ccw=*/false)}), "ellipse in wall", 2);
+}
+
+TEST(BandSystem, ACertifiedCurveLeavesEveryOrderFourContactOfTheIritBandScene) {
+  const Scene scene = read_scene(std::string(KCONTACT_TEST_DATA) + "/scenes/irit3-band.json");
+  expect_curves_through_order_four(RigidTwoContactBuilder(robot_curve_at(scene.robot, 0.0), scene.obstacles), "irit3-band");
+}
+
+}  // namespace
+}  // namespace kc
