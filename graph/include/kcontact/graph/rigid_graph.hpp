@@ -119,7 +119,8 @@ struct RigidGraphOptions {
   double time_limit_seconds = 0;  ///< 0: none
   /// Per tuple: a tuple that exceeds these is stopped (its part of the graph is partial, noted)
   /// and the build goes on with the next one. The box and work caps (CurveSolverOptions::max_work;
-  /// 5e8 units is about 10 s on the machine the defaults were measured on) are functions of the
+  /// 5e8 units is about 10 s for most tuples on the machine the defaults were measured on, more
+  /// for deep subdivisions of near-degenerate tuples) are functions of the
   /// computation alone, so with them the graph is the same on every machine and under any load;
   /// a time cap (0: none, the default) is not.
   std::size_t tuple_max_boxes = 20'000;

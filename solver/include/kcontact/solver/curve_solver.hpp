@@ -50,10 +50,11 @@ struct CurveSolverOptions {
   double time_limit_seconds = 0;    ///< 0: none
   /// Work units before a Budget stop (0: none). Work = (curve boxes + boxes of the face and
   /// plane solves) x the system's size, the sum over its equations and side-conditions of
-  /// (Bernstein coefficients x unknowns the polynomial depends on). The time per unit is about
-  /// constant across systems (0.014 to 0.04 microseconds on the shipped scenes' systems), so this
-  /// bounds the effort like a time limit does, but it is a function of the computation alone:
-  /// the same on every machine and under any load.
+  /// (Bernstein coefficients x unknowns the polynomial depends on). The time per unit varies far
+  /// less than the time per box across systems (0.014 to 0.04 microseconds on most tuples of the
+  /// shipped scenes, several times more in deep subdivisions of near-degenerate ones), so this
+  /// bounds the effort roughly like a time limit does, but it is a function of the computation
+  /// alone: the same on every machine and under any load.
   std::size_t max_work = 0;
   /// Largest distance between consecutive samples, as a fraction of the domain (each unknown
   /// scaled to [0, 1]).
