@@ -612,6 +612,26 @@ TEST(RigidGraph, AWorkCapIsNamedAndGivesTheSameGraphOnAnyThreadCount) {
   for (std::size_t i = 0; i < one.edges.size(); ++i) EXPECT_EQ(one.edges[i].samples.size(), three.edges[i].samples.size());
 }
 
+TEST(RigidGraph, ASliceBudgetStopIsNamedAndLargeTupleCapsAreNotClamped) {
+  SKIP_WHOLE_GRAPHS_UNDER_SANITIZERS();
+  // The solver's own box default (200,000) must not cap a larger --tuple-max-boxes (the README
+  // advises 400,000 for IRIT examples 3 and 4).
+  EXPECT_GE(RigidGraphOptions{}.solver.max_boxes, std::size_t{400'000});
+  // A tuple stopped by its share of the slice's budget is not said to have hit its own cap.
+  RigidGraphOptions o;
+  o.threads = 1;
+  o.max_boxes = 40;
+  const RigidGraph g = build_rigid_graph(ellipse(q(2), q(1)), parallel_lines(q(3), q(10)), o);
+  EXPECT_EQ(g.status, "budget");
+  int share = 0, own = 0;
+  for (const auto& n : g.notes) {
+    share += n.find("stopped by its share of the slice's remaining box budget") != std::string::npos;
+    own += n.find("stopped by its box cap") != std::string::npos;
+  }
+  EXPECT_GT(share, 0);
+  EXPECT_EQ(own, 0);
+}
+
 TEST(RigidGraph, EdgeProofsDoNotDependOnTheThreadCount) {
   SKIP_WHOLE_GRAPHS_UNDER_SANITIZERS();
   // The edges are proved on worker threads, each with its own cache: every edge's flags and

@@ -755,7 +755,8 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
         so.stop_on_degenerate = true;  // a degenerate tuple is reported as such, as a whole
         // Each thread may take its share of what is left of the box budget.
         const std::size_t left = options.max_boxes - std::min(options.max_boxes, used);
-        so.max_boxes = std::max<std::size_t>(1, std::min({so.max_boxes, options.tuple_max_boxes, left / threads + 1}));
+        const std::size_t share = left / threads + 1;
+        so.max_boxes = std::max<std::size_t>(1, std::min({so.max_boxes, options.tuple_max_boxes, share}));
         auto cap = [&so](double x) { so.time_limit_seconds = so.time_limit_seconds > 0 ? std::min(so.time_limit_seconds, x) : x; };
         if (options.tuple_max_work > 0)
           so.max_work = so.max_work > 0 ? std::min(so.max_work, options.tuple_max_work) : options.tuple_max_work;
@@ -764,7 +765,11 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
         out.r = solve_curve(sys, so);
         if (out.r.status == CurveStatus::Budget) {
           const CurveSolveStats& rs = out.r.stats;
-          out.stopped_by = rs.boxes >= so.max_boxes ? "its box cap (" + std::to_string(so.max_boxes) + " boxes)"
+          out.stopped_by = rs.boxes >= so.max_boxes
+                               ? (so.max_boxes == share && share < options.tuple_max_boxes
+                                      ? "its share of the slice's remaining box budget (" + std::to_string(so.max_boxes) +
+                                            " boxes; --max-boxes)"
+                                      : "its box cap (" + std::to_string(so.max_boxes) + " boxes)")
                            : so.max_work > 0 && rs.work >= so.max_work
                                ? "its work cap (" + std::to_string(so.max_work) + " units, " +
                                      std::to_string(rs.boxes) + " boxes)"

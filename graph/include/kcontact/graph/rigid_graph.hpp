@@ -31,6 +31,7 @@
 #include <array>
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -113,6 +114,9 @@ struct RigidGraphOptions {
   static CurveSolverOptions default_solver_options() {
     CurveSolverOptions o;
     o.face_max_boxes = 300;  // face solves of a degenerate tuple meet curves: keep them short
+    // The tuple caps below govern: the curve solver's own default (200,000 boxes) would clamp a
+    // larger tuple_max_boxes silently.
+    o.max_boxes = std::numeric_limits<std::size_t>::max();
     return o;
   }
   std::size_t max_boxes = 2'000'000;  ///< curve boxes over all tuples before a Budget stop
