@@ -65,27 +65,80 @@ Rational pick(std::mt19937& rng, const Rational& lo, const Rational& hi) {
 ///              -w V2 W1^2 W2 F1 = V1 W1 cross(chord, R~ N_S1) - w b M1 H1,
 ///              -w V1 W1 W2^2 F2 = V2 W2 cross(chord, R~ N_S2) - w b (b K - M1 H1),
 /// which give the zero-set equivalence for a step != 0.
-void check_identities(const RigidTwoContactBuilder& builder, const BandTuple& t, unsigned seed) {
+/// The exact contact parameters (u1, v1, u2, v2) of band point x, written out independently of
+/// the builder: one piece p1 = t, p2 = t + e; straddling a knot p1 = k1 - tau e,
+/// p2 = k2 + (1 - tau) e (k1 the first piece's end at the knot, k2 the second's).
+std::array<Rational, 4> exact_contacts(const RigidTwoContactBuilder& builder, const BandTuple& t, const std::vector<Rational>& x) {
+  const Rational& step = x[kBandStep];
+  const Rational a = t.blow_up == 0 ? step : x[kBandRatio] * step;
+  const Rational b = t.blow_up == 0 ? x[kBandRatio] * step : step;
+  auto pair = [](const RationalBezierPiece& A, const RationalBezierPiece& B, bool straddle, bool forward, const Rational& t1,
+                 const Rational& e) {
+    if (!straddle) return std::array<Rational, 2>{t1, t1 + e};
+    const Rational k1 = forward ? A.u1 : A.u0, k2 = forward ? B.u0 : B.u1;
+    return std::array<Rational, 2>{k1 - t1 * e, k2 + (Rational(1) - t1) * e};
+  };
+  const int r2 = t.robot_piece_2 < 0 ? t.robot_piece : t.robot_piece_2;
+  const int o2 = t.obstacle_piece_2 < 0 ? t.obstacle.piece : t.obstacle_piece_2;
+  const auto u = pair(builder.robot_piece(t.robot_piece), builder.robot_piece(r2), t.robot_piece_2 >= 0, true, x[kBandU1], a);
+  const int n = builder.obstacle_piece_count(t.obstacle.curve);
+  const bool forward =
+      o2 == t.obstacle.piece + 1 || (builder.obstacle_wraps(t.obstacle.curve) && t.obstacle.piece == n - 1 && o2 == 0);
+  const auto v = pair(builder.obstacle_piece(t.obstacle), builder.obstacle_piece({t.obstacle.curve, o2}), t.obstacle_piece_2 >= 0,
+                      forward, x[kBandV1], b);
+  return {u[0], v[0], u[1], v[1]};
+}
+
+/// Checks the identities of proofs/rigid_two_contact.md 2b at random points of the band box:
+/// with F the 2-contact system (chord x, chord y, F1, F2) at (u1, v1, u2, v2, s) and the band
+/// system's equations (chord, M1 H1, K = (M1 H1 + M2 H2) / step),
+///   blow-up 0:  F_chord = -a chord,
+///               W2 V1^2 V2 F1 = W1 V1 cross(chord, N_D1) - a M1 H1,
+///               W1 V1 V2^2 F2 = W2 V2 cross(chord, N_D2) - a (a K - M1 H1);
+///   blow-up 1:  F_chord = b chord,
+///              -w V2 W1^2 W2 F1 = V1 W1 cross(chord, R~ N_S1) - w b M1 H1,
+///              -w V1 W1 W2^2 F2 = V2 W2 cross(chord, R~ N_S2) - w b (b K - M1 H1),
+/// which give the zero-set equivalence for a step != 0 (a, b the robot's and the obstacle's
+/// steps u2 - u1 and v2 - v1, also straddling a knot). Also checks that band_to_contacts and
+/// contacts_to_band agree with the exact map.
+void check_identities(const RigidTwoContactBuilder& builder, const BandTuple& t, unsigned seed, int trials = 12) {
   const PolySystem<Rational> band = build_band_system(builder, t);
   ASSERT_EQ(band.equations.size(), 4u);
-  const PolySystem<Rational> rigid = builder.build_rigid({{t.robot_piece, t.obstacle}, {t.robot_piece, t.obstacle}}, t.chart);
+  const int r2 = t.robot_piece_2 < 0 ? t.robot_piece : t.robot_piece_2;
+  const ObstaclePieceRef o2{t.obstacle.curve, t.obstacle_piece_2 < 0 ? t.obstacle.piece : t.obstacle_piece_2};
+  const PolySystem<Rational> rigid = builder.build_rigid({{t.robot_piece, t.obstacle}, {r2, o2}}, t.chart);
   const RationalBezierPiece& rp = builder.robot_piece(t.robot_piece);
+  const RationalBezierPiece& rp2 = builder.robot_piece(r2);
   const RationalBezierPiece& op = builder.obstacle_piece(t.obstacle);
+  const RationalBezierPiece& op2 = builder.obstacle_piece(o2);
   std::mt19937 rng(seed);
-  for (int trial = 0; trial < 12; ++trial) {
+  int checked = 0;
+  // Random points of the box until `trials` of them have both contacts inside their pieces.
+  for (int trial = 0; trial < 40 * trials && checked < trials; ++trial) {
     std::vector<Rational> x;
     for (const auto& [lo, hi] : band.box) x.push_back(pick(rng, lo, hi));
     if (x[kBandStep].is_zero()) continue;
     const Rational& step = x[kBandStep];
+    const auto [u1, v1, u2, v2] = exact_contacts(builder, t, x);
     const Rational a = t.blow_up == 0 ? step : x[kBandRatio] * step;
     const Rational b = t.blow_up == 0 ? x[kBandRatio] * step : step;
-    const Rational u1 = x[kBandU1], v1 = x[kBandV1], u2 = u1 + a, v2 = v1 + b, s = x[kBandS];
+    EXPECT_EQ(u2 - u1, t.robot_piece_2 < 0 || r2 != 0 ? a : a - builder.robot_period());
+    const Rational s = x[kBandS];
+    const std::string where = "seed " + std::to_string(seed) + " trial " + std::to_string(trial);
+    // Points outside the pieces (the side-conditions exclude them) do not take part.
+    if (u2 < rp2.u0 || u2 > rp2.u1 || u1 < rp.u0 || u1 > rp.u1 || v1 < op.u0 || v1 > op.u1 || v2 < op2.u0 || v2 > op2.u1) continue;
+    ++checked;
     const std::vector<Rational> y{u1, v1, u2, v2, s};
     std::vector<Rational> f, g;
     for (const auto& e : rigid.equations) f.push_back(e.evaluate(y));
     for (const auto& e : band.equations) g.push_back(e.evaluate(x));
-    const std::string where = "seed " + std::to_string(seed) + " trial " + std::to_string(trial);
-    const Exact S1 = exact_at(rp, u1), S2 = exact_at(rp, u2), D1 = exact_at(op, v1), D2 = exact_at(op, v2);
+    std::vector<double> xd;
+    for (const Rational& xi : x) xd.push_back(xi.to_double());
+    const std::array<double, 5> yd = band_to_contacts(builder, t, xd);
+    for (int i = 0; i < 5; ++i) EXPECT_NEAR(yd[static_cast<std::size_t>(i)], y[static_cast<std::size_t>(i)].to_double(), 1e-12) << where;
+    const std::array<double, 5> xb = contacts_to_band(builder, t, yd);
+    for (int i = 0; i < 5; ++i) EXPECT_NEAR(xb[static_cast<std::size_t>(i)], xd[static_cast<std::size_t>(i)], 1e-9) << where;
+    const Exact S1 = exact_at(rp, u1), S2 = exact_at(rp2, u2), D1 = exact_at(op, v1), D2 = exact_at(op2, v2);
     const Rational sgn(t.chart == 0 ? 1 : -1);
     const Rational c = sgn * (Rational(1) - s * s), sn = sgn * Rational(2) * s, w = Rational(1) + s * s;
     auto rot = [&](const std::array<Rational, 2>& v) { return std::array<Rational, 2>{c * v[0] - sn * v[1], sn * v[0] + c * v[1]}; };
@@ -103,6 +156,7 @@ void check_identities(const RigidTwoContactBuilder& builder, const BandTuple& t,
       EXPECT_EQ(-w * V1 * W1 * W2 * W2 * f[3], V2 * W2 * cross(chord, rot(S2.n)) - w * b * (b * g[3] - g[2])) << where;
     }
   }
+  EXPECT_EQ(checked, trials) << "seed " << seed << ": too few points inside the pieces";
 }
 
 TEST(BandSystem, MatchesTheTwoContactSystemOffTheDiagonal) {
@@ -124,6 +178,103 @@ TEST(BandSystem, MatchesTheTwoContactSystemOffTheDiagonal) {
         t.ratio = q(3, 2);
         check_identities(*b, t, seed++);
       }
+}
+
+/// IRIT example 3's robot against the band scene's obstacle, with the obstacle's weights made
+/// non-uniform (rational pieces, still C^2 at the knot v = 18) when `rational`.
+RigidTwoContactBuilder irit_band_builder(bool rational) {
+  const Scene scene = read_scene(std::string(KCONTACT_TEST_DATA) + "/scenes/irit3-band.json");
+  std::vector<NurbsCurve> obstacles = scene.obstacles;
+  if (rational) {
+    const NurbsCurve& o = obstacles[0];
+    obstacles[0] = NurbsCurve(o.degree(), o.knots(), o.points(), {q(1), q(2), q(3, 2), q(1), q(3)}, o.closed());
+  }
+  return RigidTwoContactBuilder(robot_curve_at(scene.robot, 0.0), obstacles);
+}
+
+TEST(BandSystem, StraddlingAKnotMatchesTheTwoContactSystem) {
+  // The robot's contacts straddling its knot u = 2 (pieces 1 and 2), the obstacle's straddling
+  // v = 18 (pieces 1 then 0: v2 < v1, the usual direction, or 0 then 1), or both; both blow-ups,
+  // both charts; polynomial and (fewer cases) rational obstacle pieces.
+  unsigned seed = 100;
+  for (const bool rational : {false, true}) {
+    const RigidTwoContactBuilder b = irit_band_builder(rational);
+    ASSERT_EQ(b.obstacle_piece_count(0), 2);
+    ASSERT_EQ(b.robot_piece(1).u1, b.robot_piece(2).u0);
+    struct Case {
+      int r1, r2, o1, o2;
+    };
+    for (const Case& c : {Case{1, 2, 0, -1}, Case{7, -1, 1, 0}, Case{7, -1, 0, 1}, Case{1, 2, 1, 0}})
+      for (int blow_up = 0; blow_up < 2; ++blow_up)
+        for (int chart = 0; chart < 2; ++chart) {
+          // Rational pieces make exact arithmetic slow: the obstacle's straddles, one chart.
+          if (rational && (c.o2 < 0 || c.o2 > c.o1 || chart == 1)) continue;
+          BandTuple t;
+          t.robot_piece = c.r1;
+          t.robot_piece_2 = c.r2;
+          t.obstacle = {0, c.o1};
+          t.obstacle_piece_2 = c.o2;
+          t.chart = chart;
+          t.blow_up = blow_up;
+          t.width = q(1, 2);
+          t.ratio = q(3, 2);
+          SCOPED_TRACE("rational " + std::to_string(rational) + " robot " + std::to_string(c.r1) + "/" + std::to_string(c.r2) +
+                       " obstacle " + std::to_string(c.o1) + "/" + std::to_string(c.o2) + " blow-up " +
+                       std::to_string(blow_up) + " chart " + std::to_string(chart));
+          const PolySystem<Rational> sys = build_band_system(b, t);
+          // A straddling curve's step has one sign: the ratio's box (blow-up 0) or the step's
+          // (blow-up 1) is cut at 0 on the obstacle's side.
+          if (c.o2 >= 0) {
+            const auto& dom = sys.box[blow_up == 0 ? kBandRatio : kBandStep];
+            EXPECT_TRUE(c.o2 < c.o1 ? dom.second.is_zero() : dom.first.is_zero());
+            EXPECT_EQ(sys.names[kBandV1], "sigma");
+          }
+          if (c.r2 >= 0) {
+            EXPECT_EQ(sys.names[kBandU1], "tau");
+          }
+          check_identities(b, t, seed++, rational ? 6 : 12);
+        }
+  }
+}
+
+TEST(BandSystem, RejectsKnotsWhereTheCurveIsNotC2AndPiecesThatAreNotAdjacent) {
+  const Scene scene = read_scene(std::string(KCONTACT_TEST_DATA) + "/scenes/irit3-band.json");
+  // A cubic with a double knot at v = 1: C^1 there, not C^2 (the curvature jumps).
+  const NurbsCurve kinked(3, {q(0), q(0), q(0), q(0), q(1), q(1), q(2), q(2), q(2), q(2)},
+                          {{q(0), q(0)}, {q(1), q(1)}, {q(2), q(1)}, {q(3), q(0)}, {q(4), q(2)}, {q(5), q(0)}}, {}, false);
+  const RigidTwoContactBuilder b(robot_curve_at(scene.robot, 0.0), {kinked});
+  ASSERT_EQ(b.obstacle_piece_count(0), 2);
+  BandTuple t;
+  t.robot_piece = 3;
+  t.obstacle = {0, 0};
+  t.obstacle_piece_2 = 1;
+  t.width = q(1, 4);
+  t.ratio = q(2);
+  try {
+    (void)build_band_system(b, t);
+    ADD_FAILURE() << "a C^1 knot was accepted";
+  } catch (const DomainError& e) {
+    EXPECT_NE(std::string(e.what()).find("not C^2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("obstacle knot 1"), std::string::npos) << e.what();
+  }
+  // The same tuple on one piece is fine.
+  t.obstacle_piece_2 = -1;
+  EXPECT_NO_THROW((void)build_band_system(b, t));
+  // The robot's clamped seam (u = 15 / u = 0) is only C^0.
+  const RigidTwoContactBuilder irit = irit_band_builder(false);
+  t = BandTuple{};
+  t.robot_piece = irit.robot_piece_count() - 1;
+  t.robot_piece_2 = 0;
+  t.obstacle = {0, 0};
+  t.width = q(1, 4);
+  t.ratio = q(2);
+  EXPECT_THROW((void)build_band_system(irit, t), DomainError);
+  // Pieces that are not adjacent, and a robot piece_2 before robot_piece (u2 > u1 always).
+  t.robot_piece = 3;
+  t.robot_piece_2 = 5;
+  EXPECT_THROW((void)build_band_system(irit, t), DomainError);
+  t.robot_piece_2 = 2;
+  EXPECT_THROW((void)build_band_system(irit, t), DomainError);
 }
 
 TEST(BandSystem, RejectsBadTuples) {
@@ -222,7 +373,7 @@ void expect_curves_through_order_four(const RigidTwoContactBuilder& builder, con
     for (std::size_t i = 1; i < e.samples.size(); ++i) {
       const std::vector<double>& x = e.samples[i];
       if (!(x[kBandStep] > 1e-6)) continue;
-      const std::array<double, 5> y = band_to_contacts(t, x);
+      const std::array<double, 5> y = band_to_contacts(builder, t, x);
       const RigidConfiguration g = builder.configuration(tt, {y[0], y[1], y[2], y[3], y[4]});
       // Both contacts touch with anti-parallel tangents.
       for (int c = 0; c < 2; ++c) {

@@ -55,6 +55,8 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
   EXPECT_GE(g.stats.curvature_contacts, 1u);
   EXPECT_EQ(g.stats.margins_unjoined, 0u);
   EXPECT_GE(g.stats.band_edges, 2u);
+  EXPECT_EQ(g.stats.band_edges_certified, g.stats.band_edges);
+  EXPECT_GT(g.stats.band_boxes, 0u);
   std::size_t order4 = 0, band = 0, proved = 0;
   for (const GraphVertex& v : g.vertices) {
     EXPECT_NE(v.kind, GraphVertexKind::Unresolved) << v.reason;
@@ -77,7 +79,10 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
     if (e.reason.find("diagonal band") == std::string::npos) continue;
     ++band;
     EXPECT_FALSE(e.certified);
-    EXPECT_FALSE(e.topology_certified);
+    // The band system certifies both band edges' topology (their contacts straddle the robot's
+    // knots 2 and 12 and the obstacle's knot 18 on the way: three and two band boxes).
+    EXPECT_TRUE(e.topology_certified) << e.reason;
+    EXPECT_NE(e.reason.find("certified arcs of the band system"), std::string::npos) << e.reason;
     EXPECT_EQ(g.vertices.at(static_cast<std::size_t>(e.from)).kind, GraphVertexKind::DiagonalMargin);
     EXPECT_EQ(g.vertices.at(static_cast<std::size_t>(e.to)).kind, GraphVertexKind::CurvatureContact);
     ASSERT_GE(e.samples.size(), 3u);

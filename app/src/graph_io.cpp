@@ -123,6 +123,8 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
   out["diagonal_band"] = {{"curvature_contacts", s.curvature_contacts},
                           {"curvature_undecided", s.curvature_undecided},
                           {"band_edges", s.band_edges},
+                          {"band_edges_topology_certified", s.band_edges_certified},
+                          {"band_solver_boxes", s.band_boxes},
                           {"margins_unjoined", s.margins_unjoined}};
   out["vertices"] = g.vertices.size();
   std::map<std::string, std::size_t> by_kind;

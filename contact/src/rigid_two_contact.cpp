@@ -235,6 +235,11 @@ int RigidTwoContactBuilder::obstacle_piece_count(int curve) const {
   return static_cast<int>(obstacle_pieces_[static_cast<std::size_t>(curve)].size());
 }
 
+bool RigidTwoContactBuilder::obstacle_wraps(int curve) const {
+  (void)obstacle_piece_count(curve);
+  return obstacle_wraps_[static_cast<std::size_t>(curve)];
+}
+
 const RationalBezierPiece& RigidTwoContactBuilder::robot_piece(int i) const {
   if (i < 0 || i >= robot_piece_count())
     throw DomainError("rigid 2-contact: robot piece " + std::to_string(i) + " does not exist (the robot has " +

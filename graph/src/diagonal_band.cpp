@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 
+#include "band_chain.hpp"
 #include "graph_util.hpp"
 #include "kcontact/contact/curvature_contact.hpp"
 #include "kcontact/contact/implicit_contact.hpp"
@@ -301,6 +302,7 @@ struct BandEnd {
   int* order4_vertex = nullptr;   ///< else: the order-4 contact's vertex id (created when < 0)
   std::string order4_reason;      ///< that vertex's reason when created
   std::string how;                ///< for the edge's reason
+  bool certified = false;         ///< the samples are the band system's certified arcs (band_chain.hpp)
 };
 
 /// The sampled free test along the trace, then the curvature-contact vertex (once per order-4
@@ -337,9 +339,14 @@ bool add_band_edge(RigidGraph& g, int id, std::vector<GraphSample> samples, cons
   e.to = to;
   e.samples = std::move(samples);
   for (std::size_t i = 1; i < e.samples.size(); ++i) e.length += distance(e.samples[i - 1], e.samples[i], theta_weight);
-  e.topology_certified = false;
+  e.topology_certified = end.certified;
   e.certified = false;
-  e.reason = "inside the diagonal band: continued in double (pseudo-arclength, Newton-corrected), not certified; " + end.how;
+  e.reason = end.certified ? "inside the diagonal band: certified arcs of the band system in blown-up coordinates "
+                             "(contact/band_system.hpp), one per box, joined at knots, from the margin vertex to the "
+                             "order-4 contact; free status sampled; " +
+                                 end.how
+                           : "inside the diagonal band: continued in double (pseudo-arclength, Newton-corrected), not "
+                             "certified; " + end.how;
   // The certified placement check at the middle sample (the ends are the margin vertex, checked
   // with the edge it ends, and the order-4 contact, which has no strict curvature margin).
   if (certify && e.samples.size() >= 3) {
@@ -358,6 +365,7 @@ bool add_band_edge(RigidGraph& g, int id, std::vector<GraphSample> samples, cons
   g.edges.push_back(std::move(e));
   g.vertices[static_cast<std::size_t>(id)].reason += "; joined into the band by edge " + std::to_string(g.edges.back().id);
   ++g.stats.band_edges;
+  if (end.certified) ++g.stats.band_edges_certified;
   // The other margin vertex is joined by the same edge: do not trace it again.
   if (!end.order4_vertex) {
     joined[static_cast<std::size_t>(to)] = 1;
@@ -425,6 +433,9 @@ struct ParametricBand {
   const CurvatureContactResult& cc;
   double band_width;
   double t_star;
+  Rational cell;  ///< the diagonal cover's cell width (rigid_graph.cpp), robot parameter units
+  const RigidGraphOptions& options;
+  std::size_t* boxes;  ///< the band solves' boxes, summed
   static constexpr const char* sep_what = " of each other";
 
   const NurbsCurve& obstacle(int k) const { return builder.obstacles()[static_cast<std::size_t>(k)]; }
@@ -474,6 +485,37 @@ struct ParametricBand {
   std::string order4_reason(int i) const {
     const CurvatureContact& c = cc.contacts[static_cast<std::size_t>(i)];
     return order4_vertex_reason(c.reason, c.kappa);
+  }
+
+  /// The certified replacement of a trace `pts` from margin vertex `margin` to order-4 contact
+  /// `best` on obstacle k: the band system's chain of certified arcs (band_chain.hpp), whose
+  /// samples (Newton-corrected by the solver) replace the trace's; *why then says its size.
+  /// Empty with *why otherwise.
+  std::vector<GraphSample> certified_arc(const BandSystem& sys, const std::vector<Z>& pts, const GraphSample& margin,
+                                         int best, int k, std::string* why) const {
+    std::vector<ContactPoint> trace;
+    for (const Z& z : pts) trace.push_back({sys.u(z[0]), sys.v(z[1]), sys.u(z[2]), sys.v(z[3]), z[4]});
+    CurveSolverOptions so = options.solver;
+    so.max_boxes = options.tuple_max_boxes;
+    so.max_work = options.tuple_max_work;
+    so.time_limit_seconds = options.tuple_time_limit_seconds;
+    so.keep_certificate = false;
+    so.progress = false;
+    so.stop_on_degenerate = true;
+    const BandChain chain = certify_band_trace(builder, k, trace, cc.contacts[static_cast<std::size_t>(best)], cell, so);
+    *boxes += chain.boxes;
+    if (chain.points.empty()) return *why = chain.why, std::vector<GraphSample>{};
+    std::vector<GraphSample> out;
+    out.push_back(margin);
+    for (std::size_t i = 1; i + 1 < chain.points.size(); ++i) {
+      const ContactPoint& y = chain.points[i];
+      Z z;
+      z << y[0], y[1], y[2], y[3], y[4];
+      out.push_back(sys.sample(z, k, t_star));
+    }
+    out.push_back(order4_sample(best, k));
+    *why = std::to_string(chain.runs) + " band box(es), " + std::to_string(chain.boxes) + " solver boxes";
+    return out;
   }
 };
 
@@ -536,6 +578,11 @@ struct ImplicitBand {
     const ImplicitCurvatureContact& c = cc.contacts[static_cast<std::size_t>(i)];
     return order4_vertex_reason(c.reason, c.kappa);
   }
+  std::vector<GraphSample> certified_arc(const ImplicitBandSystem&, const std::vector<Z>&, const GraphSample&, int, int,
+                                         std::string* why) const {
+    *why = "no band system in blown-up coordinates for implicit robots yet";
+    return {};
+  }
 };
 
 /// The join itself, shared by both robot models (the file comment of diagonal_band.hpp).
@@ -585,8 +632,17 @@ void join_margins(RigidGraph& g, const Side& side, const std::vector<int>& margi
       samples.push_back(side.order4_sample(best, k));
       end.order4_vertex = &vertex_of[static_cast<std::size_t>(best)];
       end.order4_reason = side.order4_reason(best);
-      end.how = "ends at the order-4 contact it approaches (contacts within " + std::to_string(std::abs(sys.sep(tr.points.back()))) +
-                Side::sep_what + ")";
+      std::string band_note;  // the chain's size, or why it was refused
+      std::vector<GraphSample> arc = side.certified_arc(sys, tr.points, start, best, k, &band_note);
+      if (!arc.empty()) {
+        samples = std::move(arc);
+        end.certified = true;
+        end.how = "ends at the order-4 contact (" + band_note + ")";
+      } else {
+        end.how = "ends at the order-4 contact it approaches (contacts within " +
+                  std::to_string(std::abs(sys.sep(tr.points.back()))) + Side::sep_what + "); the band system: " +
+                  band_note;
+      }
     } else if (tr.end == Trace::End::Margin) {
       end.to = target_vertex[static_cast<std::size_t>(tr.target)];
       samples.back() = g.vertices[static_cast<std::size_t>(end.to)].at;
@@ -612,7 +668,9 @@ void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder,
   co.obstacles = margin_obstacles(g, margins);
   const CurvatureContactResult cc = find_curvature_contacts(builder, co);
   note_order4_search(g, cc);
-  join_margins(g, ParametricBand{builder, cc, band, options.t_star}, margins, cc.contacts.size(), free, certify, options);
+  const Rational cell = Rational(options.diagonal_margin) * builder.robot_period();
+  join_margins(g, ParametricBand{builder, cc, band, options.t_star, cell, options, &g.stats.band_boxes}, margins,
+               cc.contacts.size(), free, certify, options);
   g.stats.seconds_band = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

@@ -1265,6 +1265,8 @@ void certify_all(RigidGraph& g, const MakeCertifier& make_certifier, const Rigid
           ++skipped;
           continue;
         }
+        // A band edge keeps what its topology rests on (diagonal_band.cpp).
+        const std::string band = e.reason.rfind("inside the diagonal band", 0) == 0 ? e.reason + "; " : std::string();
         std::string why;
         try {
           why = c.edge(e);
@@ -1274,7 +1276,7 @@ void certify_all(RigidGraph& g, const MakeCertifier& make_certifier, const Rigid
         if (why.empty()) {
           e.certified = true;
           e.free_status = "certified";
-          e.reason = "topology certified; free status proved along the whole edge (Krawczyk tubes and swept placement checks)";
+          e.reason = band + "topology certified; free status proved along the whole edge (Krawczyk tubes and swept placement checks)";
           for (const int end : {e.from, e.to}) {
             const GraphVertexKind k = g.vertices[static_cast<std::size_t>(end)].kind;
             if (!e.closed && open_end(k) && (end == e.from || e.to != e.from))
@@ -1283,7 +1285,7 @@ void certify_all(RigidGraph& g, const MakeCertifier& make_certifier, const Rigid
           }
           ++edges_proved;
         } else {
-          e.reason = "the free status is decided by sampling: its certification failed: " + why;
+          e.reason = band + "the free status is decided by sampling: its certification failed: " + why;
         }
       }
       segments += c.segments;

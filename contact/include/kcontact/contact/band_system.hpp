@@ -20,7 +20,14 @@
 // The two blow-ups together cover the band: |lambda| <= ratio in blow-up 0, |mu| <= 1 / ratio in
 // blow-up 1 (where |lambda| >= ratio).
 //
-// Built and tested (tests/band_system_test.cpp); the graph does not use it yet.
+// Contacts that straddle a knot (the first contact in one piece, the second in the adjacent one)
+// are written relative to the knot k: p1 = k - tau e, p2 = k + (1 - tau) e with tau in [0, 1]
+// (e the curve's step: a on the robot, lambda a on the obstacle in blow-up 0), and the same
+// exact divisions go through where the curve is C^2 at k (proofs 2b, "Straddling a knot"); they
+// throw DomainError otherwise. tau = 0 and tau = 1 are faces of the box: the contact at the
+// knot, where the straddling system meets the one-piece systems of the two pieces.
+//
+// The graph uses it to certify band edges (graph/src/band_chain.cpp; proofs 2c).
 #include <array>
 #include <vector>
 
@@ -30,26 +37,41 @@
 
 namespace kc {
 
+/// The unknowns. kBandU1 is tau when the robot's contacts straddle a knot, kBandV1 is sigma
+/// when the obstacle's do (u1 = k - tau a, v1 = k' - sigma b; both in [0, 1]).
 enum BandUnknown : int { kBandU1 = 0, kBandV1 = 1, kBandStep = 2, kBandRatio = 3, kBandS = 4 };
 
 struct BandTuple {
-  int robot_piece = 0;
-  ObstaclePieceRef obstacle;
+  int robot_piece = 0;        ///< the first contact's robot piece
+  ObstaclePieceRef obstacle;  ///< the first contact's obstacle piece
+  /// The second contact's robot piece when it is not robot_piece: the next piece along the
+  /// closed robot curve (u2 > u1, the contacts straddle the knot between them). -1: the same.
+  int robot_piece_2 = -1;
+  /// The second contact's obstacle piece (same curve) when it is not obstacle.piece: the
+  /// preceding or the next piece (across the seam of a wrapping curve). -1: the same.
+  int obstacle_piece_2 = -1;
   int chart = 0;    ///< rotation chart, 0 or 1 (rotation.hpp)
   int blow_up = 0;  ///< 0: along the robot (step a = u2 - u1); 1: along the obstacle (step b = v2 - v1)
   Rational width;   ///< the band: 0 < u2 - u1 < width (robot parameter units, > 0)
   Rational ratio;   ///< > 0: |lambda| <= ratio (blow-up 0), |mu| <= 1 / ratio (blow-up 1)
 };
 
-/// The band system of t: 4 equations (chord x, chord y, M1 H1, K) in (u1, v1, step, ratio
-/// unknown, s), side-conditions u2 and v2 inside their pieces, 0 < u2 - u1 < width, and the
-/// first contact's anti-parallel tangents. Throws DomainError on a bad tuple (pieces out of
-/// range, width or ratio <= 0, a chart other than 0 / 1) or when K vanishes identically (two
-/// congruent arcs: the band holds a 2-dimensional family).
+/// The band system of t: 4 equations (chord x, chord y, M1 H1, K) in (u1 or tau, v1 or sigma,
+/// step, ratio unknown, s), side-conditions both contacts inside their pieces, 0 < u2 - u1 <
+/// width, and the first contact's anti-parallel tangents. A straddling curve's step has one sign
+/// (the ratio's or the step's box is cut at 0). Throws DomainError on a bad tuple (pieces out of
+/// range or not adjacent, a robot piece_2 that does not follow robot_piece, width or ratio <= 0,
+/// a chart other than 0 / 1), at a knot where the curve is not C^2 (the divided differences
+/// are not polynomials), or when K vanishes identically (two congruent arcs: the band holds a
+/// 2-dimensional family).
 PolySystem<Rational> build_band_system(const RigidTwoContactBuilder& builder, const BandTuple& t);
 
-/// The point (u1, v1, u2, v2, s) of the 2-contact system (rigid_two_contact.hpp's unknowns) of a
-/// band point x = (u1, v1, step, ratio unknown, s).
-std::array<double, 5> band_to_contacts(const BandTuple& t, const std::vector<double>& x);
+/// The point (u1, v1, u2, v2, s) of the 2-contact system (rigid_two_contact.hpp's unknowns, each
+/// in its own piece's parameter: across the robot's seam u2 < u1) of a band point x.
+std::array<double, 5> band_to_contacts(const RigidTwoContactBuilder& builder, const BandTuple& t,
+                                       const std::vector<double>& x);
+/// The band point of (u1, v1, u2, v2, s) (band_to_contacts' inverse; the ratio is NaN at step 0).
+std::array<double, 5> contacts_to_band(const RigidTwoContactBuilder& builder, const BandTuple& t,
+                                       const std::array<double, 5>& y);
 
 }  // namespace kc

@@ -106,6 +106,9 @@ class RigidTwoContactBuilder {
   int robot_piece_count() const { return static_cast<int>(robot_pieces_.size()); }
   int obstacle_count() const { return static_cast<int>(obstacles_.size()); }
   int obstacle_piece_count(int curve) const;
+  /// Obstacle curve `curve` is closed, or open with coinciding ends: its last piece is joined
+  /// to its first (throws DomainError on a bad index).
+  bool obstacle_wraps(int curve) const;
   const RationalBezierPiece& robot_piece(int i) const;
   const RationalBezierPiece& obstacle_piece(const ObstaclePieceRef& ref) const;
 

@@ -167,8 +167,11 @@ struct RigidGraphStats {
   std::size_t placement_collisions = 0;  ///< edges / vertices where one proved a collision
   std::size_t edges_trimmed = 0;         ///< edge ends cut back where a check proved a collision
   /// The diagonal band (parametric robots, when a curve enters it): certified order-4 contacts
-  /// found, candidates left undecided, band edges traced, margin vertices left unjoined.
+  /// found, candidates left undecided, band edges traced, margin vertices left unjoined, band
+  /// edges whose topology the band system certifies (contact/band_system.hpp).
   std::size_t curvature_contacts = 0, curvature_undecided = 0, band_edges = 0, margins_unjoined = 0;
+  std::size_t band_edges_certified = 0;
+  std::size_t band_boxes = 0;  ///< the band systems' solver boxes (band edges' certification)
   double seconds_band = 0;
   double seconds_certify = 0;
   /// The free status along edges (parametric robots, graph/src/edge_certify.hpp): segments

@@ -1,0 +1,44 @@
+#pragma once
+// A band edge certified by the band system in blown-up coordinates (private to graph/;
+// contact/band_system.hpp, proofs/rigid_two_contact.md 2b and 2c).
+//
+// A trace from a diagonal-margin vertex to an order-4 contact (diagonal_band.cpp) passes through
+// runs of constant piece placement: both contacts on one robot piece, or straddling a robot knot;
+// likewise on the obstacle. Each run gets the band system of its placement on a box about the
+// run (and its neighbours' points), the first run cut at the margin vertex's cover face by a
+// side-condition, the last reaching the face step = 0. Each box must be solved completely with
+// exactly one certified arc and two proved ends; consecutive arcs must meet at the knot between
+// their runs and the chain must run from the margin vertex to the order-4 contact (ends matched
+// like the graph's stitches, within 1e-7). Then the certified arcs are the band edge: one arc of
+// 2-contact configurations, and no other solution of the band system in those boxes.
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "kcontact/contact/curvature_contact.hpp"
+#include "kcontact/contact/rigid_two_contact.hpp"
+#include "kcontact/kernel/rational.hpp"
+#include "kcontact/solver/curve_solver.hpp"
+
+namespace kc::detail {
+
+/// (u1, v1, u2, v2, theta): a configuration of two contacts on one obstacle curve.
+using ContactPoint = std::array<double, 5>;
+
+struct BandChain {
+  std::vector<ContactPoint> points;  ///< the arcs' samples from the margin vertex to the order-4 contact
+  std::size_t runs = 0;              ///< boxes (band systems) solved
+  std::size_t boxes = 0;             ///< the solver's boxes, all runs
+  double work = 0;                   ///< the solver's work units, all runs
+  std::string why;                   ///< why not certified (points empty), else ""
+};
+
+/// Certifies the trace `trace` (first point the margin vertex, contacts in the trace's order;
+/// robot parameters in its domain, obstacle parameters in the curve's) of obstacle curve
+/// `obstacle` ending at the certified order-4 contact `order4`. `cell` is the diagonal cover's
+/// cell width (the margin vertex lies on a cell boundary); `so` bounds each run's solve.
+BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle, const std::vector<ContactPoint>& trace,
+                             const CurvatureContact& order4, const Rational& cell, const CurveSolverOptions& so);
+
+}  // namespace kc::detail
