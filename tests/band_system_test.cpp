@@ -101,8 +101,15 @@ std::array<Rational, 4> exact_contacts(const RigidTwoContactBuilder& builder, co
 /// which give the zero-set equivalence for a step != 0 (a, b the robot's and the obstacle's
 /// steps u2 - u1 and v2 - v1, also straddling a knot). Also checks that band_to_contacts and
 /// contacts_to_band agree with the exact map.
-void check_identities(const RigidTwoContactBuilder& builder, const BandTuple& t, unsigned seed, int trials = 12) {
-  const PolySystem<Rational> band = build_band_system(builder, t);
+void check_identities(const RigidTwoContactBuilder& builder, const BandTuple& t, unsigned seed, int trials = 12,
+                      BandFourth expected = BandFourth::K) {
+  BandFourth fourth = BandFourth::K;
+  const PolySystem<Rational> band = build_band_system(builder, t, &fourth);
+  ASSERT_EQ(fourth, expected);
+  // The fourth equation's identity uses a K - M1 H1 = M2 H2 (K) or M2 H2 itself.
+  auto m2h2 = [&](const Rational& step, const std::vector<Rational>& g) {
+    return fourth == BandFourth::K ? step * g[3] - g[2] : g[3];
+  };
   ASSERT_EQ(band.equations.size(), 4u);
   const int r2 = t.robot_piece_2 < 0 ? t.robot_piece : t.robot_piece_2;
   const ObstaclePieceRef o2{t.obstacle.curve, t.obstacle_piece_2 < 0 ? t.obstacle.piece : t.obstacle_piece_2};
@@ -148,12 +155,12 @@ void check_identities(const RigidTwoContactBuilder& builder, const BandTuple& t,
       EXPECT_EQ(f[0], -a * g[0]) << where;
       EXPECT_EQ(f[1], -a * g[1]) << where;
       EXPECT_EQ(W2 * V1 * V1 * V2 * f[2], W1 * V1 * cross(chord, D1.n) - a * g[2]) << where;
-      EXPECT_EQ(W1 * V1 * V2 * V2 * f[3], W2 * V2 * cross(chord, D2.n) - a * (a * g[3] - g[2])) << where;
+      EXPECT_EQ(W1 * V1 * V2 * V2 * f[3], W2 * V2 * cross(chord, D2.n) - a * m2h2(a, g)) << where;
     } else {
       EXPECT_EQ(f[0], b * g[0]) << where;
       EXPECT_EQ(f[1], b * g[1]) << where;
       EXPECT_EQ(-w * V2 * W1 * W1 * W2 * f[2], V1 * W1 * cross(chord, rot(S1.n)) - w * b * g[2]) << where;
-      EXPECT_EQ(-w * V1 * W1 * W2 * W2 * f[3], V2 * W2 * cross(chord, rot(S2.n)) - w * b * (b * g[3] - g[2])) << where;
+      EXPECT_EQ(-w * V1 * W1 * W2 * W2 * f[3], V2 * W2 * cross(chord, rot(S2.n)) - w * b * m2h2(b, g)) << where;
     }
   }
   EXPECT_EQ(checked, trials) << "seed " << seed << ": too few points inside the pieces";
@@ -237,30 +244,34 @@ TEST(BandSystem, StraddlingAKnotMatchesTheTwoContactSystem) {
   }
 }
 
-TEST(BandSystem, RejectsKnotsWhereTheCurveIsNotC2AndPiecesThatAreNotAdjacent) {
+TEST(BandSystem, AtAC1KnotTheFourthEquationIsTheSecondTangencyAndASeamThatIsNotC1IsRefused) {
   const Scene scene = read_scene(std::string(KCONTACT_TEST_DATA) + "/scenes/irit3-band.json");
-  // A cubic with a double knot at v = 1: C^1 there, not C^2 (the curvature jumps).
-  const NurbsCurve kinked(3, {q(0), q(0), q(0), q(0), q(1), q(1), q(2), q(2), q(2), q(2)},
-                          {{q(0), q(0)}, {q(1), q(1)}, {q(2), q(1)}, {q(3), q(0)}, {q(4), q(2)}, {q(5), q(0)}}, {}, false);
-  const RigidTwoContactBuilder b(robot_curve_at(scene.robot, 0.0), {kinked});
+  const NurbsCurve robot = robot_curve_at(scene.robot, 0.0);
+  // A cubic with a double knot at v = 1: C^1 there, not C^2 (the curvature jumps). The
+  // contacts straddling it: M1 H1 + M2 H2 is not divisible by the step, the fourth equation is
+  // M2 H2, and the identities hold with it.
+  const std::vector<RPoint> pts = {{q(0), q(0)}, {q(1), q(1)}, {q(2), q(1)}, {q(3), q(0)}, {q(4), q(2)}, {q(5), q(0)}};
+  const NurbsCurve c1(3, {q(0), q(0), q(0), q(0), q(1), q(1), q(2), q(2), q(2), q(2)}, pts, {}, false);
+  const RigidTwoContactBuilder b(robot, {c1});
   ASSERT_EQ(b.obstacle_piece_count(0), 2);
   BandTuple t;
   t.robot_piece = 3;
-  t.obstacle = {0, 0};
-  t.obstacle_piece_2 = 1;
+  t.obstacle = {0, 1};
+  t.obstacle_piece_2 = 0;
   t.width = q(1, 4);
   t.ratio = q(2);
-  try {
-    (void)build_band_system(b, t);
-    ADD_FAILURE() << "a C^1 knot was accepted";
-  } catch (const DomainError& e) {
-    EXPECT_NE(std::string(e.what()).find("not C^2"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("obstacle knot 1"), std::string::npos) << e.what();
+  for (int blow_up = 0; blow_up < 2; ++blow_up) {
+    t.blow_up = blow_up;
+    SCOPED_TRACE("blow-up " + std::to_string(blow_up));
+    check_identities(b, t, 300 + static_cast<unsigned>(blow_up), 8, BandFourth::SecondTangency);
   }
-  // The same tuple on one piece is fine.
+  // The same tuple on one piece has K.
   t.obstacle_piece_2 = -1;
-  EXPECT_NO_THROW((void)build_band_system(b, t));
-  // The robot's clamped seam (u = 15 / u = 0) is only C^0.
+  BandFourth f = BandFourth::SecondTangency;
+  (void)build_band_system(b, t, &f);
+  EXPECT_EQ(f, BandFourth::K);
+  // Curves are C^1 at interior knots (NurbsCurve::validate); a closed curve's seam need not
+  // be. The robot's clamped seam (u = 15 / u = 0) is refused, naming the knot.
   const RigidTwoContactBuilder irit = irit_band_builder(false);
   t = BandTuple{};
   t.robot_piece = irit.robot_piece_count() - 1;
@@ -268,7 +279,13 @@ TEST(BandSystem, RejectsKnotsWhereTheCurveIsNotC2AndPiecesThatAreNotAdjacent) {
   t.obstacle = {0, 0};
   t.width = q(1, 4);
   t.ratio = q(2);
-  EXPECT_THROW((void)build_band_system(irit, t), DomainError);
+  try {
+    (void)build_band_system(irit, t);
+    ADD_FAILURE() << "a seam that is not C^1 was accepted";
+  } catch (const DomainError& e) {
+    EXPECT_NE(std::string(e.what()).find("not C^1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("robot knot 15"), std::string::npos) << e.what();
+  }
   // Pieces that are not adjacent, and a robot piece_2 before robot_piece (u2 > u1 always).
   t.robot_piece = 3;
   t.robot_piece_2 = 5;

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "kcontact/app/scene.hpp"
+#include "kcontact/contact/curvature_contact.hpp"
+#include "kcontact/graph/band_chain.hpp"
 #include "kcontact/graph/rigid_graph.hpp"
 #include "test_curves.hpp"
 
@@ -79,8 +81,9 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
     if (e.reason.find("diagonal band") == std::string::npos) continue;
     ++band;
     EXPECT_FALSE(e.certified);
-    // The band system certifies both band edges' topology (their contacts straddle the robot's
-    // knots 2 and 12 and the obstacle's knot 18 on the way: three and two band boxes).
+    // The band system certifies both band edges' topology (on the way their contacts straddle
+    // the robot's knot 2, or start on its knot 12, and the obstacle's knot 18: three and two
+    // band boxes).
     EXPECT_TRUE(e.topology_certified) << e.reason;
     EXPECT_NE(e.reason.find("certified arcs of the band system"), std::string::npos) << e.reason;
     EXPECT_EQ(g.vertices.at(static_cast<std::size_t>(e.from)).kind, GraphVertexKind::DiagonalMargin);
@@ -109,8 +112,123 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
   EXPECT_GE(order4, 1u);
   EXPECT_EQ(band, g.stats.band_edges);
   EXPECT_GE(proved, 1u);
+
+  // The chain itself (kcontact/graph/band_chain.hpp) with each band edge's samples as the
+  // trace: certified again; refused with a wrong or an uncertified order-4 contact, and with
+  // the margin vertex moved off its cover face.
+  const RigidTwoContactBuilder builder(robot, scene.obstacles);
+  const CurvatureContactResult cc = find_curvature_contacts(builder);
+  ASSERT_EQ(cc.status, "complete");
+  const Rational cell = Rational(options.diagonal_margin) * builder.robot_period();
+  CurveSolverOptions so;
+  so.keep_certificate = false;
+  so.max_boxes = 20'000;
+  so.stop_on_degenerate = true;
+  std::size_t chains = 0;
+  for (const GraphEdge& e : g.edges) {
+    if (!e.topology_certified || e.reason.find("diagonal band") == std::string::npos) continue;
+    std::vector<ContactPoint> trace;
+    for (std::size_t i = 0; i + 1 < e.samples.size(); ++i) {
+      const GraphSample& s = e.samples[i];
+      trace.push_back({s.contacts[0].u, s.contacts[0].v, s.contacts[1].u, s.contacts[1].v, s.q[2]});
+    }
+    const GraphContact& end = e.samples.back().contacts[0];
+    int best = -1, wrong = -1;
+    for (std::size_t i = 0; i < cc.contacts.size(); ++i) {
+      const CurvatureContact& c = cc.contacts[i];
+      if (!c.certified) continue;
+      if (std::abs(c.u - end.u) < 1e-9 && std::abs(c.v - end.v) < 1e-9) best = static_cast<int>(i);
+      else if (std::abs(c.u - end.u) > 0.5) wrong = static_cast<int>(i);
+    }
+    ASSERT_GE(best, 0) << "edge " << e.id;
+    ASSERT_GE(wrong, 0) << "edge " << e.id;
+    const CurvatureContact& c = cc.contacts[static_cast<std::size_t>(best)];
+    const BandChain ok = certify_band_trace(builder, 0, trace, &c, cell, so);
+    ASSERT_FALSE(ok.points.empty()) << "edge " << e.id << ": " << ok.why;
+    EXPECT_GE(ok.runs, 2u) << "edge " << e.id << ": its contacts straddle knots";
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_NEAR(ok.points.front()[static_cast<std::size_t>(i)], trace.front()[static_cast<std::size_t>(i)], 1e-7);
+      EXPECT_NEAR(ok.points.back()[static_cast<std::size_t>(i)], i % 2 == 0 ? c.u : c.v, 1e-7);
+    }
+    const BandChain far = certify_band_trace(builder, 0, trace, &cc.contacts[static_cast<std::size_t>(wrong)], cell, so);
+    EXPECT_TRUE(far.points.empty());
+    EXPECT_FALSE(far.why.empty());
+    CurvatureContact unproved = c;
+    unproved.certified = false;
+    EXPECT_EQ(certify_band_trace(builder, 0, trace, &unproved, cell, so).why, "the order-4 contact is not certified");
+    std::vector<ContactPoint> moved = trace;
+    moved[0][0] += 1e-4;
+    moved[0][2] += 1e-4;
+    const BandChain off = certify_band_trace(builder, 0, moved, &c, cell, so);
+    EXPECT_TRUE(off.points.empty());
+    EXPECT_NE(off.why.find("no cell boundary"), std::string::npos) << off.why;
+    ++chains;
+  }
+  EXPECT_EQ(chains, g.stats.band_edges);
 }
 
+
+TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJumps) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "a 35 s graph build in Release: too slow under the sanitizers";
+#endif
+  // The corridor's robot in the corner of its wall: two curves enter the band and end where
+  // both contacts merge at the wall's knot v = 5 (a uniform cubic: C^2 there, its third
+  // derivative jumps), with no order-4 contact near. Checked in double with NurbsCurve's own
+  // curvature: the robot's curvature matches the wall's there, and its arc-length derivative
+  // lies strictly between the wall's from the two sides (else no 2-contact curve could leave
+  // the knot: proofs/rigid_two_contact.md 2b).
+  const Scene scene = read_scene(std::string(KCONTACT_TEST_DATA) + "/scenes/corridor-band.json");
+  const NurbsCurve robot = robot_curve_at(scene.robot, 0.0);
+  const NurbsCurve& wall = scene.obstacles.at(0);
+  RigidGraphOptions options;
+  options.tuple_time_limit_seconds = 0;
+  const RigidGraph g = build_rigid_graph(robot, scene.obstacles, options);
+  // The ellipse's flank in the rounded corner gives near-degenerate tuples that stop at their
+  // box caps (as in the corridor; deterministic): the graph is partial, its band edges are not.
+  EXPECT_EQ(g.status, "budget");
+  EXPECT_EQ(g.stats.margins_unjoined, 0u);
+  ASSERT_GE(g.stats.band_edges, 2u);
+  EXPECT_EQ(g.stats.band_edges_certified, g.stats.band_edges);
+  const double P = (robot.domain_hi() - robot.domain_lo()).to_double();
+  std::size_t at_knot = 0;
+  for (const GraphEdge& e : g.edges) {
+    if (e.reason.find("diagonal band") == std::string::npos) continue;
+    EXPECT_TRUE(e.topology_certified) << e.reason;
+    EXPECT_NE(e.reason.find("merge at a knot"), std::string::npos) << e.reason;
+    EXPECT_EQ(g.vertices.at(static_cast<std::size_t>(e.from)).kind, GraphVertexKind::DiagonalMargin);
+    const GraphVertex& v = g.vertices.at(static_cast<std::size_t>(e.to));
+    ASSERT_EQ(v.kind, GraphVertexKind::CurvatureContact);
+    EXPECT_NE(v.reason.find("knot of the obstacle"), std::string::npos) << v.reason;
+    const GraphContact& c = v.at.contacts.at(0);
+    EXPECT_NEAR(c.v, 5.0, 1e-12);
+    EXPECT_NEAR(v.at.contacts.at(1).v, 5.0, 1e-12);
+    EXPECT_NEAR(std::remainder(v.at.contacts.at(1).u - c.u, P), 0, 1e-12);
+    const double kr = robot.curvature(c.u), kw = wall.curvature(5.0);
+    EXPECT_NEAR(kr + kw, 0, 1e-9 * (1 + std::abs(kr))) << "vertex " << v.id;
+    const double dr = dkappa_ds(robot, c.u), dl = dkappa_ds(wall, 5.0 - 1e-9), dh = dkappa_ds(wall, 5.0 + 1e-9);
+    EXPECT_LT((dr - dl) * (dr - dh), 0) << "robot " << dr << ", wall " << dl << " / " << dh;
+    const Touch t = touch(robot, wall, v.at, c);
+    EXPECT_LT(t.offset, 1e-10);
+    EXPECT_LT(std::abs(t.sine), 1e-9);
+    EXPECT_LT(t.cosine, 0);
+    // Every sample: both contacts touch with anti-parallel tangents, on both sides of the knot.
+    for (std::size_t i = 0; i < e.samples.size(); ++i) {
+      const GraphSample& s = e.samples[i];
+      for (const GraphContact& cc : s.contacts) {
+        const Touch tt = touch(robot, wall, s, cc);
+        EXPECT_LT(tt.offset, 1e-10) << "edge " << e.id << " sample " << i;
+        EXPECT_LT(std::abs(tt.sine), 1e-9) << "edge " << e.id << " sample " << i;
+        EXPECT_LT(tt.cosine, 0);
+      }
+      if (i > 0 && i + 1 < e.samples.size()) {
+        EXPECT_LT((s.contacts[0].v - 5.0) * (s.contacts[1].v - 5.0), 0) << "edge " << e.id << " sample " << i;
+      }
+    }
+    ++at_knot;
+  }
+  EXPECT_EQ(at_knot, g.stats.band_edges);
+}
 
 TEST(DiagonalBand, ImplicitRobotCurvesEndAtOrderFourContacts) {
 #ifdef KCONTACT_SANITIZED

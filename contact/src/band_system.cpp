@@ -127,7 +127,7 @@ std::pair<PiecePolys, PiecePolys> pair_polys(const RationalBezierPiece& a, const
 ///   Q2 = (Q W1 - N1 W2) / e        so (chord / e - C'1) / e = Q2 / (W1^2 W2),
 ///   Q3 = (Q W2 - N2 W1) / e        so (chord / e - C'2) / e = Q3 / (W1 W2^2),
 /// with N = X' W - X W' (C' = N / W^2). Each numerator vanishes at e = 0: on one piece always;
-/// straddling a knot where the curve is C^2 (proofs 2b), else DomainError.
+/// straddling a knot where the curve is C^1 (proofs 2b), else DomainError.
 struct Divided {
   RPoly w1, w2;
   Vec n1, n2, q, q2, q3;
@@ -155,8 +155,8 @@ Divided divided(const Placement& pl, int tv, int ev, const std::vector<Dom>& box
       return f.divide_by_variable(ev).without_constant_axes();
     } catch (const DomainError&) {
       if (!pl.straddle) throw;
-      throw DomainError(name + ": the contacts straddle " + pl.what + ", where the curve is not C^2 (" + which +
-                        " is not divisible by the step)");
+      throw DomainError(name + ": the contacts straddle " + pl.what + ", where the curve is not C^1 in its parametrisation (" +
+                        which + " is not divisible by the step)");
     }
   };
   Divided d;
@@ -199,7 +199,7 @@ std::pair<Placement, Placement> placements(const RigidTwoContactBuilder& builder
 
 }  // namespace
 
-PolySystem<Rational> build_band_system(const RigidTwoContactBuilder& builder, const BandTuple& t) {
+PolySystem<Rational> build_band_system(const RigidTwoContactBuilder& builder, const BandTuple& t, BandFourth* fourth) {
   const std::string name = tuple_name(t);
   if (t.chart != 0 && t.chart != 1) throw DomainError(name + ": the chart must be 0 or 1");
   if (t.blow_up != 0 && t.blow_up != 1) throw DomainError(name + ": blow_up must be 0 or 1");
@@ -275,17 +275,20 @@ PolySystem<Rational> build_band_system(const RigidTwoContactBuilder& builder, co
   RPoly sum = (h1 + h2).without_constant_axes();
   if (sum.sign() == Sign3::Zero)
     throw DomainError(name + ": M1 H1 + M2 H2 vanishes identically (congruent arcs: the band holds a 2-dimensional family)");
-  // M1 H1 + M2 H2 vanishes at step 0 identically (Q3 = -Q2 and M1 = M2 there): divisible by the step.
+  // M1 H1 + M2 H2 vanishes at step 0 identically (Q3 = -Q2 and M1 = M2 there) where the curves
+  // are C^2: divisible by the step. Straddling a knot where a curve is only C^1 it is not, and
+  // M2 H2 is the fourth equation instead (band_system.hpp, BandFourth).
   RPoly kk;
+  BandFourth form = BandFourth::K;
   try {
     kk = sum.divide_by_variable(kBandStep);
   } catch (const DomainError& e) {
-    if (RP.straddle || OP.straddle)
-      throw DomainError(name + ": the contacts straddle " + (RP.straddle ? RP.what : OP.what) +
-                        (RP.straddle && OP.straddle ? " and " + OP.what : std::string()) +
-                        ", where the curve is not C^2 (M1 H1 + M2 H2 is not divisible by the step)");
-    throw DomainError(name + ": internal error: M1 H1 + M2 H2 is not divisible by the step (" + e.what() + ")");
+    if (!RP.straddle && !OP.straddle)
+      throw DomainError(name + ": internal error: M1 H1 + M2 H2 is not divisible by the step (" + e.what() + ")");
+    kk = h2;
+    form = BandFourth::SecondTangency;
   }
+  if (fourth) *fourth = form;
   for (RPoly* f : {&chord[0], &chord[1], &h1, &kk}) {
     *f = detail::trim_degrees(f->without_constant_axes());
     if (f->sign() == Sign3::Zero) throw DomainError(name + ": an equation vanishes identically (a degenerate piece)");

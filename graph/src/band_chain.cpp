@@ -1,4 +1,4 @@
-#include "band_chain.hpp"
+#include "kcontact/graph/band_chain.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,8 +10,11 @@
 #include "kcontact/contact/band_system.hpp"
 #include "kcontact/kernel/error.hpp"
 
-namespace kc::detail {
+namespace kc {
 namespace {
+
+using detail::wrap_angle;
+using detail::wrap_to;
 
 using Dom = std::pair<Rational, Rational>;
 using RPoly = BernsteinPoly<Rational>;
@@ -40,14 +43,14 @@ std::string pieces_text(const Placement& m) {
 }  // namespace
 
 BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle, const std::vector<ContactPoint>& trace,
-                             const CurvatureContact& order4, const Rational& cell, const CurveSolverOptions& so) {
+                             const CurvatureContact* order4, const Rational& cell, const CurveSolverOptions& so) {
   BandChain out;
   auto fail = [&](std::string why) {
     out.points.clear();
     out.why = std::move(why);
     return out;
   };
-  if (!order4.certified) return fail("the order-4 contact is not certified");
+  if (order4 && !order4->certified) return fail("the order-4 contact is not certified");
   if (trace.size() < 2) return fail("the trace has fewer than two points");
   const NurbsCurve& robot = builder.robot();
   const NurbsCurve& curve = builder.obstacles().at(static_cast<std::size_t>(obstacle));
@@ -68,7 +71,7 @@ BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle
     if (vwrap) y[1] = wrap_to(y[1], vlo, vper), y[3] = wrap_to(y[3], vlo, vper);
     pts.push_back(y);
   }
-  pts.push_back({order4.u, order4.v, order4.u, order4.v, order4.q.theta});
+  if (order4) pts.push_back({order4->u, order4->v, order4->u, order4->v, order4->q.theta});
   const int chart = theta_to_chart(pts.front()[4]).chart;
   for (const ContactPoint& y : pts) {
     const ChartPoint cp = theta_to_chart(y[4]);
@@ -77,7 +80,7 @@ BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle
 
   // The placement of every point; the order-4 contact's is its own pieces.
   std::vector<Placement> modes;
-  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+  for (std::size_t i = 0; i + (order4 ? 1 : 0) < pts.size(); ++i) {
     const ContactPoint& y = pts[i];
     Placement m{piece_of(y[0], rn, rpiece), piece_of(y[2], rn, rpiece), piece_of(y[1], on, opiece), piece_of(y[3], on, opiece)};
     if (m.r1 < 0 || m.r2 < 0 || m.o1 < 0 || m.o2 < 0) return fail("a trace point is outside the curves' domains");
@@ -87,7 +90,9 @@ BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle
     if (!r_ok || !o_ok) return fail("the trace's contacts are more than one knot apart (" + pieces_text(m) + ")");
     modes.push_back(m);
   }
-  modes.push_back({order4.robot_piece, order4.robot_piece, order4.obstacle.piece, order4.obstacle.piece});
+  if (order4) modes.push_back({order4->robot_piece, order4->robot_piece, order4->obstacle.piece, order4->obstacle.piece});
+  else if (modes.back().r1 == modes.back().r2 && modes.back().o1 == modes.back().o2)
+    return fail("the trace ends on one robot piece and one obstacle piece, not at a knot");
   // A margin vertex on a knot (a cell boundary can be one) takes the placement on the band's
   // side, where the trace goes.
   const double tol = 1e-9 * std::max(1.0, P);
@@ -144,7 +149,8 @@ BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle
 
   // lambda at the order-4 contact (R S' = lambda D', tangents anti-parallel): the ratio where
   // the step is 0.
-  const Vec2 sd = robot.derivatives(order4.u, 1)[1], dd = curve.derivatives(order4.v, 1)[1];
+  const ContactPoint& zend = pts.back();
+  const Vec2 sd = robot.derivatives(zend[0], 1)[1], dd = curve.derivatives(zend[1], 1)[1];
   const double lambda0 = -std::hypot(sd[0], sd[1]) / std::hypot(dd[0], dd[1]);
 
   ContactPoint joint = pts.front();  // where the next run must start
@@ -168,7 +174,7 @@ BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle
     hi.fill(-INFINITY);
     const std::size_t from = begin > 0 ? begin - 1 : 0, to = std::min(end + 1, pts.size());
     for (std::size_t i = from; i < to; ++i) {
-      const bool at_order4 = i + 1 == pts.size();
+      const bool at_order4 = order4 && i + 1 == pts.size();
       std::array<double, 5> x;
       try {
         x = contacts_to_band(builder, t, {pts[i][0], pts[i][1], pts[i][2], pts[i][3], theta_to_chart(pts[i][4]).s});
@@ -251,7 +257,13 @@ BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle
     const ContactPoint pexit = forward ? pt : pf;
     if (last) {
       const bool on_face = exit.kind == CurveVertexKind::DomainBoundary && exit.box[kBandStep][1] <= 0;
-      if (!on_face || !same(pexit, pts.back())) return fail(where + ": its arc does not end at the order-4 contact");
+      if (order4 && (!on_face || !same(pexit, pts.back()))) return fail(where + ": its arc does not end at the order-4 contact");
+      if (!order4 && !on_face) return fail(where + ": its arc does not end on the face u2 - u1 = 0");
+      if (!order4) {
+        // Both contacts at the knot (e = 0 straddling it): the proved end point.
+        out.end_box = exit.box;
+        out.end_tuple = {m.r1, m.r2, m.o1, m.o2, chart};
+      }
     } else {
       // The next run's placement starts where a contact crosses a knot.
       const Placement& n = modes[runs[r + 1].first];
@@ -278,4 +290,4 @@ BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle
   return out;
 }
 
-}  // namespace kc::detail
+}  // namespace kc

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -9,8 +10,8 @@
 
 #include <Eigen/Dense>
 
-#include "band_chain.hpp"
 #include "graph_util.hpp"
+#include "kcontact/graph/band_chain.hpp"
 #include "kcontact/contact/curvature_contact.hpp"
 #include "kcontact/contact/implicit_contact.hpp"
 
@@ -342,8 +343,8 @@ bool add_band_edge(RigidGraph& g, int id, std::vector<GraphSample> samples, cons
   e.topology_certified = end.certified;
   e.certified = false;
   e.reason = end.certified ? "inside the diagonal band: certified arcs of the band system in blown-up coordinates "
-                             "(contact/band_system.hpp), one per box, joined at knots, from the margin vertex to the "
-                             "order-4 contact; free status sampled; " +
+                             "(contact/band_system.hpp), one per box, joined at knots, from the margin vertex to where "
+                             "the two contacts merge; free status sampled; " +
                                  end.how
                            : "inside the diagonal band: continued in double (pseudo-arclength, Newton-corrected), not "
                              "certified; " + end.how;
@@ -493,8 +494,44 @@ struct ParametricBand {
   /// Empty with *why otherwise.
   std::vector<GraphSample> certified_arc(const BandSystem& sys, const std::vector<Z>& pts, const GraphSample& margin,
                                          int best, int k, std::string* why) const {
+    const BandChain chain = certify_band_trace(builder, k, contact_points(sys, pts),
+                                               &cc.contacts[static_cast<std::size_t>(best)], cell, band_solver_options());
+    *boxes += chain.boxes;
+    if (chain.points.empty()) return *why = chain.why, std::vector<GraphSample>{};
+    std::vector<GraphSample> out = chain_samples(sys, chain, margin, k);
+    out.back() = order4_sample(best, k);
+    *why = std::to_string(chain.runs) + " band box(es), " + std::to_string(chain.boxes) + " solver boxes";
+    return out;
+  }
+
+  /// A trace that reaches the diagonal with no order-4 contact near: the band system's chain to
+  /// where both contacts merge at a knot they straddle (band_chain.hpp, order4 null). The end
+  /// configuration in *end, its vertex's reason in *reason; empty with *why otherwise.
+  std::vector<GraphSample> knot_arc(const BandSystem& sys, const std::vector<Z>& pts, const GraphSample& margin, int k,
+                                    GraphSample* end, std::string* reason, std::string* why) const {
+    const BandChain chain = certify_band_trace(builder, k, contact_points(sys, pts), nullptr, cell, band_solver_options());
+    *boxes += chain.boxes;
+    if (chain.points.empty()) return *why = chain.why, std::vector<GraphSample>{};
+    std::vector<GraphSample> out = chain_samples(sys, chain, margin, k);
+    *end = out.back();
+    const GraphContact& c = end->contacts[0];
+    const bool at_obstacle_knot = chain.end_tuple[2] != chain.end_tuple[3];
+    *reason = std::string("the two contacts merge at a knot of the ") + (at_obstacle_knot ? "obstacle" : "robot") + " (u = " +
+              std::to_string(c.u) + ", v = " + std::to_string(c.v) +
+              "), where a derivative of the curve jumps (the third across a C^2 knot, the second across a C^1 one), "
+              "not at a smooth order-4 contact: a proved end of the band system's arc on the face u2 - u1 = 0 "
+              "(contact/band_system.hpp, proofs 2b); placement sampled";
+    *why = std::to_string(chain.runs) + " band box(es), " + std::to_string(chain.boxes) + " solver boxes";
+    return out;
+  }
+
+  std::vector<ContactPoint> contact_points(const BandSystem& sys, const std::vector<Z>& pts) const {
     std::vector<ContactPoint> trace;
     for (const Z& z : pts) trace.push_back({sys.u(z[0]), sys.v(z[1]), sys.u(z[2]), sys.v(z[3]), z[4]});
+    return trace;
+  }
+  /// The graph's per-tuple caps for each band box.
+  CurveSolverOptions band_solver_options() const {
     CurveSolverOptions so = options.solver;
     so.max_boxes = options.tuple_max_boxes;
     so.max_work = options.tuple_max_work;
@@ -502,19 +539,18 @@ struct ParametricBand {
     so.keep_certificate = false;
     so.progress = false;
     so.stop_on_degenerate = true;
-    const BandChain chain = certify_band_trace(builder, k, trace, cc.contacts[static_cast<std::size_t>(best)], cell, so);
-    *boxes += chain.boxes;
-    if (chain.points.empty()) return *why = chain.why, std::vector<GraphSample>{};
+    return so;
+  }
+  /// The chain's points as graph samples, the first replaced by the margin vertex's own.
+  std::vector<GraphSample> chain_samples(const BandSystem& sys, const BandChain& chain, const GraphSample& margin, int k) const {
     std::vector<GraphSample> out;
     out.push_back(margin);
-    for (std::size_t i = 1; i + 1 < chain.points.size(); ++i) {
+    for (std::size_t i = 1; i < chain.points.size(); ++i) {
       const ContactPoint& y = chain.points[i];
       Z z;
       z << y[0], y[1], y[2], y[3], y[4];
       out.push_back(sys.sample(z, k, t_star));
     }
-    out.push_back(order4_sample(best, k));
-    *why = std::to_string(chain.runs) + " band box(es), " + std::to_string(chain.boxes) + " solver boxes";
     return out;
   }
 };
@@ -583,6 +619,11 @@ struct ImplicitBand {
     *why = "no band system in blown-up coordinates for implicit robots yet";
     return {};
   }
+  std::vector<GraphSample> knot_arc(const ImplicitBandSystem&, const std::vector<Z>&, const GraphSample&, int, GraphSample*,
+                                    std::string*, std::string* why) const {
+    *why = "no band system in blown-up coordinates for implicit robots yet";
+    return {};
+  }
 };
 
 /// The join itself, shared by both robot models (the file comment of diagonal_band.hpp).
@@ -590,6 +631,8 @@ template <class Side>
 void join_margins(RigidGraph& g, const Side& side, const std::vector<int>& margins, std::size_t order4_count,
                   const FreeTest& free, const CertifyCheck& certify, const RigidGraphOptions& options) {
   std::vector<int> vertex_of(order4_count, -1);
+  std::vector<GraphSample> knot_ends;  // where traces end at knots (band_chain.hpp), and their vertices
+  std::deque<int> knot_vertex;         // (a deque: add_band_edge keeps a pointer into it)
   std::vector<char> joined(g.vertices.size(), 0);  // margin vertices an earlier band edge ends at
   for (int id : margins) {
     if (joined[static_cast<std::size_t>(id)]) continue;
@@ -626,7 +669,27 @@ void join_margins(RigidGraph& g, const Side& side, const std::vector<int>& margi
       std::string why;
       const int best = side.match(sys, tr.points.back(), k, obstacle, &why);
       if (best < 0) {
-        unjoined(why);
+        // No order-4 contact: perhaps the contacts merge at a knot where the curvature jumps.
+        GraphSample at;
+        std::string reason, band_note;
+        std::vector<GraphSample> arc = side.knot_arc(sys, tr.points, start, k, &at, &reason, &band_note);
+        if (arc.empty()) {
+          unjoined(why + "; the band system: " + band_note);
+          continue;
+        }
+        std::size_t slot = 0;
+        while (slot < knot_ends.size() && distance(knot_ends[slot], at, options.theta_weight) > 1e-9) ++slot;
+        if (slot == knot_ends.size()) {
+          knot_ends.push_back(at);
+          knot_vertex.push_back(-1);
+        }
+        samples = std::move(arc);
+        end.order4_vertex = &knot_vertex[slot];
+        end.order4_reason = reason;
+        end.certified = true;
+        end.how = "ends where the contacts merge at a knot (" + band_note + ")";
+        std::string why2;
+        if (!add_band_edge(g, id, std::move(samples), end, free, certify, options.theta_weight, joined, &why2)) unjoined(why2);
         continue;
       }
       samples.push_back(side.order4_sample(best, k));

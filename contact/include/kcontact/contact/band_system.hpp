@@ -23,8 +23,9 @@
 // Contacts that straddle a knot (the first contact in one piece, the second in the adjacent one)
 // are written relative to the knot k: p1 = k - tau e, p2 = k + (1 - tau) e with tau in [0, 1]
 // (e the curve's step: a on the robot, lambda a on the obstacle in blow-up 0), and the same
-// exact divisions go through where the curve is C^2 at k (proofs 2b, "Straddling a knot"); they
-// throw DomainError otherwise. tau = 0 and tau = 1 are faces of the box: the contact at the
+// exact divisions go through where the curve is C^2 at k (proofs 2b, "Straddling a knot"); where
+// it is only C^1 the fourth equation is M2 H2 instead of K, and where it is not C^1 they throw
+// DomainError. tau = 0 and tau = 1 are faces of the box: the contact at the
 // knot, where the straddling system meets the one-piece systems of the two pieces.
 //
 // The graph uses it to certify band edges (graph/src/band_chain.cpp; proofs 2c).
@@ -59,12 +60,22 @@ struct BandTuple {
 /// The band system of t: 4 equations (chord x, chord y, M1 H1, K) in (u1 or tau, v1 or sigma,
 /// step, ratio unknown, s), side-conditions both contacts inside their pieces, 0 < u2 - u1 <
 /// width, and the first contact's anti-parallel tangents. A straddling curve's step has one sign
-/// (the ratio's or the step's box is cut at 0). Throws DomainError on a bad tuple (pieces out of
-/// range or not adjacent, a robot piece_2 that does not follow robot_piece, width or ratio <= 0,
-/// a chart other than 0 / 1), at a knot where the curve is not C^2 (the divided differences
-/// are not polynomials), or when K vanishes identically (two congruent arcs: the band holds a
-/// 2-dimensional family).
-PolySystem<Rational> build_band_system(const RigidTwoContactBuilder& builder, const BandTuple& t);
+/// (the ratio's or the step's box is cut at 0). `fourth` (optional) says which fourth equation
+/// was built. Throws DomainError on a bad tuple (pieces out of range or not adjacent, a robot
+/// piece_2 that does not follow robot_piece, width or ratio <= 0, a chart other than 0 / 1), at
+/// a knot where the curve is not C^1 (the divided differences are not polynomials), or when
+/// M1 H1 + M2 H2 vanishes identically (two congruent arcs: the band holds a 2-dimensional family).
+/// The fourth equation. K = (M1 H1 + M2 H2) / step where the curves are C^2 across the pair
+/// (always on one piece); M2 H2 itself where the contacts straddle a knot at which the curve is
+/// C^1 but not C^2: there M1 H1 + M2 H2 is not divisible by the step. On the face step = 0 it
+/// is tau (1 - tau) times the second derivatives' jump across the tangent (proofs 2b), so the
+/// face holds isolated zeros where the curvature jumps; where it does not (a G^2 join with a
+/// speed jump) a zero on that face is a segment in tau, which the solver reports as such.
+/// Zero sets are the 2-contact curves for step != 0 in both forms.
+enum class BandFourth { K, SecondTangency };
+
+PolySystem<Rational> build_band_system(const RigidTwoContactBuilder& builder, const BandTuple& t,
+                                       BandFourth* fourth = nullptr);
 
 /// The point (u1, v1, u2, v2, s) of the 2-contact system (rigid_two_contact.hpp's unknowns, each
 /// in its own piece's parameter: across the robot's seam u2 < u1) of a band point x.

@@ -1,6 +1,7 @@
 #pragma once
-// A band edge certified by the band system in blown-up coordinates (private to graph/;
-// contact/band_system.hpp, proofs/rigid_two_contact.md 2b and 2c).
+// A band edge certified by the band system in blown-up coordinates (contact/band_system.hpp,
+// proofs/rigid_two_contact.md 2b and 2c). The rigid graph calls it on each traced band edge
+// (graph/src/diagonal_band.cpp).
 //
 // A trace from a diagonal-margin vertex to an order-4 contact (diagonal_band.cpp) passes through
 // runs of constant piece placement: both contacts on one robot piece, or straddling a robot knot;
@@ -21,7 +22,7 @@
 #include "kcontact/kernel/rational.hpp"
 #include "kcontact/solver/curve_solver.hpp"
 
-namespace kc::detail {
+namespace kc {
 
 /// (u1, v1, u2, v2, theta): a configuration of two contacts on one obstacle curve.
 using ContactPoint = std::array<double, 5>;
@@ -32,13 +33,21 @@ struct BandChain {
   std::size_t boxes = 0;             ///< the solver's boxes, all runs
   double work = 0;                   ///< the solver's work units, all runs
   std::string why;                   ///< why not certified (points empty), else ""
+  /// A chain that ends at a knot (no order-4 contact): the end's proved enclosure in the last
+  /// band system's unknowns, and that system's placement (robot pieces of contacts 1 and 2,
+  /// obstacle pieces, chart).
+  std::vector<std::array<double, 2>> end_box;
+  std::array<int, 5> end_tuple{};
 };
 
 /// Certifies the trace `trace` (first point the margin vertex, contacts in the trace's order;
 /// robot parameters in its domain, obstacle parameters in the curve's) of obstacle curve
-/// `obstacle` ending at the certified order-4 contact `order4`. `cell` is the diagonal cover's
-/// cell width (the margin vertex lies on a cell boundary); `so` bounds each run's solve.
+/// `obstacle` ending at the certified order-4 contact `order4`, or, when order4 is null, at a
+/// point where both contacts merge at a knot they straddle (a C^1 join where the curvature
+/// jumps: proofs 2b; the trace's last point must straddle a knot, and the last arc must end on
+/// the face u2 - u1 = 0: the chain's last point, proved in end_box). `cell` is the diagonal
+/// cover's cell width (the margin vertex lies on a cell boundary); `so` bounds each run's solve.
 BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle, const std::vector<ContactPoint>& trace,
-                             const CurvatureContact& order4, const Rational& cell, const CurveSolverOptions& so);
+                             const CurvatureContact* order4, const Rational& cell, const CurveSolverOptions& so);
 
-}  // namespace kc::detail
+}  // namespace kc
