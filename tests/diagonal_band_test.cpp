@@ -150,7 +150,10 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
       EXPECT_NEAR(ok.points.front()[static_cast<std::size_t>(i)], trace.front()[static_cast<std::size_t>(i)], 1e-7);
       EXPECT_NEAR(ok.points.back()[static_cast<std::size_t>(i)], i % 2 == 0 ? c.u : c.v, 1e-7);
     }
-    const BandChain far = certify_band_trace(builder, 0, trace, &cc.contacts[static_cast<std::size_t>(wrong)], cell, so);
+    // (Its boxes span the trace and the far contact: a small cap keeps the refusal quick.)
+    CurveSolverOptions small = so;
+    small.max_boxes = 2'000;
+    const BandChain far = certify_band_trace(builder, 0, trace, &cc.contacts[static_cast<std::size_t>(wrong)], cell, small);
     EXPECT_TRUE(far.points.empty());
     EXPECT_FALSE(far.why.empty());
     CurvatureContact unproved = c;

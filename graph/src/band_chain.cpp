@@ -275,7 +275,12 @@ BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle
         if (cur == nxt) continue;
         const RationalBezierPiece& pc = rob ? rpiece(cur) : opiece(cur);
         const double x = pexit[static_cast<std::size_t>(c)];
-        at_knot = std::abs(x - pc.u0.to_double()) <= tol || std::abs(x - pc.u1.to_double()) <= tol;
+        // (Modulo the period of a closed curve: a knot at its seam.)
+        auto gap = [&](double knot) {
+          const double d = x - knot;
+          return rob ? std::abs(std::remainder(d, P)) : vwrap ? std::abs(std::remainder(d, vper)) : std::abs(d);
+        };
+        at_knot = gap(pc.u0.to_double()) <= tol || gap(pc.u1.to_double()) <= tol;
         if (!at_knot) break;
       }
       if (!at_knot) return fail(where + ": its arc does not end at the knot where the next box's placement starts");
