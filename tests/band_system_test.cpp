@@ -294,6 +294,173 @@ TEST(BandSystem, AtAC1KnotTheFourthEquationIsTheSecondTangencyAndASeamThatIsNotC
   EXPECT_THROW((void)build_band_system(irit, t), DomainError);
 }
 
+/// The implicit band's identities (proofs 2d) with the implicit 2-contact system G_1, G_2, L_1,
+/// L_2 (implicit_contact.hpp) at random rational points, with den = w V1 V2 and F of degree d:
+///   G_1 = F(p1),  G_2 = e Phi + den^d G_1,
+///   w^(d-1) V1^(d-1) V2^(d+1) L_1 = V1 V2 Phi - e N H1,
+///   V1^2 L_2 = V1 V2 Phi + e (N H1 + e K)   (or + e N H2 with the second tangency).
+void check_implicit_identities(const ImplicitContactBuilder& b, const ImplicitBandTuple& t, unsigned seed, int trials,
+                               BandFourth expected) {
+  BandFourth fourth = BandFourth::K;
+  const PolySystem<Rational> band = build_implicit_band_system(b, t, &fourth);
+  ASSERT_EQ(band.equations.size(), 4u);
+  EXPECT_EQ(fourth, expected);
+  const int o2 = t.obstacle_piece_2 < 0 ? t.obstacle.piece : t.obstacle_piece_2;
+  const RationalBezierPiece& A = b.obstacle_piece(t.obstacle);
+  const RationalBezierPiece& B = b.obstacle_piece({t.obstacle.curve, o2});
+  ImplicitContactTuple tuple;
+  tuple.obstacles = {t.obstacle, {t.obstacle.curve, o2}};
+  tuple.chart = t.chart;
+  tuple.v_spans = {{A.u0, A.u1}, {B.u0, B.u1}};
+  const PolySystem<Rational> sys = b.build(tuple);
+  const int d = b.robot().degree();
+  auto pw = [](const Rational& x, int n) {
+    Rational r(1);
+    for (int k = 0; k < n; ++k) r = r * x;
+    return r;
+  };
+  std::mt19937 rng(seed);
+  int checked = 0;
+  for (int trial = 0; trial < 40 * trials && checked < trials; ++trial) {
+    std::vector<Rational> x;
+    for (const auto& [lo, hi] : band.box) x.push_back(pick(rng, lo, hi));
+    const Rational& e = x[kIBandStep];
+    if (e.is_zero()) continue;
+    const Rational v1 = t.obstacle_piece_2 < 0 ? x[kIBandV1] : A.u1 - x[kIBandV1] * e;
+    const Rational v2 = t.obstacle_piece_2 < 0 ? v1 + e : B.u0 + (Rational(1) - x[kIBandV1]) * e;
+    if (v1 < A.u0 || v1 > A.u1 || v2 < B.u0 || v2 > B.u1) continue;
+    ++checked;
+    const Rational s = x[kIBandS];
+    const std::vector<Rational> y{v1, x[kIBandX1], x[kIBandY1], v2, s};
+    std::vector<Rational> f, g;
+    for (const auto& eq : sys.equations) f.push_back(eq.evaluate(y));
+    for (const auto& eq : band.equations) g.push_back(eq.evaluate(x));
+    const Rational V1 = exact_at(A, v1).w, V2 = exact_at(B, v2).w, w = Rational(1) + s * s;
+    const Rational den = w * V1 * V2;
+    const std::string where = "seed " + std::to_string(seed) + " trial " + std::to_string(trial);
+    EXPECT_EQ(f[0], g[0]) << where;
+    EXPECT_EQ(f[1], e * g[1] + pw(den, d) * f[0]) << where;
+    EXPECT_EQ(pw(w, d - 1) * pw(V1, d - 1) * pw(V2, d + 1) * f[2], V1 * V2 * g[1] - e * g[2]) << where;
+    const Rational nh2 = fourth == BandFourth::K ? g[2] + e * g[3] : g[3];
+    EXPECT_EQ(V1 * V1 * f[3], V1 * V2 * g[1] + e * nh2) << where;
+  }
+  EXPECT_EQ(checked, trials) << "seed " << seed << ": too few points inside the pieces";
+}
+
+TEST(BandSystem, TheImplicitBandMatchesTheImplicitTwoContactSystemOffTheDiagonal) {
+  // The implicit ellipse x^2 + 4 y^2 < 4 in the elliptic wall (rational quadratic pieces, C^1 at
+  // their knots): on one piece (K) and straddling the knot between pieces 1 and 2 (M2 H2).
+  const Scene scene = read_scene(std::string(KCONTACT_TEST_DATA) + "/scenes/implicit-ellipse-wall.json");
+  const ImplicitContactBuilder b(implicit_slice_exact(scene.robot, Rational(0)), scene.obstacles);
+  unsigned seed = 500;
+  for (const bool straddle : {false, true})
+    for (int chart = 0; chart < 2; ++chart) {
+      ImplicitBandTuple t;
+      t.obstacle = {0, 1};
+      t.obstacle_piece_2 = straddle ? 2 : -1;
+      t.chart = chart;
+      t.width = q(1, 4);
+      SCOPED_TRACE("straddle " + std::to_string(straddle) + " chart " + std::to_string(chart));
+      check_implicit_identities(b, t, seed++, 6, straddle ? BandFourth::SecondTangency : BandFourth::K);
+    }
+  // A second piece that does not follow the first (contacts are ordered by v).
+  ImplicitBandTuple t;
+  t.obstacle = {0, 2};
+  t.obstacle_piece_2 = 1;
+  t.width = q(1, 4);
+  EXPECT_THROW((void)build_implicit_band_system(b, t), DomainError);
+}
+
+TEST(BandSystem, ACertifiedCurveLeavesAnImplicitOrderFourContact) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "a certified solve on rational pieces: too slow under the sanitizers";
+#endif
+  // The implicit ellipse in the elliptic wall: near one certified order-4 contact (the others
+  // are its images under the common symmetries), the certified solve of the implicit band
+  // system finds exactly one boundary point on the face e = 0, at the contact, and a certified
+  // arc leaving it whose samples are 2-contact configurations (checked in double with the
+  // robot's polynomial and the wall's NURBS evaluation).
+  const Scene scene = read_scene(std::string(KCONTACT_TEST_DATA) + "/scenes/implicit-ellipse-wall.json");
+  const ImplicitRobotSlice robot = implicit_slice_exact(scene.robot, Rational(0));
+  const ImplicitContactBuilder b(robot, scene.obstacles);
+  const NurbsCurve& wall = scene.obstacles.at(0);
+  const ImplicitCurvatureContactResult cc = find_implicit_curvature_contacts(b);
+  ASSERT_EQ(cc.status, "complete");
+  const ImplicitCurvatureContact* k = nullptr;
+  for (const auto& c : cc.contacts)
+    if (c.certified) {
+      k = &c;
+      break;
+    }
+  ASSERT_NE(k, nullptr);
+  const RationalBezierPiece& op = b.obstacle_piece(k->obstacle);
+  const ChartPoint cp = theta_to_chart(k->q.theta);
+  ImplicitBandTuple t;
+  t.obstacle = k->obstacle;
+  t.chart = cp.chart;
+  t.width = (op.u1 - op.u0) / Rational(8);
+  PolySystem<Rational> sys = build_implicit_band_system(b, t);
+  auto near = [](const std::pair<Rational, Rational>& dom, double c, double r) {
+    return std::pair<Rational, Rational>{std::max(dom.first, Rational(c - r)), std::min(dom.second, Rational(c + r))};
+  };
+  const double dv = (op.u1 - op.u0).to_double() / 8;
+  sys.box[kIBandV1] = near(sys.box[kIBandV1], k->v, dv);
+  sys.box[kIBandX1] = near(sys.box[kIBandX1], k->X, 0.25);
+  sys.box[kIBandY1] = near(sys.box[kIBandY1], k->Y, 0.25);
+  sys.box[kIBandStep] = {Rational(0), t.width / Rational(2)};
+  sys.box[kIBandS] = near(sys.box[kIBandS], cp.s, 0.125);
+  for (auto& e : sys.equations) e = e.restrict_to_box(sys.box);
+  for (auto& c : sys.conditions) c.poly = c.poly.restrict_to_box(sys.box);
+  sys.exact_equations.reset();
+  CurveSolverOptions so;
+  so.max_boxes = 100'000;
+  so.keep_certificate = false;
+  const CurveSolveResult r = solve_curve(sys.cast<Interval>(), so);
+  std::printf("implicit order-4 contact at v = %.6f: %s, %zu boxes, %zu vertices, %zu edges\n", k->v, to_string(r.status),
+              r.stats.boxes, r.vertices.size(), r.edges.size());
+  ASSERT_EQ(r.status, CurveStatus::Complete);
+  int on_face = -1, count = 0;
+  for (std::size_t i = 0; i < r.vertices.size(); ++i) {
+    const CurveVertex& v = r.vertices[i];
+    if (v.kind != CurveVertexKind::DomainBoundary || !(v.box[kIBandStep][0] <= 0)) continue;
+    ++count;
+    on_face = static_cast<int>(i);
+  }
+  ASSERT_EQ(count, 1);
+  const CurveVertex& v0 = r.vertices[static_cast<std::size_t>(on_face)];
+  EXPECT_TRUE(v0.certified) << v0.reason;
+  EXPECT_NEAR(v0.point[kIBandV1], k->v, 1e-9);
+  EXPECT_NEAR(v0.point[kIBandX1], k->X, 1e-9);
+  EXPECT_NEAR(v0.point[kIBandY1], k->Y, 1e-9);
+  EXPECT_NEAR(chart_to_theta(cp.chart, v0.point[kIBandS]), k->q.theta, 1e-9);
+  ASSERT_EQ(v0.edges.size(), 1u);
+  const CurveEdge& e = r.edges[static_cast<std::size_t>(v0.edges[0])];
+  EXPECT_TRUE(e.certified) << e.reason;
+  ASSERT_GE(e.samples.size(), 3u);
+  std::size_t checked = 0;
+  for (const std::vector<double>& x : e.samples) {
+    if (!(x[kIBandStep] > 1e-6)) continue;
+    const double v1 = x[kIBandV1], v2 = v1 + x[kIBandStep], th = chart_to_theta(cp.chart, x[kIBandS]);
+    const double ct = std::cos(th), st = std::sin(th);
+    const auto d1 = wall.derivatives(v1, 1), d2 = wall.derivatives(v2, 1);
+    // p2 = p1 + R^-1 (D(v2) - D(v1)).
+    const double dx = d2[0][0] - d1[0][0], dy = d2[0][1] - d1[0][1];
+    const std::array<std::array<double, 2>, 2> p{{{x[kIBandX1], x[kIBandY1]}, {x[kIBandX1] + ct * dx + st * dy, x[kIBandY1] - st * dx + ct * dy}}};
+    for (int c = 0; c < 2; ++c) {
+      const auto jet = robot.jet(p[static_cast<std::size_t>(c)][0], p[static_cast<std::size_t>(c)][1]);
+      EXPECT_LT(std::abs(jet[0]), 1e-10) << "sample contact " << c;
+      // The robot's tangent (-F_Y, F_X), turned by theta, anti-parallel to D'.
+      const auto& dd = c == 0 ? d1[1] : d2[1];
+      const double tx = ct * -jet[2] - st * jet[1], ty = st * -jet[2] + ct * jet[1];
+      const double n = std::hypot(tx, ty) * std::hypot(dd[0], dd[1]);
+      EXPECT_LT(std::abs(tx * dd[1] - ty * dd[0]) / n, 1e-9) << "sample contact " << c;
+      EXPECT_LT(tx * dd[0] + ty * dd[1], 0);
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 0u);
+}
+
 TEST(BandSystem, RejectsBadTuples) {
   const RigidTwoContactBuilder b(ellipse(q(2), q(1)), {ellipse(q(3), q(2), q(0), q(0), false)});
   BandTuple t;

@@ -165,6 +165,10 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
                  "budget per piece tuple: curve-solver boxes (default 20000; a capped tuple is noted and makes the "
                  "status \"budget\")")
       ->check(CLI::PositiveNumber);
+  cmd.add_option("--band-max-boxes", g.graph.band_max_boxes,
+                 "budget of each band system solve certifying a band edge: curve-solver boxes (default 20000; a "
+                 "capped solve leaves that edge traced in double, its reason says so)")
+      ->check(CLI::PositiveNumber);
   cmd.add_option("--tuple-max-work", g.graph.tuple_max_work,
                  "budget per piece tuple: solver work units, (boxes + face-solve boxes) x the system's size "
                  "(default 500000000, about 10 s here; 0 for none). Unlike a time limit it gives the same graph on every "

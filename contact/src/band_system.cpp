@@ -329,6 +329,132 @@ PolySystem<Rational> build_band_system(const RigidTwoContactBuilder& builder, co
   return sys;
 }
 
+PolySystem<Rational> build_implicit_band_system(const ImplicitContactBuilder& builder, const ImplicitBandTuple& t,
+                                                BandFourth* fourth) {
+  std::string name = "implicit band system (obstacle " + std::to_string(t.obstacle.curve) + " piece " +
+                     std::to_string(t.obstacle.piece);
+  if (t.obstacle_piece_2 >= 0) name += "/" + std::to_string(t.obstacle_piece_2);
+  name += ")";
+  if (t.chart != 0 && t.chart != 1) throw DomainError(name + ": the chart must be 0 or 1");
+  if (!(t.width > Rational(0))) throw DomainError(name + ": the band width must be > 0");
+  const ImplicitRobotSlice& robot = builder.robot();
+  const int d = robot.degree();
+  if (d < 2) throw DomainError(name + ": the robot's polynomial has degree < 2");
+  const NurbsCurve& curve = builder.obstacles().at(static_cast<std::size_t>(t.obstacle.curve));
+  const bool wraps = curve.closed() || curve.evaluate_as<Rational>(curve.domain_lo()) == curve.evaluate_as<Rational>(curve.domain_hi());
+  const ObstaclePieceRef o2{t.obstacle.curve, t.obstacle_piece_2 < 0 ? t.obstacle.piece : t.obstacle_piece_2};
+  const Placement OP = place(builder.obstacle_piece(t.obstacle), builder.obstacle_piece(o2), t.obstacle.piece, o2.piece,
+                             builder.obstacle_piece_count(t.obstacle.curve), wraps, /*must_forward=*/true, "obstacle", name);
+  const auto& rb = robot.box;
+
+  PolySystem<Rational> sys;
+  sys.names = {OP.straddle ? "sigma" : "v1", "X1", "Y1", "e", "s"};
+  sys.box = {OP.straddle ? Dom{Rational(0), Rational(1)} : Dom{OP.first->u0, OP.first->u1},
+             {rb[0], rb[2]},
+             {rb[1], rb[3]},
+             {Rational(0), t.width},
+             {Rational(-1), Rational(1)}};
+  std::vector<Dom> box = sys.box;
+  box.push_back({Rational(-1), Rational(1)});  // (unused)
+  box.push_back({Rational(-1), Rational(1)});  // kTmpM (substituted away)
+  const Divided D = divided(OP, kIBandV1, kIBandStep, box, name);
+
+  const auto rot = rotation_polys<Rational>(t.chart, kIBandS);
+  const RPoly &c = rot[0], &sn = rot[1], &w = rot[2];
+  auto Rt = [&](const Vec& v) { return Vec{c * v[0] + sn * v[1], c * v[1] - sn * v[0]}; };  // R~^T
+  const RPoly X1 = RPoly::variable(kIBandX1, rb[0], rb[2]), Y1 = RPoly::variable(kIBandY1, rb[1], rb[3]);
+  const RPoly e = RPoly::variable(kIBandStep, box[kIBandStep].first, box[kIBandStep].second);
+  const RPoly &V1 = D.w1, &V2 = D.w2;
+  const RPoly den = w * V1 * V2;
+  const Vec M = Rt(D.q);  // P2 = den p1 + e M
+  const RPoly P2 = den * X1 + e * M[0], Q2 = den * Y1 + e * M[1];
+
+  // Fh and its gradient at (P, Q, den): sum c X^i Y^j den^(d - i - j).
+  struct Jet {
+    RPoly f, fx, fy;
+  };
+  auto homogeneous = [&](const RPoly& P, const RPoly& Q, const RPoly& h) {
+    std::vector<RPoly> Pp{RPoly::constant(Rational(1))}, Qp = Pp, Hp = Pp;
+    for (int k = 1; k <= d; ++k) {
+      Pp.push_back(Pp.back() * P);
+      Qp.push_back(Qp.back() * Q);
+      Hp.push_back(Hp.back() * h);
+    }
+    Jet j{RPoly::constant(Rational(0)), RPoly::constant(Rational(0)), RPoly::constant(Rational(0))};
+    for (const auto& term : robot.terms) {
+      if (term.c.is_zero()) continue;
+      const auto ii = static_cast<std::size_t>(term.i), jj = static_cast<std::size_t>(term.j);
+      const auto ee = static_cast<std::size_t>(d - term.i - term.j);
+      j.f = j.f + (Pp[ii] * Qp[jj] * Hp[ee]).scale(term.c);
+      if (term.i >= 1) j.fx = j.fx + (Pp[ii - 1] * Qp[jj] * Hp[ee]).scale(term.c * Rational(term.i));
+      if (term.j >= 1) j.fy = j.fy + (Pp[ii] * Qp[jj - 1] * Hp[ee]).scale(term.c * Rational(term.j));
+    }
+    return j;
+  };
+  const Jet F1 = homogeneous(X1, Y1, RPoly::constant(Rational(1)));  // F(p1), grad F(p1)
+  const Jet F2 = homogeneous(P2, Q2, den);                           // Fh(P2, den), den^(d-1) grad F(p2)
+  auto powr = [](const RPoly& p, int n) {
+    RPoly r = RPoly::constant(Rational(1));
+    for (int k = 0; k < n; ++k) r = r * p;
+    return r;
+  };
+  auto dot = [](const RPoly& ax, const RPoly& ay, const Vec& b) { return ax * b[0] + ay * b[1]; };
+  auto div = [&](const RPoly& f, const char* what) {
+    try {
+      return f.divide_by_variable(kIBandStep).without_constant_axes();
+    } catch (const DomainError& err) {
+      throw DomainError(name + ": internal error: " + what + " is not divisible by the step (" + err.what() + ")");
+    }
+  };
+  const RPoly denp = powr(den, d);
+  const RPoly phi = div(F2.f - denp * F1.f, "Fh(P2) - den^d F(p1)");
+  const RPoly gM = dot(F1.fx, F1.fy, M), g2M = dot(F2.fx, F2.fy, M);
+  const RPoly a1 = div(phi - powr(den, d - 1) * gM, "the first tangency's difference");
+  const RPoly a2 = div(g2M - phi, "the second tangency's difference");
+  const RPoly v12 = V1 * V2;
+  const RPoly nh1 = v12 * a1 + powr(w, d - 1) * powr(V1, d - 1) * powr(V2, d) * dot(F1.fx, F1.fy, Rt(D.q2));
+  const RPoly nh2 = v12 * a2 - V1 * dot(F2.fx, F2.fy, Rt(D.q3));
+  const RPoly diff = (nh2 - nh1).without_constant_axes();
+  if (diff.sign() == Sign3::Zero)
+    throw DomainError(name + ": N H2 - N H1 vanishes identically (congruent arcs: the band holds a 2-dimensional family)");
+  RPoly kk;
+  BandFourth form = BandFourth::K;
+  try {
+    kk = diff.divide_by_variable(kIBandStep);
+  } catch (const DomainError& err) {
+    if (!OP.straddle) throw DomainError(name + ": internal error: N H2 - N H1 is not divisible by the step (" + err.what() + ")");
+    kk = nh2;
+    form = BandFourth::SecondTangency;
+  }
+  if (fourth) *fourth = form;
+  RPoly f1 = F1.f, ph = phi, h1 = nh1;
+  for (RPoly* f : {&f1, &ph, &h1, &kk}) {
+    *f = detail::trim_degrees(f->without_constant_axes());
+    if (f->sign() == Sign3::Zero) throw DomainError(name + ": an equation vanishes identically (a degenerate piece)");
+  }
+  sys.equations = {f1, ph, h1, kk};
+
+  // Side-conditions: p2 inside the robot box (times den > 0), v2 inside its piece, the first
+  // contact's tangents anti-parallel (cross(grad F(p1), R^-1 D'(v1)) < 0).
+  auto cst = [](const Rational& x) { return RPoly::constant(x); };
+  auto add = [&](const RPoly& f) { sys.conditions.push_back({detail::trim_degrees(f.without_constant_axes()), 1}); };
+  add(P2 - den.scale(rb[0]));
+  add(den.scale(rb[2]) - P2);
+  add(Q2 - den.scale(rb[1]));
+  add(den.scale(rb[3]) - Q2);
+  const RPoly y1 = RPoly::variable(kIBandV1, box[kIBandV1].first, box[kIBandV1].second);
+  if (!OP.straddle) {
+    add(cst(OP.first->u1) - y1 - e);
+  } else {
+    add(cst(OP.k1 - OP.first->u0) - y1 * e);
+    add(cst(OP.second->u1 - OP.k2) - e + y1 * e);
+  }
+  const Vec T1 = Rt(D.n1);
+  sys.conditions.push_back({detail::trim_degrees((F1.fx * T1[1] - F1.fy * T1[0]).without_constant_axes()), -1});
+  check_system(sys);
+  return sys;
+}
+
 std::array<double, 5> band_to_contacts(const RigidTwoContactBuilder& builder, const BandTuple& t, const std::vector<double>& x) {
   if (x.size() != 5) throw DomainError("band_to_contacts: a band point has 5 coordinates");
   const auto [RP, OP] = placements(builder, t, tuple_name(t));

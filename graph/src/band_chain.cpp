@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -19,7 +20,8 @@ using detail::wrap_to;
 using Dom = std::pair<Rational, Rational>;
 using RPoly = BernsteinPoly<Rational>;
 
-/// Where a configuration's contacts sit: robot pieces of contacts 1 and 2, obstacle pieces.
+/// Where a configuration's contacts sit: robot pieces of contacts 1 and 2 (both 0 for an
+/// implicit robot), obstacle pieces.
 struct Placement {
   int r1 = -1, r2 = -1, o1 = -1, o2 = -1;
   bool operator==(const Placement&) const = default;
@@ -35,9 +37,408 @@ int piece_of(double x, int count, const PieceAt& piece) {
   return -1;
 }
 
-std::string pieces_text(const Placement& m) {
-  auto two = [](int a, int b) { return a == b ? std::to_string(a) : std::to_string(a) + "/" + std::to_string(b); };
-  return "robot piece " + two(m.r1, m.r2) + ", obstacle piece " + two(m.o1, m.o2);
+/// A knot of the pieces within tol of x (modulo period when > 0).
+template <class PieceAt>
+bool near_knot(double x, int count, const PieceAt& piece, double period, double tol) {
+  auto gap = [&](double k) { return period > 0 ? std::abs(std::remainder(x - k, period)) : std::abs(x - k); };
+  for (int i = 0; i < count; ++i)
+    if (gap(piece(i).u0.to_double()) <= tol || gap(piece(i).u1.to_double()) <= tol) return true;
+  return false;
+}
+
+std::string two(int a, int b) { return a == b ? std::to_string(a) : std::to_string(a) + "/" + std::to_string(b); }
+
+/// The diagonal cover's cell boundaries of pieces [u0, u1] (each cut into the fewest equal cells
+/// of width <= cell, as diagonal_cover does): the one within tol of x, if any (`twice`: more
+/// than one, at different values).
+template <class PieceAt>
+std::optional<Rational> cell_boundary(double x, int count, const PieceAt& piece, const Rational& cell, double tol, bool* twice) {
+  std::optional<Rational> found;
+  for (int i = 0; i < count; ++i) {
+    const RationalBezierPiece& p = piece(i);
+    const Rational w = p.u1 - p.u0;
+    long cells = 1;
+    while (Rational(cells) * cell < w) ++cells;
+    for (long j = 0; j <= cells; ++j) {
+      const Rational b = p.u0 + w * Rational(j) / Rational(cells);
+      if (std::abs(x - b.to_double()) > tol) continue;
+      if (found && !(*found == b)) *twice = true;
+      found = b;
+    }
+  }
+  return found;
+}
+
+/// The parametric robot's band (band_system.hpp, blow-up 0): points (u1, v1, u2, v2, theta).
+struct ParametricModel {
+  using Tuple = BandTuple;
+  const RigidTwoContactBuilder& builder;
+  int obstacle;
+  double P, vper, tol;
+  bool vwrap;
+  double lambda0;  ///< the ratio at the chain's last point (R S' = lambda D' there)
+
+  int rn() const { return builder.robot_piece_count(); }
+  int on() const { return builder.obstacle_piece_count(obstacle); }
+  const RationalBezierPiece& rpiece(int i) const { return builder.robot_piece(i); }
+  const RationalBezierPiece& opiece(int i) const { return builder.obstacle_piece({obstacle, i}); }
+  static constexpr int step = kBandStep;
+  static constexpr const char* step_face = "u2 - u1 = 0";
+
+  Placement placement(const ContactPoint& y) const {
+    auto rp = [&](int i) -> const RationalBezierPiece& { return rpiece(i); };
+    auto op = [&](int i) -> const RationalBezierPiece& { return opiece(i); };
+    return {piece_of(y[0], rn(), rp), piece_of(y[2], rn(), rp), piece_of(y[1], on(), op), piece_of(y[3], on(), op)};
+  }
+  bool valid(const Placement& m) const {
+    const int n = on();
+    return (m.r1 == m.r2 || m.r2 == (m.r1 + 1) % rn()) &&
+           (m.o1 == m.o2 || m.o2 == m.o1 + 1 || m.o2 == m.o1 - 1 ||
+            (vwrap && ((m.o1 == n - 1 && m.o2 == 0) || (m.o1 == 0 && m.o2 == n - 1))));
+  }
+  static bool straddles(const Placement& m) { return m.r1 != m.r2 || m.o1 != m.o2; }
+  static bool both_change(const Placement& a, const Placement& b) {
+    return (a.r1 != b.r1 || a.r2 != b.r2) && (a.o1 != b.o1 || a.o2 != b.o2);
+  }
+  static std::string text(const Placement& m) { return "robot piece " + two(m.r1, m.r2) + ", obstacle piece " + two(m.o1, m.o2); }
+  bool on_knot(const ContactPoint& y) const {
+    auto rp = [&](int i) -> const RationalBezierPiece& { return rpiece(i); };
+    auto op = [&](int i) -> const RationalBezierPiece& { return opiece(i); };
+    return near_knot(y[0], rn(), rp, P, tol) || near_knot(y[2], rn(), rp, P, tol) ||
+           near_knot(y[1], on(), op, vwrap ? vper : 0, tol) || near_knot(y[3], on(), op, vwrap ? vper : 0, tol);
+  }
+  /// The margin vertex's cover face: coordinate 0 (u1 = L, the band is u1 > L) or 2 (u2 = L,
+  /// the band is u2 < L).
+  std::string margin_face(const ContactPoint& y, const Rational& cell, int* face, Rational* L) const {
+    auto rp = [&](int i) -> const RationalBezierPiece& { return rpiece(i); };
+    bool twice = false;
+    const auto b0 = cell_boundary(y[0], rn(), rp, cell, tol, &twice), b2 = cell_boundary(y[2], rn(), rp, cell, tol, &twice);
+    if (twice || (b0 && b2)) return "the margin vertex lies on two cell boundaries";
+    if (!b0 && !b2) return "the margin vertex lies on no cell boundary of the diagonal cover";
+    *face = b0 ? 0 : 2;
+    *L = b0 ? *b0 : *b2;
+    return "";
+  }
+  /// The period of coordinate c's curve when it is closed.
+  std::optional<Rational> period_of(int c) const {
+    if (c % 2 == 0) return builder.robot_period();
+    if (vwrap) return builder.obstacles()[static_cast<std::size_t>(obstacle)].domain_hi() -
+                      builder.obstacles()[static_cast<std::size_t>(obstacle)].domain_lo();
+    return std::nullopt;
+  }
+  Tuple tuple(const Placement& m, int chart) const {
+    BandTuple t;
+    t.robot_piece = m.r1;
+    t.robot_piece_2 = m.r2 == m.r1 ? -1 : m.r2;
+    t.obstacle = {obstacle, m.o1};
+    t.obstacle_piece_2 = m.o2 == m.o1 ? -1 : m.o2;
+    t.chart = chart;
+    t.blow_up = 0;
+    // The step's and the ratio's natural bounds (the box about the trace is smaller).
+    t.width = (rpiece(m.r1).u1 - rpiece(m.r1).u0) + (t.robot_piece_2 >= 0 ? rpiece(m.r2).u1 - rpiece(m.r2).u0 : Rational(0));
+    t.ratio = Rational(1);
+    return t;
+  }
+  std::array<double, 5> to_band(const Tuple& t, const ContactPoint& y, bool last_point) const {
+    std::array<double, 5> x = contacts_to_band(builder, t, {y[0], y[1], y[2], y[3], theta_to_chart(y[4]).s});
+    if (last_point && std::isnan(x[kBandRatio])) x[kBandRatio] = lambda0;
+    return x;
+  }
+  PolySystem<Rational> build(Tuple& t, const std::array<double, 5>& lo, const std::array<double, 5>& hi) const {
+    t.ratio = Rational(2 * std::max({std::abs(lambda0), std::abs(lo[kBandRatio]), std::abs(hi[kBandRatio])}) + 1);
+    return build_band_system(builder, t);
+  }
+  double scale(const PolySystem<Rational>& sys, int c) const {
+    if (c == kBandStep) return P;
+    if (c == kBandRatio) return 1 + t_ratio(sys);
+    if (c == kBandS) return 2;
+    return (sys.box[static_cast<std::size_t>(c)].second - sys.box[static_cast<std::size_t>(c)].first).to_double();
+  }
+  static double t_ratio(const PolySystem<Rational>& sys) {
+    return std::max(std::abs(sys.box[kBandRatio].first.to_double()), std::abs(sys.box[kBandRatio].second.to_double()));
+  }
+  /// The cut at the margin vertex's face in the run's coordinates; nullopt where the face is the
+  /// piece's own end (its side-condition u2 <= end already) or start (the box's face u1 = start).
+  std::optional<RPoly> cut(const Tuple& t, const PolySystem<Rational>& sys, int face, const Rational& L) const {
+    if (t.robot_piece_2 < 0 && (face == 2 ? L == rpiece(t.robot_piece).u1 : L == rpiece(t.robot_piece).u0)) return std::nullopt;
+    const RPoly x1 = RPoly::variable(kBandU1, sys.box[kBandU1].first, sys.box[kBandU1].second);
+    const RPoly a = RPoly::variable(kBandStep, sys.box[kBandStep].first, sys.box[kBandStep].second);
+    RPoly u1 = x1, u2 = x1 + a;
+    if (t.robot_piece_2 >= 0) {  // u1 = k1 - tau a, u2 = k2 + (1 - tau) a
+      u1 = RPoly::constant(rpiece(t.robot_piece).u1) - x1 * a;
+      u2 = RPoly::constant(rpiece(t.robot_piece_2).u0) + a - x1 * a;
+    }
+    return face == 2 ? RPoly::constant(L) - u2 : u1 - RPoly::constant(L);
+  }
+  ContactPoint from_band(const Tuple& t, const std::vector<double>& x) const {
+    const std::array<double, 5> y = band_to_contacts(builder, t, x);
+    return {y[0], y[1], y[2], y[3], chart_to_theta(t.chart, y[4])};
+  }
+  /// Two configurations match (robot parameters modulo the period), as the graph's stitches.
+  bool same(const ContactPoint& p, const ContactPoint& q) const {
+    for (int i = 0; i < 4; ++i) {
+      double d = std::abs(p[static_cast<std::size_t>(i)] - q[static_cast<std::size_t>(i)]);
+      if (i % 2 == 0) d = std::min(d, std::abs(P - d));
+      else if (vwrap) d = std::min(d, std::abs(vper - d));
+      if (d > 1e-7 * std::max(1.0, i % 2 == 0 ? P : vper)) return false;
+    }
+    return std::abs(wrap_angle(p[4] - q[4])) <= 1e-7;
+  }
+  /// Every contact whose piece changes from m to n sits at a knot of its curve.
+  bool at_knot(const ContactPoint& y, const Placement& m, const Placement& n) const {
+    const int cur[4] = {m.r1, m.o1, m.r2, m.o2}, nxt[4] = {n.r1, n.o1, n.r2, n.o2};
+    bool any = false;
+    for (int c = 0; c < 4; ++c) {
+      if (cur[c] == nxt[c]) continue;
+      const bool rob = c % 2 == 0;
+      const RationalBezierPiece& pc = rob ? rpiece(cur[c]) : opiece(cur[c]);
+      auto one = [&](int) -> const RationalBezierPiece& { return pc; };
+      if (!near_knot(y[static_cast<std::size_t>(c)], 1, one, rob ? P : (vwrap ? vper : 0), tol)) return false;
+      any = true;
+    }
+    return any;
+  }
+};
+
+/// The implicit robot's band (build_implicit_band_system): points (v1, X1, Y1, v2, theta).
+struct ImplicitModel {
+  using Tuple = ImplicitBandTuple;
+  const ImplicitContactBuilder& builder;
+  int obstacle;
+  double vper, size, tol;
+  bool vwrap;
+
+  int on() const { return builder.obstacle_piece_count(obstacle); }
+  const RationalBezierPiece& opiece(int i) const { return builder.obstacle_piece({obstacle, i}); }
+  static constexpr int step = kIBandStep;
+  static constexpr const char* step_face = "v2 - v1 = 0";
+
+  Placement placement(const ContactPoint& y) const {
+    auto op = [&](int i) -> const RationalBezierPiece& { return opiece(i); };
+    return {0, 0, piece_of(y[0], on(), op), piece_of(y[3], on(), op)};
+  }
+  bool valid(const Placement& m) const { return m.o1 == m.o2 || m.o2 == m.o1 + 1 || (vwrap && m.o1 == on() - 1 && m.o2 == 0); }
+  static bool straddles(const Placement& m) { return m.o1 != m.o2; }
+  static bool both_change(const Placement&, const Placement&) { return false; }
+  static std::string text(const Placement& m) { return "obstacle piece " + two(m.o1, m.o2); }
+  bool on_knot(const ContactPoint& y) const {
+    auto op = [&](int i) -> const RationalBezierPiece& { return opiece(i); };
+    return near_knot(y[0], on(), op, vwrap ? vper : 0, tol) || near_knot(y[3], on(), op, vwrap ? vper : 0, tol);
+  }
+  /// Coordinate 0 (v1 = L, the band is v1 > L) or 3 (v2 = L, the band is v2 < L).
+  std::string margin_face(const ContactPoint& y, const Rational& cell, int* face, Rational* L) const {
+    auto op = [&](int i) -> const RationalBezierPiece& { return opiece(i); };
+    bool twice = false;
+    const auto b0 = cell_boundary(y[0], on(), op, cell, tol, &twice), b3 = cell_boundary(y[3], on(), op, cell, tol, &twice);
+    if (twice || (b0 && b3)) return "the margin vertex lies on two cell boundaries";
+    if (!b0 && !b3) return "the margin vertex lies on no cell boundary of the diagonal cover";
+    *face = b0 ? 0 : 3;
+    *L = b0 ? *b0 : *b3;
+    return "";
+  }
+  std::optional<Rational> period_of(int) const {
+    if (!vwrap) return std::nullopt;
+    const NurbsCurve& o = builder.obstacles()[static_cast<std::size_t>(obstacle)];
+    return o.domain_hi() - o.domain_lo();
+  }
+  Tuple tuple(const Placement& m, int chart) const {
+    ImplicitBandTuple t;
+    t.obstacle = {obstacle, m.o1};
+    t.obstacle_piece_2 = m.o2 == m.o1 ? -1 : m.o2;
+    t.chart = chart;
+    t.width = (opiece(m.o1).u1 - opiece(m.o1).u0) + (t.obstacle_piece_2 >= 0 ? opiece(m.o2).u1 - opiece(m.o2).u0 : Rational(0));
+    return t;
+  }
+  std::array<double, 5> to_band(const Tuple& t, const ContactPoint& y, bool) const {
+    double e = y[3] - y[0];
+    if (vwrap) e = std::remainder(e, vper);
+    double b = y[0];
+    if (t.obstacle_piece_2 >= 0) {
+      const double k1 = opiece(t.obstacle.piece).u1.to_double();
+      b = e != 0 ? (k1 - y[0]) / e : NAN;
+    }
+    return {b, y[1], y[2], e, theta_to_chart(y[4]).s};
+  }
+  PolySystem<Rational> build(Tuple& t, const std::array<double, 5>&, const std::array<double, 5>&) const {
+    return build_implicit_band_system(builder, t);
+  }
+  double scale(const PolySystem<Rational>& sys, int c) const {
+    if (c == kIBandStep) return vper;
+    if (c == kIBandS) return 2;
+    if (c == kIBandX1 || c == kIBandY1) return size;
+    return (sys.box[static_cast<std::size_t>(c)].second - sys.box[static_cast<std::size_t>(c)].first).to_double();
+  }
+  std::optional<RPoly> cut(const Tuple& t, const PolySystem<Rational>& sys, int face, const Rational& L) const {
+    if (t.obstacle_piece_2 < 0 && (face == 3 ? L == opiece(t.obstacle.piece).u1 : L == opiece(t.obstacle.piece).u0))
+      return std::nullopt;
+    const RPoly x1 = RPoly::variable(kIBandV1, sys.box[kIBandV1].first, sys.box[kIBandV1].second);
+    const RPoly e = RPoly::variable(kIBandStep, sys.box[kIBandStep].first, sys.box[kIBandStep].second);
+    RPoly v1 = x1, v2 = x1 + e;
+    if (t.obstacle_piece_2 >= 0) {  // v1 = k1 - sigma e, v2 = k2 + (1 - sigma) e
+      v1 = RPoly::constant(opiece(t.obstacle.piece).u1) - x1 * e;
+      v2 = RPoly::constant(opiece(t.obstacle_piece_2).u0) + e - x1 * e;
+    }
+    return face == 3 ? RPoly::constant(L) - v2 : v1 - RPoly::constant(L);
+  }
+  ContactPoint from_band(const Tuple& t, const std::vector<double>& x) const {
+    const double e = x[kIBandStep];
+    double v1 = x[kIBandV1], v2 = v1 + e;
+    if (t.obstacle_piece_2 >= 0) {
+      v1 = opiece(t.obstacle.piece).u1.to_double() - x[kIBandV1] * e;
+      v2 = opiece(t.obstacle_piece_2).u0.to_double() + (1 - x[kIBandV1]) * e;
+    }
+    return {v1, x[kIBandX1], x[kIBandY1], v2, chart_to_theta(t.chart, x[kIBandS])};
+  }
+  bool same(const ContactPoint& p, const ContactPoint& q) const {
+    for (const int i : {0, 3}) {
+      double d = std::abs(p[static_cast<std::size_t>(i)] - q[static_cast<std::size_t>(i)]);
+      if (vwrap) d = std::min(d, std::abs(vper - d));
+      if (d > 1e-7 * std::max(1.0, vper)) return false;
+    }
+    for (const int i : {1, 2})
+      if (std::abs(p[static_cast<std::size_t>(i)] - q[static_cast<std::size_t>(i)]) > 1e-7 * std::max(1.0, size)) return false;
+    return std::abs(wrap_angle(p[4] - q[4])) <= 1e-7;
+  }
+  bool at_knot(const ContactPoint& y, const Placement& m, const Placement& n) const {
+    const int cur[2] = {m.o1, m.o2}, nxt[2] = {n.o1, n.o2}, coord[2] = {0, 3};
+    bool any = false;
+    for (int c = 0; c < 2; ++c) {
+      if (cur[c] == nxt[c]) continue;
+      const RationalBezierPiece& pc = opiece(cur[c]);
+      auto one = [&](int) -> const RationalBezierPiece& { return pc; };
+      if (!near_knot(y[static_cast<std::size_t>(coord[c])], 1, one, vwrap ? vper : 0, tol)) return false;
+      any = true;
+    }
+    return any;
+  }
+};
+
+/// The chain itself (band_chain.hpp), for either model: `pts` ordered (the first contact's
+/// parameter the smaller), in the curves' domains, and ending with the order-4 contact's point
+/// of placement *order4 when given.
+template <class Model>
+BandChain chain(const Model& md, const std::vector<ContactPoint>& pts, const std::optional<Placement>& order4,
+                const Rational& cell, const CurveSolverOptions& so) {
+  BandChain out;
+  auto fail = [&](std::string why) {
+    out.points.clear();
+    out.why = std::move(why);
+    return out;
+  };
+  const int chart = theta_to_chart(pts.front()[4]).chart;
+  for (const ContactPoint& y : pts) {
+    const ChartPoint cp = theta_to_chart(y[4]);
+    if (cp.chart != chart || std::abs(cp.s) > 0.99) return fail("the trace crosses a rotation chart's edge");
+  }
+  // The placement of every point; the order-4 contact's is its own pieces. A margin vertex on
+  // a knot (a cell boundary can be one, or a closed curve's seam) takes the placement on the
+  // band's side, where the trace goes.
+  std::vector<Placement> modes;
+  for (std::size_t i = 0; i + (order4 ? 1 : 0) < pts.size(); ++i) modes.push_back(md.placement(pts[i]));
+  if (order4) modes.push_back(*order4);
+  if (md.on_knot(pts[0])) modes[0] = modes[1];
+  for (const Placement& m : modes) {
+    if (m.r1 < 0 || m.r2 < 0 || m.o1 < 0 || m.o2 < 0) return fail("a trace point is outside the curves' domains");
+    if (!md.valid(m)) return fail("the trace's contacts are more than one knot apart (" + Model::text(m) + ")");
+  }
+  if (!order4 && !Model::straddles(modes.back())) return fail("the trace ends on one piece of each curve, not at a knot");
+  // Runs of one placement: [begin, end) into pts.
+  std::vector<std::pair<std::size_t, std::size_t>> runs;
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    if (runs.empty() || !(modes[i] == modes[runs.back().first])) runs.push_back({i, i + 1});
+    else runs.back().second = i + 1;
+  for (std::size_t r = 0; r + 1 < runs.size(); ++r)
+    if (Model::both_change(modes[runs[r].first], modes[runs[r + 1].first]))
+      return fail("the robot's and the obstacle's contacts cross knots at the same trace step");
+  int face = -1;
+  Rational L;
+  if (const std::string w = md.margin_face(pts.front(), cell, &face, &L); !w.empty()) return fail(w);
+  // The face's value in the parametrisation the trace continues in (across a seam L and
+  // L + period are the same point).
+  if (const std::optional<Rational> per = md.period_of(face)) {
+    const double n = std::round((pts[1][static_cast<std::size_t>(face)] - L.to_double()) / per->to_double());
+    L = L + Rational(static_cast<long>(n)) * *per;
+  }
+
+  constexpr auto step = static_cast<std::size_t>(Model::step);
+  ContactPoint joint = pts.front();  // where the next run must start
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const auto [begin, end] = runs[r];
+    const Placement& m = modes[begin];
+    const bool last = r + 1 == runs.size();
+    typename Model::Tuple t = md.tuple(m, chart);
+    // The box about the run and its neighbours (the joints lie between them).
+    std::array<double, 5> lo, hi;
+    lo.fill(INFINITY);
+    hi.fill(-INFINITY);
+    const std::size_t from = begin > 0 ? begin - 1 : 0, to = std::min(end + 1, pts.size());
+    PolySystem<Rational> sys;
+    try {
+      for (std::size_t i = from; i < to; ++i) {
+        const std::array<double, 5> x = md.to_band(t, pts[i], i + 1 == pts.size());
+        for (std::size_t c = 0; c < 5; ++c) {
+          if (std::isnan(x[c])) continue;
+          lo[c] = std::min(lo[c], x[c]);
+          hi[c] = std::max(hi[c], x[c]);
+        }
+      }
+      sys = md.build(t, lo, hi);
+    } catch (const DomainError& e) {
+      return fail(std::string("the band system: ") + e.what());
+    }
+    for (std::size_t c = 0; c < 5; ++c) {
+      if (!(lo[c] <= hi[c])) return fail("the trace gives no range for the band system's " + sys.names[c]);
+      const double pad = 0.25 * (hi[c] - lo[c]) + 1e-3 * md.scale(sys, static_cast<int>(c));
+      const Dom& nat = sys.box[c];
+      Dom d{std::max(nat.first, Rational(lo[c] - pad)), std::min(nat.second, Rational(hi[c] + pad))};
+      if (c == step && last) d.first = nat.first;  // the face step = 0: where the contacts merge
+      if (!(d.first < d.second)) return fail("the band system's box about the trace is empty in " + sys.names[c]);
+      sys.box[c] = d;
+    }
+    if (r == 0)
+      if (const auto cut = md.cut(t, sys, face, L)) sys.conditions.push_back({cut->without_constant_axes(), 1});
+    for (auto& e : sys.equations) e = e.restrict_to_box(sys.box);
+    for (auto& c : sys.conditions) c.poly = c.poly.restrict_to_box(sys.box);
+    sys.exact_equations.reset();
+    const CurveSolveResult res = solve_curve(sys.cast<Interval>(), so);
+    ++out.runs;
+    out.boxes += res.stats.boxes;
+    out.work += res.stats.work;
+    const std::string where =
+        "band box " + std::to_string(r + 1) + " of " + std::to_string(runs.size()) + " (" + Model::text(m) + ")";
+    if (res.status != CurveStatus::Complete) return fail(where + ": the solve stopped (" + to_string(res.status) + ")");
+    if (res.edges.size() != 1 || res.vertices.size() != 2 || res.edges[0].closed)
+      return fail(where + " holds " + std::to_string(res.edges.size()) + " arc(s) and " + std::to_string(res.vertices.size()) +
+                  " end(s), not one arc");
+    const CurveEdge& e = res.edges[0];
+    if (!e.certified) return fail(where + ": its arc is not certified (" + e.reason + ")");
+    for (const CurveVertex& v : res.vertices)
+      if (!v.certified) return fail(where + ": an end of its arc is not proved (" + v.reason + ")");
+    const ContactPoint pf = md.from_band(t, res.vertices[static_cast<std::size_t>(e.from)].point);
+    const ContactPoint pt = md.from_band(t, res.vertices[static_cast<std::size_t>(e.to)].point);
+    const bool forward = md.same(pf, joint), backward = md.same(pt, joint);
+    if (forward == backward)
+      return fail(where + ": its arc does not start at " + (r == 0 ? "the margin vertex" : "the previous box's end"));
+    const CurveVertex& exit = res.vertices[static_cast<std::size_t>(forward ? e.to : e.from)];
+    const ContactPoint pexit = forward ? pt : pf;
+    if (last) {
+      const bool on_face = exit.kind == CurveVertexKind::DomainBoundary && exit.box[step][1] <= 0;
+      if (order4 && (!on_face || !md.same(pexit, pts.back()))) return fail(where + ": its arc does not end at the order-4 contact");
+      if (!order4 && !on_face) return fail(where + ": its arc does not end on the face " + Model::step_face);
+      if (!order4) {
+        // Both contacts at the knot (step 0 straddling it): the proved end point.
+        out.end_box = exit.box;
+        out.end_tuple = {m.r1, m.r2, m.o1, m.o2, chart};
+      }
+    } else if (!md.at_knot(pexit, m, modes[runs[r + 1].first])) {
+      return fail(where + ": its arc does not end at the knot where the next box's placement starts");
+    }
+    std::vector<std::vector<double>> xs = e.samples;
+    if (!forward) std::reverse(xs.begin(), xs.end());
+    for (std::size_t i = (r == 0 ? 0 : 1); i < xs.size(); ++i) out.points.push_back(md.from_band(t, xs[i]));
+    joint = pexit;
+  }
+  return out;
 }
 
 }  // namespace
@@ -45,22 +446,13 @@ std::string pieces_text(const Placement& m) {
 BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle, const std::vector<ContactPoint>& trace,
                              const CurvatureContact* order4, const Rational& cell, const CurveSolverOptions& so) {
   BandChain out;
-  auto fail = [&](std::string why) {
-    out.points.clear();
-    out.why = std::move(why);
-    return out;
-  };
-  if (order4 && !order4->certified) return fail("the order-4 contact is not certified");
-  if (trace.size() < 2) return fail("the trace has fewer than two points");
+  if (order4 && !order4->certified) return out.why = "the order-4 contact is not certified", out;
+  if (trace.size() < 2) return out.why = "the trace has fewer than two points", out;
   const NurbsCurve& robot = builder.robot();
   const NurbsCurve& curve = builder.obstacles().at(static_cast<std::size_t>(obstacle));
   const double P = builder.robot_period().to_double(), ulo = robot.domain_lo().to_double();
   const bool vwrap = builder.obstacle_wraps(obstacle);
   const double vlo = curve.domain_lo().to_double(), vper = (curve.domain_hi() - curve.domain_lo()).to_double();
-  const int rn = builder.robot_piece_count(), on = builder.obstacle_piece_count(obstacle);
-  auto rpiece = [&](int i) -> const RationalBezierPiece& { return builder.robot_piece(i); };
-  auto opiece = [&](int i) -> const RationalBezierPiece& { return builder.obstacle_piece({obstacle, i}); };
-
   // Contact 1 is the one with the smaller robot parameter (the band system's a = u2 - u1 > 0).
   const bool swap = std::remainder(trace.front()[2] - trace.front()[0], P) < 0;
   std::vector<ContactPoint> pts;
@@ -71,228 +463,50 @@ BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle
     if (vwrap) y[1] = wrap_to(y[1], vlo, vper), y[3] = wrap_to(y[3], vlo, vper);
     pts.push_back(y);
   }
-  if (order4) pts.push_back({order4->u, order4->v, order4->u, order4->v, order4->q.theta});
-  const int chart = theta_to_chart(pts.front()[4]).chart;
-  for (const ContactPoint& y : pts) {
-    const ChartPoint cp = theta_to_chart(y[4]);
-    if (cp.chart != chart || std::abs(cp.s) > 0.99) return fail("the trace crosses a rotation chart's edge");
+  std::optional<Placement> mode;
+  if (order4) {
+    pts.push_back({order4->u, order4->v, order4->u, order4->v, order4->q.theta});
+    mode = Placement{order4->robot_piece, order4->robot_piece, order4->obstacle.piece, order4->obstacle.piece};
   }
-
-  // The placement of every point; the order-4 contact's is its own pieces.
-  std::vector<Placement> modes;
-  for (std::size_t i = 0; i + (order4 ? 1 : 0) < pts.size(); ++i) {
-    const ContactPoint& y = pts[i];
-    Placement m{piece_of(y[0], rn, rpiece), piece_of(y[2], rn, rpiece), piece_of(y[1], on, opiece), piece_of(y[3], on, opiece)};
-    if (m.r1 < 0 || m.r2 < 0 || m.o1 < 0 || m.o2 < 0) return fail("a trace point is outside the curves' domains");
-    const bool r_ok = m.r1 == m.r2 || m.r2 == (m.r1 + 1) % rn;
-    const bool o_ok = m.o1 == m.o2 || m.o2 == m.o1 + 1 || m.o2 == m.o1 - 1 ||
-                      (vwrap && ((m.o1 == on - 1 && m.o2 == 0) || (m.o1 == 0 && m.o2 == on - 1)));
-    if (!r_ok || !o_ok) return fail("the trace's contacts are more than one knot apart (" + pieces_text(m) + ")");
-    modes.push_back(m);
-  }
-  if (order4) modes.push_back({order4->robot_piece, order4->robot_piece, order4->obstacle.piece, order4->obstacle.piece});
-  else if (modes.back().r1 == modes.back().r2 && modes.back().o1 == modes.back().o2)
-    return fail("the trace ends on one robot piece and one obstacle piece, not at a knot");
-  // A margin vertex on a knot (a cell boundary can be one) takes the placement on the band's
-  // side, where the trace goes.
-  const double tol = 1e-9 * std::max(1.0, P);
-  auto on_knot = [&](double x, int count, const auto& piece) {
-    for (int i = 0; i < count; ++i)
-      if (std::abs(x - piece(i).u0.to_double()) <= tol || std::abs(x - piece(i).u1.to_double()) <= tol) return true;
-    return false;
-  };
-  if (on_knot(pts[0][0], rn, rpiece) || on_knot(pts[0][2], rn, rpiece) || on_knot(pts[0][1], on, opiece) ||
-      on_knot(pts[0][3], on, opiece))
-    modes[0] = modes[1];
-  // Runs of one placement: [begin, end) into pts.
-  std::vector<std::pair<std::size_t, std::size_t>> runs;
-  for (std::size_t i = 0; i < pts.size(); ++i)
-    if (runs.empty() || !(modes[i] == modes[runs.back().first])) runs.push_back({i, i + 1});
-    else runs.back().second = i + 1;
-  for (std::size_t r = 0; r + 1 < runs.size(); ++r) {
-    const Placement &a = modes[runs[r].first], &b = modes[runs[r + 1].first];
-    if ((a.r1 != b.r1 || a.r2 != b.r2) && (a.o1 != b.o1 || a.o2 != b.o2))
-      return fail("the robot's and the obstacle's contacts cross knots at the same trace step");
-  }
-
-  // The margin vertex's cover face: a cell boundary L with u1 = L (the band is u1 > L) or
-  // u2 = L (the band is u2 < L), the cells as in diagonal_cover.
-  int face = -1;
-  Rational L;
-  for (int i = 0; i < rn; ++i) {
-    const RationalBezierPiece& p = rpiece(i);
-    const Rational w = p.u1 - p.u0;
-    long cells = 1;
-    while (Rational(cells) * cell < w) ++cells;
-    for (long j = 0; j <= cells; ++j) {
-      const Rational b = p.u0 + w * Rational(j) / Rational(cells);
-      for (const int f : {0, 2}) {
-        if (std::abs(pts.front()[static_cast<std::size_t>(f)] - b.to_double()) > tol) continue;
-        if (face >= 0 && !(b == L && f == face)) return fail("the margin vertex lies on two cell boundaries");
-        face = f;
-        L = b;
-      }
-    }
-  }
-  if (face < 0) return fail("the margin vertex lies on no cell boundary of the diagonal cover");
-
-  // Matching of two configurations (robot parameters modulo the period), as the graph's stitches.
-  auto same = [&](const ContactPoint& p, const ContactPoint& q) {
-    for (int i = 0; i < 4; ++i) {
-      double d = std::abs(p[static_cast<std::size_t>(i)] - q[static_cast<std::size_t>(i)]);
-      if (i % 2 == 0) d = std::min(d, std::abs(P - d));
-      else if (vwrap) d = std::min(d, std::abs(vper - d));
-      if (d > 1e-7 * std::max(1.0, i % 2 == 0 ? P : vper)) return false;
-    }
-    return std::abs(wrap_angle(p[4] - q[4])) <= 1e-7;
-  };
-
-  // lambda at the order-4 contact (R S' = lambda D', tangents anti-parallel): the ratio where
+  // lambda at the chain's last point (R S' = lambda D', tangents anti-parallel): the ratio where
   // the step is 0.
   const ContactPoint& zend = pts.back();
   const Vec2 sd = robot.derivatives(zend[0], 1)[1], dd = curve.derivatives(zend[1], 1)[1];
-  const double lambda0 = -std::hypot(sd[0], sd[1]) / std::hypot(dd[0], dd[1]);
-
-  ContactPoint joint = pts.front();  // where the next run must start
-  for (std::size_t r = 0; r < runs.size(); ++r) {
-    const auto [begin, end] = runs[r];
-    const Placement& m = modes[begin];
-    const bool last = r + 1 == runs.size();
-    BandTuple t;
-    t.robot_piece = m.r1;
-    t.robot_piece_2 = m.r2 == m.r1 ? -1 : m.r2;
-    t.obstacle = {obstacle, m.o1};
-    t.obstacle_piece_2 = m.o2 == m.o1 ? -1 : m.o2;
-    t.chart = chart;
-    t.blow_up = 0;
-    // The step's and the ratio's natural bounds (the box below is smaller).
-    t.width = (rpiece(m.r1).u1 - rpiece(m.r1).u0) + (t.robot_piece_2 >= 0 ? rpiece(m.r2).u1 - rpiece(m.r2).u0 : Rational(0));
-    double lam_max = std::abs(lambda0);
-    // The box about the run and its neighbours (the joints lie between them).
-    std::array<double, 5> lo, hi;
-    lo.fill(INFINITY);
-    hi.fill(-INFINITY);
-    const std::size_t from = begin > 0 ? begin - 1 : 0, to = std::min(end + 1, pts.size());
-    for (std::size_t i = from; i < to; ++i) {
-      const bool at_order4 = order4 && i + 1 == pts.size();
-      std::array<double, 5> x;
-      try {
-        x = contacts_to_band(builder, t, {pts[i][0], pts[i][1], pts[i][2], pts[i][3], theta_to_chart(pts[i][4]).s});
-      } catch (const DomainError& e) {
-        return fail(std::string("the band system: ") + e.what());
-      }
-      if (at_order4) x[kBandRatio] = lambda0;
-      for (int c = 0; c < 5; ++c) {
-        const auto cc = static_cast<std::size_t>(c);
-        if (std::isnan(x[cc])) continue;
-        lo[cc] = std::min(lo[cc], x[cc]);
-        hi[cc] = std::max(hi[cc], x[cc]);
-      }
-      if (!std::isnan(x[kBandRatio])) lam_max = std::max(lam_max, std::abs(x[kBandRatio]));
-    }
-    t.ratio = Rational(2 * lam_max + 1);
-    PolySystem<Rational> sys;
-    try {
-      sys = build_band_system(builder, t);
-    } catch (const DomainError& e) {
-      return fail(std::string("the band system: ") + e.what());
-    }
-    const double scale[5] = {sys.box[0].second.to_double() - sys.box[0].first.to_double(),
-                             sys.box[1].second.to_double() - sys.box[1].first.to_double(), P, 1 + lam_max, 2.0};
-    for (int c = 0; c < 5; ++c) {
-      const auto cc = static_cast<std::size_t>(c);
-      if (!(lo[cc] <= hi[cc])) return fail("the trace gives no range for the band system's " + sys.names[cc]);
-      const double pad = 0.25 * (hi[cc] - lo[cc]) + 1e-3 * scale[c];
-      const Dom& nat = sys.box[cc];
-      Dom d{std::max(nat.first, Rational(lo[cc] - pad)), std::min(nat.second, Rational(hi[cc] + pad))};
-      if (c == kBandStep && last) d.first = nat.first;  // the face step = 0: the order-4 contact
-      if (!(d.first < d.second)) return fail("the band system's box about the trace is empty in " + sys.names[cc]);
-      sys.box[cc] = d;
-    }
-    if (r == 0) {
-      // The cut at the margin vertex's cover face, in this run's coordinates.
-      const RPoly x1 = RPoly::variable(kBandU1, sys.box[kBandU1].first, sys.box[kBandU1].second);
-      const RPoly a = RPoly::variable(kBandStep, sys.box[kBandStep].first, sys.box[kBandStep].second);
-      RPoly u1, u2;
-      if (t.robot_piece_2 < 0) {
-        u1 = x1;
-        u2 = x1 + a;
-      } else {  // u1 = k1 - tau a, u2 = k2 + (1 - tau) a
-        u1 = RPoly::constant(rpiece(m.r1).u1) - x1 * a;
-        u2 = RPoly::constant(rpiece(m.r2).u0) + a - x1 * a;
-      }
-      const RPoly cut = face == 2 ? RPoly::constant(L) - u2 : u1 - RPoly::constant(L);
-      // On one piece, a cut at the piece's end is its side-condition u2 <= end already, and one at
-      // its start the box's face u1 = start.
-      const bool at_piece_end = t.robot_piece_2 < 0 && (face == 2 ? L == rpiece(m.r1).u1 : L == rpiece(m.r1).u0);
-      if (!at_piece_end) sys.conditions.push_back({cut.without_constant_axes(), 1});
-    }
-    for (auto& e : sys.equations) e = e.restrict_to_box(sys.box);
-    for (auto& c : sys.conditions) c.poly = c.poly.restrict_to_box(sys.box);
-    sys.exact_equations.reset();
-    const CurveSolveResult res = solve_curve(sys.cast<Interval>(), so);
-    ++out.runs;
-    out.boxes += res.stats.boxes;
-    out.work += res.stats.work;
-    const std::string where = "band box " + std::to_string(r + 1) + " of " + std::to_string(runs.size()) + " (" +
-                              pieces_text(m) + ")";
-    if (res.status != CurveStatus::Complete) return fail(where + ": the solve stopped (" + to_string(res.status) + ")");
-    if (res.edges.size() != 1 || res.vertices.size() != 2 || res.edges[0].closed)
-      return fail(where + " holds " + std::to_string(res.edges.size()) + " arc(s) and " + std::to_string(res.vertices.size()) +
-                  " end(s), not one arc");
-    const CurveEdge& e = res.edges[0];
-    if (!e.certified) return fail(where + ": its arc is not certified (" + e.reason + ")");
-    for (const CurveVertex& v : res.vertices)
-      if (!v.certified) return fail(where + ": an end of its arc is not proved (" + v.reason + ")");
-    auto contacts = [&](const std::vector<double>& x) {
-      const std::array<double, 5> y = band_to_contacts(builder, t, x);
-      return ContactPoint{y[0], y[1], y[2], y[3], chart_to_theta(chart, y[4])};
-    };
-    const ContactPoint pf = contacts(res.vertices[static_cast<std::size_t>(e.from)].point);
-    const ContactPoint pt = contacts(res.vertices[static_cast<std::size_t>(e.to)].point);
-    const bool forward = same(pf, joint), backward = same(pt, joint);
-    if (forward == backward)
-      return fail(where + ": its arc does not start at " + (r == 0 ? "the margin vertex" : "the previous box's end"));
-    const CurveVertex& exit = res.vertices[static_cast<std::size_t>(forward ? e.to : e.from)];
-    const ContactPoint pexit = forward ? pt : pf;
-    if (last) {
-      const bool on_face = exit.kind == CurveVertexKind::DomainBoundary && exit.box[kBandStep][1] <= 0;
-      if (order4 && (!on_face || !same(pexit, pts.back()))) return fail(where + ": its arc does not end at the order-4 contact");
-      if (!order4 && !on_face) return fail(where + ": its arc does not end on the face u2 - u1 = 0");
-      if (!order4) {
-        // Both contacts at the knot (e = 0 straddling it): the proved end point.
-        out.end_box = exit.box;
-        out.end_tuple = {m.r1, m.r2, m.o1, m.o2, chart};
-      }
-    } else {
-      // The next run's placement starts where a contact crosses a knot.
-      const Placement& n = modes[runs[r + 1].first];
-      bool at_knot = false;
-      for (int c = 0; c < 4; ++c) {
-        const bool rob = c % 2 == 0;
-        const int cur = rob ? (c == 0 ? m.r1 : m.r2) : (c == 1 ? m.o1 : m.o2);
-        const int nxt = rob ? (c == 0 ? n.r1 : n.r2) : (c == 1 ? n.o1 : n.o2);
-        if (cur == nxt) continue;
-        const RationalBezierPiece& pc = rob ? rpiece(cur) : opiece(cur);
-        const double x = pexit[static_cast<std::size_t>(c)];
-        // (Modulo the period of a closed curve: a knot at its seam.)
-        auto gap = [&](double knot) {
-          const double d = x - knot;
-          return rob ? std::abs(std::remainder(d, P)) : vwrap ? std::abs(std::remainder(d, vper)) : std::abs(d);
-        };
-        at_knot = gap(pc.u0.to_double()) <= tol || gap(pc.u1.to_double()) <= tol;
-        if (!at_knot) break;
-      }
-      if (!at_knot) return fail(where + ": its arc does not end at the knot where the next box's placement starts");
-    }
-    std::vector<std::vector<double>> xs = e.samples;
-    if (!forward) std::reverse(xs.begin(), xs.end());
-    for (std::size_t i = (r == 0 ? 0 : 1); i < xs.size(); ++i) out.points.push_back(contacts(xs[i]));
-    joint = pexit;
-  }
+  const ParametricModel md{builder, obstacle, P, vper, 1e-9 * std::max(1.0, P), vwrap,
+                           -std::hypot(sd[0], sd[1]) / std::hypot(dd[0], dd[1])};
+  out = chain(md, pts, mode, cell, so);
   if (swap)
     for (ContactPoint& y : out.points) y = {y[2], y[3], y[0], y[1], y[4]};
   return out;
+}
+
+BandChain certify_implicit_band_trace(const ImplicitContactBuilder& builder, int obstacle,
+                                      const std::vector<ContactPoint>& trace, const ImplicitCurvatureContact* order4,
+                                      const Rational& cell, const CurveSolverOptions& so) {
+  BandChain out;
+  if (order4 && !order4->certified) return out.why = "the order-4 contact is not certified", out;
+  if (trace.size() < 2) return out.why = "the trace has fewer than two points", out;
+  const NurbsCurve& curve = builder.obstacles().at(static_cast<std::size_t>(obstacle));
+  const bool vwrap = curve.closed() || curve.evaluate_as<Rational>(curve.domain_lo()) == curve.evaluate_as<Rational>(curve.domain_hi());
+  const double vlo = curve.domain_lo().to_double(), vper = (curve.domain_hi() - curve.domain_lo()).to_double();
+  double e0 = trace.front()[3] - trace.front()[0];
+  if (vwrap) e0 = std::remainder(e0, vper);
+  if (!(e0 > 0)) return out.why = "the trace's first contact does not have the smaller obstacle parameter", out;
+  std::vector<ContactPoint> pts;
+  for (ContactPoint y : trace) {
+    if (vwrap) y[0] = wrap_to(y[0], vlo, vper), y[3] = wrap_to(y[3], vlo, vper);
+    pts.push_back(y);
+  }
+  std::optional<Placement> mode;
+  if (order4) {
+    pts.push_back({order4->v, order4->X, order4->Y, order4->v, order4->q.theta});
+    mode = Placement{0, 0, order4->obstacle.piece, order4->obstacle.piece};
+  }
+  const auto& b = builder.robot().box;
+  const double size = std::max((b[2] - b[0]).to_double(), (b[3] - b[1]).to_double());
+  const ImplicitModel md{builder, obstacle, vper, size, 1e-9 * std::max(1.0, vper), vwrap};
+  const Rational h = cell * (curve.domain_hi() - curve.domain_lo());
+  return chain(md, pts, mode, h, so);
 }
 
 }  // namespace kc

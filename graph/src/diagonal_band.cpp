@@ -427,6 +427,23 @@ std::string knot_note(const NurbsCurve& c, double t, double tol, const char* wha
   return knot;
 }
 
+/// The caps of each band box (band_chain.hpp): band_max_boxes, the tuples' work and time caps,
+/// and what is left of the slice's time limit (`seconds` from `t0`; 0: none).
+CurveSolverOptions band_box_options(const RigidGraphOptions& options, double seconds, std::chrono::steady_clock::time_point t0) {
+  CurveSolverOptions so = options.solver;
+  so.max_boxes = options.band_max_boxes;
+  so.max_work = options.tuple_max_work;
+  so.time_limit_seconds = options.tuple_time_limit_seconds;
+  if (seconds > 0) {
+    const double left = std::max(1e-3, seconds - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    so.time_limit_seconds = so.time_limit_seconds > 0 ? std::min(so.time_limit_seconds, left) : left;
+  }
+  so.keep_certificate = false;
+  so.progress = false;
+  so.stop_on_degenerate = true;
+  return so;
+}
+
 /// The parametric robot's side of the join: traces in (u1, v1, u2, v2, theta), the band in
 /// robot parameter units.
 struct ParametricBand {
@@ -437,6 +454,8 @@ struct ParametricBand {
   Rational cell;  ///< the diagonal cover's cell width (rigid_graph.cpp), robot parameter units
   const RigidGraphOptions& options;
   std::size_t* boxes;  ///< the band solves' boxes, summed
+  double seconds;      ///< the band phase's time bound (the slice's remaining time limit; 0: none)
+  std::chrono::steady_clock::time_point t0;
   static constexpr const char* sep_what = " of each other";
 
   const NurbsCurve& obstacle(int k) const { return builder.obstacles()[static_cast<std::size_t>(k)]; }
@@ -530,17 +549,7 @@ struct ParametricBand {
     for (const Z& z : pts) trace.push_back({sys.u(z[0]), sys.v(z[1]), sys.u(z[2]), sys.v(z[3]), z[4]});
     return trace;
   }
-  /// The graph's per-tuple caps for each band box.
-  CurveSolverOptions band_solver_options() const {
-    CurveSolverOptions so = options.solver;
-    so.max_boxes = options.tuple_max_boxes;
-    so.max_work = options.tuple_max_work;
-    so.time_limit_seconds = options.tuple_time_limit_seconds;
-    so.keep_certificate = false;
-    so.progress = false;
-    so.stop_on_degenerate = true;
-    return so;
-  }
+  CurveSolverOptions band_solver_options() const { return band_box_options(options, seconds, t0); }
   /// The chain's points as graph samples, the first replaced by the margin vertex's own.
   std::vector<GraphSample> chain_samples(const BandSystem& sys, const BandChain& chain, const GraphSample& margin, int k) const {
     std::vector<GraphSample> out;
@@ -562,6 +571,10 @@ struct ImplicitBand {
   const ImplicitCurvatureContactResult& cc;
   double band_fraction;
   double t_star;
+  const RigidGraphOptions& options;
+  std::size_t* boxes;  ///< the band solves' boxes, summed
+  double seconds;      ///< as ParametricBand's
+  std::chrono::steady_clock::time_point t0;
   static constexpr const char* sep_what = " of each other in v";
 
   const NurbsCurve& obstacle(int k) const { return builder.obstacles()[static_cast<std::size_t>(k)]; }
@@ -614,15 +627,61 @@ struct ImplicitBand {
     const ImplicitCurvatureContact& c = cc.contacts[static_cast<std::size_t>(i)];
     return order4_vertex_reason(c.reason, c.kappa);
   }
-  std::vector<GraphSample> certified_arc(const ImplicitBandSystem&, const std::vector<Z>&, const GraphSample&, int, int,
-                                         std::string* why) const {
-    *why = "no band system in blown-up coordinates for implicit robots yet";
-    return {};
+  /// As ParametricBand::certified_arc, with the implicit band system (band_chain.hpp).
+  std::vector<GraphSample> certified_arc(const ImplicitBandSystem& sys, const std::vector<Z>& pts, const GraphSample& margin,
+                                         int best, int k, std::string* why) const {
+    bool swap = false;
+    const BandChain chain = certify_implicit_band_trace(builder, k, ordered(sys, pts, &swap),
+                                                        &cc.contacts[static_cast<std::size_t>(best)],
+                                                        Rational(options.diagonal_margin), band_box_options(options, seconds, t0));
+    *boxes += chain.boxes;
+    if (chain.points.empty()) return *why = chain.why, std::vector<GraphSample>{};
+    std::vector<GraphSample> out = chain_samples(sys, chain, swap, margin, k);
+    out.back() = order4_sample(best, k);
+    *why = std::to_string(chain.runs) + " band box(es), " + std::to_string(chain.boxes) + " solver boxes";
+    return out;
   }
-  std::vector<GraphSample> knot_arc(const ImplicitBandSystem&, const std::vector<Z>&, const GraphSample&, int, GraphSample*,
-                                    std::string*, std::string* why) const {
-    *why = "no band system in blown-up coordinates for implicit robots yet";
-    return {};
+  std::vector<GraphSample> knot_arc(const ImplicitBandSystem& sys, const std::vector<Z>& pts, const GraphSample& margin, int k,
+                                    GraphSample* end, std::string* reason, std::string* why) const {
+    bool swap = false;
+    const BandChain chain = certify_implicit_band_trace(builder, k, ordered(sys, pts, &swap), nullptr,
+                                                        Rational(options.diagonal_margin), band_box_options(options, seconds, t0));
+    *boxes += chain.boxes;
+    if (chain.points.empty()) return *why = chain.why, std::vector<GraphSample>{};
+    std::vector<GraphSample> out = chain_samples(sys, chain, swap, margin, k);
+    *end = out.back();
+    *reason = "the two contacts merge at a knot of the obstacle (v = " + std::to_string(end->contacts[0].v) +
+              "), where a derivative of the curve jumps, not at a smooth order-4 contact: a proved end of the band "
+              "system's arc on the face v2 - v1 = 0 (contact/band_system.hpp, proofs 2d); placement sampled";
+    *why = std::to_string(chain.runs) + " band box(es), " + std::to_string(chain.boxes) + " solver boxes";
+    return out;
+  }
+  /// The trace with the contact of smaller v first (*swap: the contacts were exchanged).
+  static std::vector<ContactPoint> ordered(const ImplicitBandSystem& sys, const std::vector<Z>& pts, bool* swap) {
+    *swap = sys.sep(pts.front()) < 0;
+    std::vector<ContactPoint> out;
+    for (const Z& z : pts) out.push_back(swapped(sys, {sys.v(z[0]), z[1], z[2], sys.v(z[3]), z[4]}, *swap));
+    return out;
+  }
+  /// y with its contacts exchanged when `swap` (the first contact's robot point is p2).
+  static ContactPoint swapped(const ImplicitBandSystem& sys, const ContactPoint& y, bool swap) {
+    if (!swap) return y;
+    Z z;
+    z << y[0], y[1], y[2], y[3], y[4];
+    const Vec2 p2 = sys.p2(z);
+    return {y[3], p2[0], p2[1], y[0], y[4]};
+  }
+  std::vector<GraphSample> chain_samples(const ImplicitBandSystem& sys, const BandChain& chain, bool swap,
+                                         const GraphSample& margin, int k) const {
+    std::vector<GraphSample> out;
+    out.push_back(margin);
+    for (std::size_t i = 1; i < chain.points.size(); ++i) {
+      const ContactPoint y = swapped(sys, chain.points[i], swap);
+      Z z;
+      z << y[0], y[1], y[2], y[3], y[4];
+      out.push_back(sys.sample(z, k, t_star));
+    }
+    return out;
   }
 };
 
@@ -732,7 +791,7 @@ void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder,
   const CurvatureContactResult cc = find_curvature_contacts(builder, co);
   note_order4_search(g, cc);
   const Rational cell = Rational(options.diagonal_margin) * builder.robot_period();
-  join_margins(g, ParametricBand{builder, cc, band, options.t_star, cell, options, &g.stats.band_boxes}, margins,
+  join_margins(g, ParametricBand{builder, cc, band, options.t_star, cell, options, &g.stats.band_boxes, seconds, t0}, margins,
                cc.contacts.size(), free, certify, options);
   g.stats.seconds_band = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -748,7 +807,8 @@ void join_implicit_diagonal_margins(RigidGraph& g, const ImplicitContactBuilder&
   co.obstacles = margin_obstacles(g, margins);
   const ImplicitCurvatureContactResult cc = find_implicit_curvature_contacts(builder, co);
   note_order4_search(g, cc);
-  join_margins(g, ImplicitBand{builder, cc, band_fraction, options.t_star}, margins, cc.contacts.size(), free, certify,
+  join_margins(g, ImplicitBand{builder, cc, band_fraction, options.t_star, options, &g.stats.band_boxes, seconds, t0}, margins,
+               cc.contacts.size(), free, certify,
                options);
   g.stats.seconds_band = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

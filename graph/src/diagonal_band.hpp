@@ -8,8 +8,8 @@
 // (u1, v1, u2, v2, theta), or (v1, X1, Y1, v2, theta) for an implicit robot) until the two
 // contacts are within 1e-3 of the band width of each other; the end is matched with a certified
 // order-4 contact of the same obstacle curve (contact/curvature_contact.hpp), which becomes a
-// curvature-contact vertex, and the traced samples become an edge. For a parametric robot the
-// band system in blown-up coordinates then certifies the edge's topology where it can
+// curvature-contact vertex, and the traced samples become an edge. The band system in blown-up
+// coordinates (parametric or implicit robot) then certifies the edge's topology where it can
 // (band_chain.hpp: certified arcs, one per box of constant piece placement, joined at knots),
 // and its samples replace the trace's; otherwise the edge's topology rests on the trace. Its free
 // status is sampled either way; the vertex's root is certified but its placement is only sampled. A trace that turns back and passes through

@@ -32,6 +32,7 @@
 #include <array>
 #include <vector>
 
+#include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "kcontact/kernel/rational.hpp"
 #include "kcontact/solver/poly_system.hpp"
@@ -76,6 +77,35 @@ enum class BandFourth { K, SecondTangency };
 
 PolySystem<Rational> build_band_system(const RigidTwoContactBuilder& builder, const BandTuple& t,
                                        BandFourth* fourth = nullptr);
+
+/// The implicit robot's band (proofs/rigid_two_contact.md 2d): both contacts on one obstacle
+/// curve, ordered by v (v2 = v1 + e, e > 0), the robot points p1 = (X1, Y1) and
+/// p2 = p1 + e R^-1 (D(v2) - D(v1)) / e. Unknowns (v1 or sigma, X1, Y1, e, s).
+enum ImplicitBandUnknown : int { kIBandV1 = 0, kIBandX1 = 1, kIBandY1 = 2, kIBandStep = 3, kIBandS = 4 };
+
+struct ImplicitBandTuple {
+  ObstaclePieceRef obstacle;  ///< the first contact's piece
+  /// The second contact's piece (same curve) when it is not obstacle.piece: the next piece (the
+  /// contacts straddle the knot between them, v1 <= k <= v2). -1: the same.
+  int obstacle_piece_2 = -1;
+  int chart = 0;
+  Rational width;  ///< the band: 0 < e < width (obstacle parameter units, > 0)
+};
+
+/// The implicit band system: with F of total degree d >= 2, Fh(P, den) = den^d F(P / den),
+/// den = w V1 V2 and P2 = den p1 + e R~^T Q (Q the obstacle's chord divided difference):
+///   F(p1) = 0;
+///   Phi = (Fh(P2, den) - den^d F(p1)) / e = 0 (p2 on the robot, divided by the step);
+///   N H1 = 0, the first tangency minus Phi, divided by the step (at e = 0 the curvature
+///   condition of two merging contacts);
+///   K = (N H2 - N H1) / e (H2 the same from the second contact; at e = 0 the curvature-derivative
+///   condition), or N H2 itself straddling a knot where the curve is only C^1 (`fourth`);
+/// with N = den^d V1 V2 > 0; side-conditions p2 in the robot box, v2 inside its piece, the first
+/// contact's anti-parallel tangents. For e != 0 the zero set is exactly the 2-contact curves
+/// (the identities are in proofs 2d). Throws DomainError on a bad tuple, a robot of degree < 2,
+/// a knot where the curve is not C^1, or when N H2 - N H1 vanishes identically.
+PolySystem<Rational> build_implicit_band_system(const ImplicitContactBuilder& builder, const ImplicitBandTuple& t,
+                                                BandFourth* fourth = nullptr);
 
 /// The point (u1, v1, u2, v2, s) of the 2-contact system (rigid_two_contact.hpp's unknowns, each
 /// in its own piece's parameter: across the robot's seam u2 < u1) of a band point x.

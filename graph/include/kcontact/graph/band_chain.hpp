@@ -18,13 +18,15 @@
 #include <vector>
 
 #include "kcontact/contact/curvature_contact.hpp"
+#include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "kcontact/kernel/rational.hpp"
 #include "kcontact/solver/curve_solver.hpp"
 
 namespace kc {
 
-/// (u1, v1, u2, v2, theta): a configuration of two contacts on one obstacle curve.
+/// (u1, v1, u2, v2, theta): a configuration of two contacts on one obstacle curve (for an
+/// implicit robot (v1, X1, Y1, v2, theta)).
 using ContactPoint = std::array<double, 5>;
 
 struct BandChain {
@@ -49,5 +51,14 @@ struct BandChain {
 /// cover's cell width (the margin vertex lies on a cell boundary); `so` bounds each run's solve.
 BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle, const std::vector<ContactPoint>& trace,
                              const CurvatureContact* order4, const Rational& cell, const CurveSolverOptions& so);
+
+/// The same for an implicit robot (build_implicit_band_system): trace points (v1, X1, Y1, v2,
+/// theta), the robot point of contact 1 in the robot's frame, with v2 > v1 (modulo the period
+/// of a wrapping curve: the first contact is the one with the smaller obstacle parameter);
+/// `cell_fraction` the diagonal cover's (cells of width <= cell_fraction times the obstacle's
+/// domain). The chain's points have the same layout.
+BandChain certify_implicit_band_trace(const ImplicitContactBuilder& builder, int obstacle,
+                                      const std::vector<ContactPoint>& trace, const ImplicitCurvatureContact* order4,
+                                      const Rational& cell_fraction, const CurveSolverOptions& so);
 
 }  // namespace kc

@@ -129,6 +129,10 @@ struct RigidGraphOptions {
   /// a time cap (0: none, the default) is not.
   std::size_t tuple_max_boxes = 20'000;
   std::size_t tuple_max_work = 500'000'000;  ///< 0: none
+  /// Box cap of each band system solve that certifies a band edge (graph/src/band_chain.cpp);
+  /// the work and time caps are the tuples', and the slice's time limit bounds them too. A capped
+  /// solve leaves the edge traced in double (its reason says so).
+  std::size_t band_max_boxes = 20'000;
   double tuple_time_limit_seconds = 0;
   double diagonal_margin = 1.0 / 32;  ///< cell width h of the diagonal cover, fraction of the robot's domain
   double theta_weight = 1.0;      ///< metric weight of theta in edge lengths
