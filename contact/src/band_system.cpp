@@ -9,6 +9,7 @@
 
 #include "kcontact/bezier/rotation.hpp"
 #include "kcontact/kernel/error.hpp"
+#include "implicit_polys.hpp"
 #include "piece_polys.hpp"
 
 namespace kc {
@@ -106,19 +107,7 @@ Placement place(const RationalBezierPiece& a, const RationalBezierPiece& b, int 
 /// that their shared end point is the same homogeneous point.
 std::pair<PiecePolys, PiecePolys> pair_polys(const RationalBezierPiece& a, const RationalBezierPiece& b, int var) {
   if (&a == &b || (a.is_polynomial() && b.is_polynomial())) return {detail::piece_polys(a, var), detail::piece_polys(b, var)};
-  auto homogeneous = [&](const RationalBezierPiece& piece) {
-    PiecePolys r;
-    r.polynomial = false;
-    auto h = piece.to_bernstein<Rational>(var);
-    r.x = std::move(h[0]);
-    r.y = std::move(h[1]);
-    r.w = std::move(h[2]);
-    const RPoly dw = r.w.derivative(var);
-    r.dx = detail::trim_degrees(r.x.derivative(var) * r.w - r.x * dw);
-    r.dy = detail::trim_degrees(r.y.derivative(var) * r.w - r.y * dw);
-    return r;
-  };
-  return {homogeneous(a), homogeneous(b)};
+  return {detail::piece_polys(a, var, /*homogeneous=*/true), detail::piece_polys(b, var, /*homogeneous=*/true)};
 }
 
 /// The divided differences of one curve between its two contacts (index 1 at p1, 2 at p2;
@@ -340,11 +329,10 @@ PolySystem<Rational> build_implicit_band_system(const ImplicitContactBuilder& bu
   const ImplicitRobotSlice& robot = builder.robot();
   const int d = robot.degree();
   if (d < 2) throw DomainError(name + ": the robot's polynomial has degree < 2");
-  const NurbsCurve& curve = builder.obstacles().at(static_cast<std::size_t>(t.obstacle.curve));
-  const bool wraps = curve.closed() || curve.evaluate_as<Rational>(curve.domain_lo()) == curve.evaluate_as<Rational>(curve.domain_hi());
   const ObstaclePieceRef o2{t.obstacle.curve, t.obstacle_piece_2 < 0 ? t.obstacle.piece : t.obstacle_piece_2};
   const Placement OP = place(builder.obstacle_piece(t.obstacle), builder.obstacle_piece(o2), t.obstacle.piece, o2.piece,
-                             builder.obstacle_piece_count(t.obstacle.curve), wraps, /*must_forward=*/true, "obstacle", name);
+                             builder.obstacle_piece_count(t.obstacle.curve), builder.obstacle_wraps(t.obstacle.curve),
+                             /*must_forward=*/true, "obstacle", name);
   const auto& rb = robot.box;
 
   PolySystem<Rational> sys;
@@ -369,30 +357,12 @@ PolySystem<Rational> build_implicit_band_system(const ImplicitContactBuilder& bu
   const Vec M = Rt(D.q);  // P2 = den p1 + e M
   const RPoly P2 = den * X1 + e * M[0], Q2 = den * Y1 + e * M[1];
 
-  // Fh and its gradient at (P, Q, den): sum c X^i Y^j den^(d - i - j).
-  struct Jet {
-    RPoly f, fx, fy;
-  };
-  auto homogeneous = [&](const RPoly& P, const RPoly& Q, const RPoly& h) {
-    std::vector<RPoly> Pp{RPoly::constant(Rational(1))}, Qp = Pp, Hp = Pp;
-    for (int k = 1; k <= d; ++k) {
-      Pp.push_back(Pp.back() * P);
-      Qp.push_back(Qp.back() * Q);
-      Hp.push_back(Hp.back() * h);
-    }
-    Jet j{RPoly::constant(Rational(0)), RPoly::constant(Rational(0)), RPoly::constant(Rational(0))};
-    for (const auto& term : robot.terms) {
-      if (term.c.is_zero()) continue;
-      const auto ii = static_cast<std::size_t>(term.i), jj = static_cast<std::size_t>(term.j);
-      const auto ee = static_cast<std::size_t>(d - term.i - term.j);
-      j.f = j.f + (Pp[ii] * Qp[jj] * Hp[ee]).scale(term.c);
-      if (term.i >= 1) j.fx = j.fx + (Pp[ii - 1] * Qp[jj] * Hp[ee]).scale(term.c * Rational(term.i));
-      if (term.j >= 1) j.fy = j.fy + (Pp[ii] * Qp[jj - 1] * Hp[ee]).scale(term.c * Rational(term.j));
-    }
-    return j;
-  };
-  const Jet F1 = homogeneous(X1, Y1, RPoly::constant(Rational(1)));  // F(p1), grad F(p1)
-  const Jet F2 = homogeneous(P2, Q2, den);                           // Fh(P2, den), den^(d-1) grad F(p2)
+  // Fh and its gradient at (P, Q, den) (implicit_polys.hpp).
+  std::vector<detail::ImplicitCoefficient> terms;
+  for (const auto& term : robot.terms)
+    if (!term.c.is_zero()) terms.push_back({term.i, term.j, RPoly::constant(term.c)});
+  const auto F1 = detail::homogeneous_jet(terms, d, X1, Y1, RPoly::constant(Rational(1)));  // F(p1), grad F(p1)
+  const auto F2 = detail::homogeneous_jet(terms, d, P2, Q2, den);  // Fh(P2, den), den^(d-1) grad F(p2)
   auto powr = [](const RPoly& p, int n) {
     RPoly r = RPoly::constant(Rational(1));
     for (int k = 0; k < n; ++k) r = r * p;

@@ -57,6 +57,25 @@ bool strictly_convex(const ImplicitRobotSlice& r) {
 
 namespace detail {
 
+HomogeneousJet homogeneous_jet(const std::vector<ImplicitCoefficient>& terms, int d, const RPoly& P, const RPoly& Q,
+                               const RPoly& h) {
+  const auto Pp = powers(P, d), Qp = powers(Q, d), Hp = powers(h, d);
+  HomogeneousJet j{RPoly::constant(Rational(0)), RPoly::constant(Rational(0)), RPoly::constant(Rational(0))};
+  for (const auto& term : terms) {
+    const auto ii = static_cast<std::size_t>(term.i), jj = static_cast<std::size_t>(term.j);
+    const auto ee = static_cast<std::size_t>(d - term.i - term.j);
+    // A constant coefficient (the rigid slice) scales; a polynomial one (in t) multiplies.
+    const bool constant = term.c.axes().empty();
+    auto times = [&](const RPoly& p, int factor) {
+      return constant ? p.scale(term.c.coefficients().front() * Rational(factor)) : (p * term.c).scale(Rational(factor));
+    };
+    j.f = j.f + times(Pp[ii] * Qp[jj] * Hp[ee], 1);
+    if (term.i >= 1) j.fx = j.fx + times(Pp[ii - 1] * Qp[jj] * Hp[ee], term.i);
+    if (term.j >= 1) j.fy = j.fy + times(Pp[ii] * Qp[jj - 1] * Hp[ee], term.j);
+  }
+  return j;
+}
+
 void append_implicit_contact_equations(const std::vector<ImplicitCoefficient>& terms, const std::array<Rational, 4>& box,
                                        const std::vector<PiecePolys>& dps, const RPoly& X1, const RPoly& Y1,
                                        const std::array<RPoly, 3>& rot, PolySystem<Rational>& sys,
@@ -80,20 +99,8 @@ void append_implicit_contact_equations(const std::vector<ImplicitCoefficient>& t
       P = den * X1 + c * A + sn * B;
       Q = den * Y1 + c * B - sn * A;
     }
-    const auto Pp = powers(P, d), Qp = powers(Q, d), Dp = powers(den, d);
-    RPoly G = RPoly::constant(Rational(0)), Gx = G, Gy = G;
-    for (const auto& term : terms) {
-      const int e = d - term.i - term.j;
-      const auto ii = static_cast<std::size_t>(term.i), jj = static_cast<std::size_t>(term.j), ee = static_cast<std::size_t>(e);
-      // A constant coefficient (the rigid slice) scales; a polynomial one (in t) multiplies.
-      const bool constant = term.c.axes().empty();
-      auto times = [&](const RPoly& p, int factor) {
-        return constant ? p.scale(term.c.coefficients().front() * Rational(factor)) : (p * term.c).scale(Rational(factor));
-      };
-      G = G + times(Pp[ii] * Qp[jj] * Dp[ee], 1);
-      if (term.i >= 1) Gx = Gx + times(Pp[ii - 1] * Qp[jj] * Dp[ee], term.i);
-      if (term.j >= 1) Gy = Gy + times(Pp[ii] * Qp[jj - 1] * Dp[ee], term.j);
-    }
+    const HomogeneousJet jet = homogeneous_jet(terms, d, P, Q, den);
+    const RPoly &G = jet.f, &Gx = jet.fx, &Gy = jet.fy;
     // R^-1 D' (times w, and Wo^2 for a rational piece).
     const RPoly U = c * dp.dx + sn * dp.dy, V = c * dp.dy - sn * dp.dx;
     sys.equations.push_back(G.without_constant_axes());
@@ -215,6 +222,11 @@ int ImplicitContactBuilder::obstacle_piece_count(int curve) const {
     throw DomainError("implicit contact: obstacle " + std::to_string(curve) + " does not exist (" +
                       std::to_string(obstacle_count()) + " obstacles)");
   return static_cast<int>(obstacle_pieces_[static_cast<std::size_t>(curve)].size());
+}
+
+bool ImplicitContactBuilder::obstacle_wraps(int curve) const {
+  (void)obstacle_piece_count(curve);
+  return obstacle_wraps_[static_cast<std::size_t>(curve)];
 }
 
 const RationalBezierPiece& ImplicitContactBuilder::obstacle_piece(const ObstaclePieceRef& ref) const {

@@ -45,6 +45,14 @@ inline std::vector<PiecePolys> implicit_obstacle_polys(const ImplicitContactBuil
 /// the equations G_1 .. G_K, then L_1 .. L_K, and the conditions (anti-parallel per contact; for
 /// i > 1 also p_i inside the robot box). d, the degree used for homogenising, is the largest
 /// i + j. `what` gets one name per equation.
+/// Fh(P, Q, h) = sum c X^i Y^j h^(d - i - j) (d >= every i + j) and its gradient in (P, Q):
+/// with h = den, Fh(P, Q, den) = den^d F(P / den, Q / den) and the gradient is den^(d-1) grad F.
+struct HomogeneousJet {
+  RPoly f, fx, fy;
+};
+HomogeneousJet homogeneous_jet(const std::vector<ImplicitCoefficient>& terms, int d, const RPoly& P, const RPoly& Q,
+                               const RPoly& h);
+
 void append_implicit_contact_equations(const std::vector<ImplicitCoefficient>& terms, const std::array<Rational, 4>& box,
                                        const std::vector<PiecePolys>& dps, const RPoly& X1, const RPoly& Y1,
                                        const std::array<RPoly, 3>& rot, PolySystem<Rational>& sys,

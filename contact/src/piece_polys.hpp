@@ -49,9 +49,11 @@ struct PiecePolys {
   RPoly dx, dy;
 };
 
-inline PiecePolys piece_polys(const RationalBezierPiece& piece, int var) {
+/// `homogeneous`: a polynomial piece too is taken as X / W with its constant weight (so that
+/// it shares its end point, as a homogeneous point, with a rational neighbour).
+inline PiecePolys piece_polys(const RationalBezierPiece& piece, int var, bool homogeneous = false) {
   PiecePolys r;
-  r.polynomial = piece.is_polynomial();
+  r.polynomial = piece.is_polynomial() && !homogeneous;
   if (r.polynomial) {
     const Rational w0 = piece.hpoints.front()[2];
     std::vector<Rational> cx, cy;

@@ -426,8 +426,7 @@ BandChain chain(const Model& md, const std::vector<ContactPoint>& pts, const std
       if (order4 && (!on_face || !md.same(pexit, pts.back()))) return fail(where + ": its arc does not end at the order-4 contact");
       if (!order4 && !on_face) return fail(where + ": its arc does not end on the face " + Model::step_face);
       if (!order4) {
-        // Both contacts at the knot (step 0 straddling it): the proved end point.
-        out.end_box = exit.box;
+        // Both contacts at the knot (step 0 straddling it): the proved end point's placement.
         out.end_tuple = {m.r1, m.r2, m.o1, m.o2, chart};
       }
     } else if (!md.at_knot(pexit, m, modes[runs[r + 1].first])) {
@@ -487,7 +486,7 @@ BandChain certify_implicit_band_trace(const ImplicitContactBuilder& builder, int
   if (order4 && !order4->certified) return out.why = "the order-4 contact is not certified", out;
   if (trace.size() < 2) return out.why = "the trace has fewer than two points", out;
   const NurbsCurve& curve = builder.obstacles().at(static_cast<std::size_t>(obstacle));
-  const bool vwrap = curve.closed() || curve.evaluate_as<Rational>(curve.domain_lo()) == curve.evaluate_as<Rational>(curve.domain_hi());
+  const bool vwrap = builder.obstacle_wraps(obstacle);
   const double vlo = curve.domain_lo().to_double(), vper = (curve.domain_hi() - curve.domain_lo()).to_double();
   double e0 = trace.front()[3] - trace.front()[0];
   if (vwrap) e0 = std::remainder(e0, vper);

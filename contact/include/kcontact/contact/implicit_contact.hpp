@@ -93,6 +93,8 @@ class ImplicitContactBuilder {
   int obstacle_count() const { return static_cast<int>(obstacles_.size()); }
   int obstacle_piece_count(int curve) const;
   const RationalBezierPiece& obstacle_piece(const ObstaclePieceRef& ref) const;
+  /// Obstacle curve `curve` is closed, or open with coinciding ends (throws DomainError on a bad index).
+  bool obstacle_wraps(int curve) const;
   /// r: every robot point has |p| <= r (exact rational bound from the box corners).
   const Rational& robot_radius() const { return radius_; }
 

@@ -35,10 +35,8 @@ struct BandChain {
   std::size_t boxes = 0;             ///< the solver's boxes, all runs
   double work = 0;                   ///< the solver's work units, all runs
   std::string why;                   ///< why not certified (points empty), else ""
-  /// A chain that ends at a knot (no order-4 contact): the end's proved enclosure in the last
-  /// band system's unknowns, and that system's placement (robot pieces of contacts 1 and 2,
-  /// obstacle pieces, chart).
-  std::vector<std::array<double, 2>> end_box;
+  /// A chain that ends at a knot (no order-4 contact): the last band system's placement (robot
+  /// pieces of contacts 1 and 2, obstacle pieces, chart); its end is the last point.
   std::array<int, 5> end_tuple{};
 };
 
@@ -47,7 +45,7 @@ struct BandChain {
 /// `obstacle` ending at the certified order-4 contact `order4`, or, when order4 is null, at a
 /// point where both contacts merge at a knot they straddle (a C^1 join where the curvature
 /// jumps: proofs 2b; the trace's last point must straddle a knot, and the last arc must end on
-/// the face u2 - u1 = 0: the chain's last point, proved in end_box). `cell` is the diagonal
+/// the face u2 - u1 = 0, a proved boundary point of that box: the chain's last point). `cell` is the diagonal
 /// cover's cell width (the margin vertex lies on a cell boundary); `so` bounds each run's solve.
 BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle, const std::vector<ContactPoint>& trace,
                              const CurvatureContact* order4, const Rational& cell, const CurveSolverOptions& so);
