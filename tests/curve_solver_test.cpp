@@ -917,6 +917,27 @@ TEST(CurveSolver, FloatKernelNeverCertifiesAndAgrees) {
   EXPECT_EQ(fr.stats.certified_length, 0.0);
 }
 
+TEST(CurveSolver, BothSplitRulesGiveTheSameCertifiedCurves) {
+  // The split rule picks which axis is cut first, nothing else: with either rule every planted
+  // curve is found, certified, with the same components and length (the harness checks the
+  // contract, the coverage of the planted branches and the topology), and the cusp is one
+  // singular vertex with two branches.
+  for (const CurveFixture& fx : kc::test::smooth_fixtures()) {
+    CurveSolverOptions widest;
+    widest.split_rule = kc::SplitRule::Widest;
+    const CheckedRun a = expect_fixture<kc::Interval>(fx, widest);
+    const CheckedRun b = expect_fixture<kc::Interval>(fx);
+    EXPECT_EQ(count_topology(a.result, true).components, count_topology(b.result, true).components) << fx.name;
+    EXPECT_NEAR(a.result.stats.certified_length, b.result.stats.certified_length, 1e-3 * b.result.stats.certified_length)
+        << fx.name;
+  }
+  CurveSolverOptions widest;
+  widest.split_rule = kc::SplitRule::Widest;
+  const CurveFixture cusp = kc::test::cusp();
+  const CheckedRun run = run_and_check<kc::Interval>(cusp, widest);
+  EXPECT_TRUE(run.problems.empty()) << run.message(cusp, "interval, widest first");
+}
+
 TEST(CurveSolver, KernelsAgreeOnTheCircle) {
   // Differential: interval, mpfr and float runs of the same circle report the same number of
   // components and lengths within the sampling error.

@@ -177,7 +177,8 @@ TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJ
 #endif
   // The corridor's robot in the corner of its wall: two curves enter the band and end where
   // both contacts merge at the wall's knot v = 5 (a uniform cubic: C^2 there, its third
-  // derivative jumps), with no order-4 contact near. Checked in double with NurbsCurve's own
+  // derivative jumps), with no order-4 contact near; two more end at order-4 contacts inside
+  // the span, near v = 5.43. Checked in double with NurbsCurve's own
   // curvature: the robot's curvature matches the wall's there, and its arc-length derivative
   // lies strictly between the wall's from the two sides (else no 2-contact curve could leave
   // the knot: proofs/rigid_two_contact.md 2b).
@@ -194,15 +195,28 @@ TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJ
   ASSERT_GE(g.stats.band_edges, 2u);
   EXPECT_EQ(g.stats.band_edges_certified, g.stats.band_edges);
   const double P = (robot.domain_hi() - robot.domain_lo()).to_double();
-  std::size_t at_knot = 0;
+  std::size_t at_knot = 0, at_order4 = 0;
   for (const GraphEdge& e : g.edges) {
     if (e.reason.find("diagonal band") == std::string::npos) continue;
     EXPECT_TRUE(e.topology_certified) << e.reason;
-    EXPECT_NE(e.reason.find("merge at a knot"), std::string::npos) << e.reason;
     EXPECT_EQ(g.vertices.at(static_cast<std::size_t>(e.from)).kind, GraphVertexKind::DiagonalMargin);
     const GraphVertex& v = g.vertices.at(static_cast<std::size_t>(e.to));
     ASSERT_EQ(v.kind, GraphVertexKind::CurvatureContact);
-    EXPECT_NE(v.reason.find("knot of the obstacle"), std::string::npos) << v.reason;
+    if (v.reason.find("knot of the obstacle") == std::string::npos) {
+      // An order-4 contact: proved, off the knot, with the curvatures matched (checked in double).
+      EXPECT_NE(v.reason.find("order-4 contact"), std::string::npos) << v.reason;
+      EXPECT_NE(v.reason.find("proved unique"), std::string::npos) << v.reason;
+      const GraphContact& c = v.at.contacts.at(0);
+      EXPECT_GT(std::abs(c.v - 5.0), 0.1) << "vertex " << v.id;
+      EXPECT_NEAR(wall.curvature(c.v) + robot.curvature(c.u), 0, 1e-9 * (1 + std::abs(wall.curvature(c.v)))) << "vertex " << v.id;
+      const Touch t = touch(robot, wall, v.at, c);
+      EXPECT_LT(t.offset, 1e-10);
+      EXPECT_LT(std::abs(t.sine), 1e-9);
+      EXPECT_LT(t.cosine, 0);
+      ++at_order4;
+      continue;
+    }
+    EXPECT_NE(e.reason.find("merge at a knot"), std::string::npos) << e.reason;
     const GraphContact& c = v.at.contacts.at(0);
     EXPECT_NEAR(c.v, 5.0, 1e-12);
     EXPECT_NEAR(v.at.contacts.at(1).v, 5.0, 1e-12);
@@ -230,7 +244,50 @@ TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJ
     }
     ++at_knot;
   }
-  EXPECT_EQ(at_knot, g.stats.band_edges);
+  EXPECT_GE(at_knot, 2u);
+  EXPECT_EQ(at_knot + at_order4, g.stats.band_edges);
+}
+
+TEST(DiagonalBand, ANearlyFlatContactNextToTheBandFitsTheTupleCapWithTheSmearSplitRule) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "13 s in Release (two solves of 12,000 and 20,000 boxes): too slow under the sanitizers";
+#endif
+  // IRIT example 4, robot piece 7 on wall piece 13 twice (a cell of the diagonal cover): the
+  // robot rolls about contact 1 while contact 2 slides, a nearly flat arc on a nearly flat wall;
+  // theta changes by 1e-5 while u2 moves by 0.03. Square boxes need about 148,000 (measured),
+  // far over the graph's cap of 20,000 per tuple; the smear order lets the boxes grow long along
+  // the curve. Either way the curve is the same: one certified arc from the cell's face u2 = 21/2
+  // to the wall piece's end v2 = 16.
+  const Scene scene = read_scene(std::string(KCONTACT_SCENES) + "/irit-example-4.json");
+  const RigidTwoContactBuilder builder(robot_curve_at(scene.robot, 0.0), scene.obstacles);
+  TwoContactTuple t;
+  t.robot_piece_1 = t.robot_piece_2 = 7;
+  t.obstacle_1 = t.obstacle_2 = {0, 13};
+  t.chart = 1;
+  t.u1_span = {Rational(10), Rational(41, 4)};
+  t.u2_span = {Rational(21, 2), Rational(11)};
+  const PolySystem<Interval> sys = builder.build(t).cast<Interval>();
+  CurveSolverOptions so;
+  so.max_boxes = RigidGraphOptions{}.tuple_max_boxes;
+  so.keep_certificate = false;
+  const CurveSolveResult r = solve_curve(sys, so);
+  ASSERT_EQ(r.status, CurveStatus::Complete) << r.stats.boxes << " boxes";
+  ASSERT_EQ(r.edges.size(), 1u);
+  const CurveEdge& e = r.edges[0];
+  EXPECT_TRUE(e.certified) << e.reason;
+  for (const CurveVertex& v : r.vertices) EXPECT_TRUE(v.certified) << to_string(v.kind) << ": " << v.reason;
+  const std::vector<double>& a = e.samples.front();
+  const std::vector<double>& b = e.samples.back();
+  const bool forward = std::abs(a[kU2] - 10.5) < 1e-12;
+  const std::vector<double>& at_face = forward ? a : b;
+  const std::vector<double>& at_end = forward ? b : a;
+  EXPECT_NEAR(at_face[kU2], 10.5, 1e-12);
+  EXPECT_NEAR(at_end[kV2], 16.0, 1e-12);
+  for (const auto& x : e.samples) EXPECT_NEAR(x[kS], at_face[kS], 1e-4);
+  // Square boxes (widest first) run out of the same cap.
+  CurveSolverOptions widest = so;
+  widest.split_rule = SplitRule::Widest;
+  EXPECT_EQ(solve_curve(sys, widest).status, CurveStatus::Budget);
 }
 
 TEST(DiagonalBand, ImplicitRobotCurvesEndAtOrderFourContacts) {

@@ -939,7 +939,7 @@ class CurveSolver {
                  (small ? "tolerance reached: " : "maximum depth reached: ") + why);
       return;
     }
-    split(nd, stack);
+    split(nd, stack, have_j ? &J : nullptr);
   }
 
   int best_axis(const Node& nd) const {
@@ -962,21 +962,78 @@ class CurveSolver {
     return s;
   }
 
-  void split(Node& nd, std::vector<Node>& stack) {
-    std::vector<int> order(n_);
+  /// The order in which split() tries the unknowns, and whether it is the smear order.
+  ///
+  /// Widest first (each unknown's width relative to its domain) keeps the boxes square. Near a
+  /// 2-contact curve whose equations are ill-conditioned (a nearly flat robot arc on a nearly
+  /// flat wall, where a rotation by 1e-5 moves a contact by 1e-2) that tiles a thin tube around
+  /// the curve with tiny cubes. The smear order instead cuts first where the equations vary most
+  /// across the box: for row i of the interval Jacobian, |J_ij| w_j over the row's sum, summed
+  /// over the rows (IBEX's "smearsumrel"). The boxes then grow long in the directions the
+  /// equations hardly depend on, e.g. along the curve. Near a singular point the Jacobian is
+  /// small and its entries' signs are unknown, and the smear says nothing; there the order stays
+  /// widest first. That is decided row by row: the smear order is used only when, in every row,
+  /// the entry with the largest |J_ij| w_j has a known sign on the box. Which order is used
+  /// changes no test and no claim, only how many boxes the proofs take.
+  bool split_order(const Node& nd, const std::vector<std::vector<Interval>>* J, std::vector<int>& order,
+                   std::vector<double>& rel) const {
+    order.resize(n_);
     std::iota(order.begin(), order.end(), 0);
-    std::vector<double> rel(n_);
+    rel.resize(n_);
     for (int j = 0; j < n_; ++j) rel[j] = (nd.box[j].second - nd.box[j].first).to_double() / W_[j];
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return rel[a] > rel[b]; });
+    std::vector<double> score = rel;
+    bool smear = false;
+    if (opt_.split_rule == SplitRule::Smear && J) {
+      std::vector<double> sm(n_, 0.0), r(n_);
+      smear = true;
+      for (int i = 0; i < n_ - 1 && smear; ++i) {
+        double rowsum = 0;
+        int top = 0;
+        for (int j = 0; j < n_; ++j) {
+          const Interval& e = (*J)[i][j];
+          r[j] = std::max(std::abs(e.lower()), std::abs(e.upper())) * (nd.box[j].second - nd.box[j].first).to_double();
+          rowsum += r[j];
+          if (r[j] > r[top]) top = j;
+        }
+        if (!(rowsum > 0) || !std::isfinite(rowsum) || !((*J)[i][top].lower() > 0 || (*J)[i][top].upper() < 0)) {
+          smear = false;
+          break;
+        }
+        for (int j = 0; j < n_; ++j) sm[j] += r[j] / rowsum;
+      }
+      if (smear) score = sm;
+    }
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return score[a] > score[b]; });
+    return smear;
+  }
+
+  void split(Node& nd, std::vector<Node>& stack, const std::vector<std::vector<Interval>>* J = nullptr) {
+    std::vector<int> order;
+    std::vector<double> rel;
+    const bool smear = split_order(nd, J, order, rel);
+    const double widest = max_rel_width(nd.box);
+    // Do not cut a box into slivers: widest first tries only unknowns at least a quarter as
+    // wide as the widest; the smear order lets boxes grow long, up to 64 to 1.
+    auto sliver = [&](int var) { return rel[var] < (smear ? widest / 64 : 0.25 * rel[order[0]]); };
     static constexpr double kFirst[] = {0.5, 0.5131, 0.4827, 0.5419};
+    // The smear order cuts a box in the same few unknowns again and again: off-centre first, so
+    // that its planes do not all pass through the short dyadic points a curve often has (which
+    // would put a boundary point on an edge of two planes).
+    static constexpr double kFirstSmear[] = {0.5237, 0.5, 0.4827, 0.5419};
     static constexpr double kOther[] = {0.5, 0.5237};
     std::vector<std::vector<double>> unresolved;  // centres of unproved plane points
     int failed_solves = 0;
+    int first_var = -1;
     for (int oi = 0; oi < n_; ++oi) {
       const int var = order[oi];
-      if (rel[var] < 0.25 * rel[order[0]]) break;  // do not cut a box into slivers
-      const double* fr = oi == 0 ? kFirst : kOther;
-      const int nf = oi == 0 ? 4 : 2;
+      if (sliver(var)) {
+        if (smear) continue;
+        break;
+      }
+      const bool first = first_var < 0;
+      if (first) first_var = var;
+      const double* fr = first ? (smear ? kFirstSmear : kFirst) : kOther;
+      const int nf = first ? 4 : 2;
       if (failed_solves >= 6) break;
       for (int f = 0; f < nf; ++f) {
         Rational s = plane_at(nd.box[var], fr[f]);
@@ -1010,7 +1067,7 @@ class CurveSolver {
     }
     // A large box: split anyway; the points of the plane stay unknown (the boxes on it cannot
     // be certified), which confines the undecided part to the neighbourhood of the plane.
-    split_blind(nd, order[0], stack);
+    split_blind(nd, first_var >= 0 ? first_var : order[0], stack);
   }
 
   void split_blind(Node& nd, int var, std::vector<Node>& stack) {

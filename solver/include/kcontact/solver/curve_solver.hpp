@@ -41,11 +41,22 @@
 
 namespace kc {
 
+/// Which unknown a box is split in first (CurveSolverOptions::split_rule). Either way each
+/// candidate plane must pass the same tests, so the rule changes the number of boxes, never a
+/// claim.
+enum class SplitRule {
+  Widest,  ///< the widest unknown relative to its domain (square boxes)
+  /// Where the equations vary most across the box (the Jacobian's relative smear), where every
+  /// row's largest entry has a known sign; widest first elsewhere (near singular points).
+  Smear
+};
+
 struct CurveSolverOptions {
   /// A box narrower than this fraction of the domain (in every unknown) is not split further: it
   /// becomes part of an uncertified vertex (a possible singular point) if the tests fail there.
   double tolerance = 1e-7;
   int max_depth = 400;
+  SplitRule split_rule = SplitRule::Smear;
   std::size_t max_boxes = 200'000;  ///< curve boxes examined before a Budget stop
   double time_limit_seconds = 0;    ///< 0: none
   /// Work units before a Budget stop (0: none). Work = (curve boxes + boxes of the face and
