@@ -187,6 +187,9 @@ TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJ
   const NurbsCurve& wall = scene.obstacles.at(0);
   RigidGraphOptions options;
   options.tuple_time_limit_seconds = 0;
+  // Two near-degenerate tuples next to the band need more than 65,000 boxes each; the former
+  // default cap keeps this test at 40 s (the band edges are the same with the default cap).
+  options.tuple_max_boxes = 20'000;
   const RigidGraph g = build_rigid_graph(robot, scene.obstacles, options);
   // The ellipse's flank in the rounded corner gives near-degenerate tuples that stop at their
   // box caps (as in the corridor; deterministic): the graph is partial, its band edges are not.
@@ -254,10 +257,10 @@ TEST(DiagonalBand, ANearlyFlatContactNextToTheBandFitsTheTupleCapWithTheSmearSpl
 #endif
   // IRIT example 4, robot piece 7 on wall piece 13 twice (a cell of the diagonal cover): the
   // robot rolls about contact 1 while contact 2 slides, a nearly flat arc on a nearly flat wall;
-  // theta changes by 1e-5 while u2 moves by 0.03. Square boxes need about 148,000 (measured),
-  // far over the graph's cap of 20,000 per tuple; the smear order lets the boxes grow long along
-  // the curve. Either way the curve is the same: one certified arc from the cell's face u2 = 21/2
-  // to the wall piece's end v2 = 16.
+  // theta changes by 1e-5 while u2 moves by 0.03. Square boxes need about 148,000 (measured);
+  // the smear order lets the boxes grow long along the curve and needs about 12,000. Either way
+  // the curve is the same: one certified arc from the cell's face u2 = 21/2 to the wall piece's
+  // end v2 = 16.
   const Scene scene = read_scene(std::string(KCONTACT_SCENES) + "/irit-example-4.json");
   const RigidTwoContactBuilder builder(robot_curve_at(scene.robot, 0.0), scene.obstacles);
   TwoContactTuple t;
@@ -268,7 +271,7 @@ TEST(DiagonalBand, ANearlyFlatContactNextToTheBandFitsTheTupleCapWithTheSmearSpl
   t.u2_span = {Rational(21, 2), Rational(11)};
   const PolySystem<Interval> sys = builder.build(t).cast<Interval>();
   CurveSolverOptions so;
-  so.max_boxes = RigidGraphOptions{}.tuple_max_boxes;
+  so.max_boxes = 20'000;
   so.keep_certificate = false;
   const CurveSolveResult r = solve_curve(sys, so);
   ASSERT_EQ(r.status, CurveStatus::Complete) << r.stats.boxes << " boxes";

@@ -162,7 +162,7 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
   cmd.add_option("--max-boxes", g.graph.max_boxes, "budget per slice: curve-solver boxes over all piece tuples")
       ->check(CLI::PositiveNumber);
   cmd.add_option("--tuple-max-boxes", g.graph.tuple_max_boxes,
-                 "budget per piece tuple: curve-solver boxes (default 20000; a capped tuple is noted and makes the "
+                 "budget per piece tuple: curve-solver boxes (default 50000; a capped tuple is noted and makes the "
                  "status \"budget\")")
       ->check(CLI::PositiveNumber);
   cmd.add_option("--band-max-boxes", g.graph.band_max_boxes,

@@ -127,7 +127,7 @@ struct RigidGraphOptions {
   /// for deep subdivisions of near-degenerate tuples) are functions of the
   /// computation alone, so with them the graph is the same on every machine and under any load;
   /// a time cap (0: none, the default) is not.
-  std::size_t tuple_max_boxes = 20'000;
+  std::size_t tuple_max_boxes = 50'000;
   std::size_t tuple_max_work = 500'000'000;  ///< 0: none
   /// Box cap of each band system solve that certifies a band edge (graph/src/band_chain.cpp);
   /// the work and time caps are the tuples', and the slice's time limit bounds them too. A capped
