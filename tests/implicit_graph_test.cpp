@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "kcontact/app/scene.hpp"
 #include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/graph/rigid_graph.hpp"
 #include "kcontact/kernel/error.hpp"
@@ -278,6 +279,42 @@ TEST(ImplicitGraph, ADiscTurningBetweenTwoDiscsIsProvedFree) {
       EXPECT_NEAR(std::abs(s.q[1]), yc, 1e-10);
     }
     EXPECT_EQ(e.free_status, "certified") << "edge " << e.id << ": " << e.reason;
+  }
+}
+
+TEST(ImplicitGraph, ADiscTouchingAWallAndABlobTurnsOnOneWholeCertifiedLoop) {
+  // The shipped implicit-volume-room at t = 0: the robot is the disc X^2 + Y^2 < 1/4, touching
+  // the elliptic wall (obstacle 0, piece 2) and a blob (obstacle 1, piece 2). Its 2-contacts
+  // there are pure rotations: v1 and v2 stay put while the robot point (X1, Y1) turns round the
+  // circle. Each chart must be solved into certified arcs from s = -1 to s = 1, with no box left
+  // unresolved. The face solves' point boxes used to stay wide in v1, v2 and s (X1 or Y1 was at
+  // rounding width, which stopped the tightening), straddled every later plane near them, and
+  // left unresolved boxes and a broken loop on this tuple.
+  const Scene sc = read_scene(std::string(KCONTACT_SCENES) + "/implicit-volume-room.json");
+  const ImplicitContactBuilder b(implicit_slice_exact(sc.robot, Rational(0)), sc.obstacles);
+  for (int chart = 0; chart < 2; ++chart) {
+    SCOPED_TRACE("chart " + std::to_string(chart));
+    const ImplicitContactTuple t{{{0, 2}, {1, 2}}, chart, {}};
+    CurveSolverOptions so = RigidGraphOptions::default_solver_options();
+    so.max_boxes = 60'000;
+    const CurveSolveResult r = solve_curve(b.build(t).cast<Interval>(), so);
+    ASSERT_EQ(r.status, CurveStatus::Complete);
+    ASSERT_FALSE(r.edges.empty());
+    for (const auto& v : r.vertices)
+      EXPECT_TRUE(v.kind == CurveVertexKind::DomainBoundary) << to_string(v.kind) << ": " << v.reason;
+    double s_lo = 1, s_hi = -1, v1 = r.edges[0].samples[0][0], v2 = r.edges[0].samples[0][3];
+    for (const auto& e : r.edges) {
+      EXPECT_TRUE(e.certified) << e.reason;
+      for (const auto& x : e.samples) {
+        EXPECT_NEAR(x[0], v1, 1e-9);
+        EXPECT_NEAR(x[3], v2, 1e-9);
+        EXPECT_NEAR(x[1] * x[1] + x[2] * x[2], 0.25, 1e-9);
+        s_lo = std::min(s_lo, x[4]);
+        s_hi = std::max(s_hi, x[4]);
+      }
+    }
+    EXPECT_EQ(s_lo, -1);
+    EXPECT_EQ(s_hi, 1);
   }
 }
 

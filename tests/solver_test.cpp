@@ -410,3 +410,36 @@ TEST(ZeroDimSolver, DependentEquationsStopOnTheBudgetAndCoverTheCurve) {
   sys.equations = {f, cst(Rational(0))};
   EXPECT_THROW(kc::solve_zero_dim(sys), kc::DomainError);
 }
+
+TEST(ZeroDimSolver, RootsAreTightInEveryUnknownWhenOneIsFixedByItsOwnEquation) {
+  // f1 = x^2 - 2/9 fixes x = sqrt(2)/3 alone; the coupled y and z must be tightened to rounding
+  // width too. (The curve solver's face systems, with interval coefficients widened by
+  // subdivision, made the uniqueness chain stop there and left wide point boxes:
+  // ImplicitGraph.ADiscTouchingAWallAndABlob... is that case; these exact systems tighten either
+  // way, so this test guards the property, not that case.)
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    std::mt19937_64 rng(seed);
+    PolySystem<Rational> sys = unit_box(3);
+    P x = var(0, sys), y = var(1, sys), z = var(2, sys);
+    // y0, z0 rational; the other equations vanish at (sqrt(2)/3, y0, z0) and depend on x.
+    const Rational y0 = random_rational(rng, 20, 80, 97), z0 = random_rational(rng, 20, 80, 89);
+    const P dy = y - cst(y0), dz = z - cst(z0), e = x * x - cst(Rational(2, 9));
+    sys.equations = {e,
+                     dy.scale(random_rational(rng, 10, 30, 7)) + dz.scale(random_rational(rng, -9, 9, 5)) + dy * dz +
+                         (e * z).scale(Rational(3)),
+                     dy.scale(random_rational(rng, -9, 9, 4)) + dz.scale(random_rational(rng, 10, 30, 7)) + dz * dz -
+                         (e * y).scale(Rational(5))};
+    kc::SolveResult r = kc::solve_zero_dim(sys.cast<kc::Interval>());
+    ASSERT_EQ(r.status, kc::SolveStatus::Complete) << "seed " << seed;
+    ASSERT_FALSE(r.roots.empty()) << "seed " << seed;
+    for (const auto& rb : r.roots) {
+      ASSERT_EQ(rb.status, RootStatus::CertifiedUnique) << "seed " << seed;
+      // x^2 = 2/9 exactly at the root: the box brackets it.
+      const Rational xl(rb.box[0][0]), xh(rb.box[0][1]);
+      EXPECT_TRUE(xl * xl <= Rational(2, 9) && Rational(2, 9) <= xh * xh) << "seed " << seed;
+      for (int j = 0; j < 3; ++j)
+        EXPECT_LT(rb.box[j][1] - rb.box[j][0], 1e-12) << "seed " << seed << ", unknown " << j << ": ["
+                                                       << rb.box[j][0] << ", " << rb.box[j][1] << "]";
+    }
+  }
+}

@@ -954,6 +954,9 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
       } else {
         v.kind = GraphVertexKind::Unresolved;
         v.reason = "a curve reaches a piece or chart boundary and no continuation was found in the neighbouring tuple";
+        if (budget_tuples > 0 || unsolved > 0)
+          v.reason += " (" + std::to_string(budget_tuples + unsolved) +
+                      " tuple(s) were stopped or not solved, see the notes: the continuation may lie in one)";
       }
     }
     v.certified = false;

@@ -594,6 +594,29 @@ class ZeroDimSolver {
       for (int j = 0; j < n; ++j) tight[j] = {Rational(kk[j].lower()), Rational(kk[j].upper())};
       if (!progress) break;
     }
+    // Then contract without asking for uniqueness again: `tight` holds the root proved above,
+    // every root of a box lies in its Krawczyk image, so tight /\ K(tight) still holds it. The
+    // chain above stops as soon as one coordinate is down to rounding width (K is a few ulps
+    // wider there, so not in the interior), which left the other coordinates wide when one
+    // unknown is fixed by an equation of its own (a robot point on a circle): the plane's point
+    // box then straddled every later plane near it. A coordinate whose intersection would be
+    // empty or a point keeps its interval.
+    for (int it = 0; it < 40; ++it) {
+      bool open = true;
+      for (int j = 0; j < n && open; ++j) open = tight[j].first < tight[j].second;
+      if (!open) break;
+      KrawczykResult kr = krawczyk(restricted_equations(tight), tight);
+      if (kr.outcome != KrawczykOutcome::Unique && kr.outcome != KrawczykOutcome::Contracted) break;
+      bool progress = false;
+      for (int j = 0; j < n; ++j) {
+        const Rational lo = std::max(tight[j].first, Rational(kr.k[j].lower()));
+        const Rational hi = std::min(tight[j].second, Rational(kr.k[j].upper()));
+        if (!(lo < hi)) continue;
+        if ((hi - lo).to_double() < 0.9 * (tight[j].second - tight[j].first).to_double()) progress = true;
+        tight[j] = {lo, hi};
+      }
+      if (!progress) break;
+    }
     // Krawczyk is not monotone: on a box where the Jacobian varies a lot it can fail although it
     // succeeded on a larger one. Then shrink around a Newton-polished point instead: a box Z
     // inside `tight` with K(Z) in int(Z) holds a root, which is the unique root of `tight`.
