@@ -318,6 +318,52 @@ TEST(ImplicitGraph, ADiscTouchingAWallAndABlobTurnsOnOneWholeCertifiedLoop) {
   }
 }
 
+TEST(ImplicitGraph, EdgesEndingAtThreeContactsAreProvedFree) {
+  // The ellipse (X/2)^2 + Y^2 < 1 between y = -3/2 and y = 3/2 (x in [-3/2, 9/2]) with a bump
+  // on the lower wall (a parabolic arc up to y = -1 at x = 3): the tilted 2-contact lines run
+  // into the bump at 3-contacts (both walls and the bump), and the curves touching a wall and the
+  // bump join there. The free status of an edge ending at a 3-contact is proved with the third
+  // contact's neighbourhood on the last segment and exactly one root of the implicit 3-contact
+  // system (6 x 6) in its tube, the vertex's.
+  RigidGraphOptions o;
+  o.tuple_max_boxes = 400'000;  // the box cap alone (no work cap): deterministic
+  o.tuple_max_work = 0;
+  const std::vector<NurbsCurve> obstacles = {
+      segment({q(9, 2), q(-3, 2)}, {q(-3, 2), q(-3, 2)}), segment({q(-3, 2), q(3, 2)}, {q(9, 2), q(3, 2)}),
+      NurbsCurve(2, {q(0), q(0), q(0), q(1), q(1), q(1)}, {{q(7, 2), q(-3, 2)}, {q(3), q(-1, 2)}, {q(5, 2), q(-3, 2)}}, {},
+                 false)};
+  const ImplicitRobotSlice robot = implicit_ellipse(q(2), q(1));
+  const RigidGraph g = build_rigid_graph(robot, obstacles, o);
+  ASSERT_EQ(g.status, "complete");
+  std::size_t threes = 0, ending = 0;
+  for (const auto& v : g.vertices) {
+    if (v.kind != GraphVertexKind::ThreeContact) continue;
+    ++threes;
+    EXPECT_TRUE(v.certified) << v.reason;
+    ASSERT_EQ(v.at.robot_points.size(), 3u);
+    for (const auto& p : v.at.robot_points) EXPECT_NEAR(robot.value(p[0], p[1]), 0, 1e-9);
+  }
+  EXPECT_GE(threes, 4u);
+  for (const auto& e : g.edges) {
+    const bool at_three = g.vertices[static_cast<std::size_t>(e.from)].kind == GraphVertexKind::ThreeContact ||
+                          g.vertices[static_cast<std::size_t>(e.to)].kind == GraphVertexKind::ThreeContact;
+    if (!at_three) continue;
+    ++ending;
+    EXPECT_EQ(e.free_status, "certified") << "edge " << e.id << ": " << e.reason;
+    // Independently: no obstacle point inside the robot at any sample (dense sampling).
+    for (const auto& smp : e.samples) {
+      const double c = std::cos(smp.q[2]), sn = std::sin(smp.q[2]);
+      for (const auto& ob : obstacles)
+        for (int k = 0; k <= 400; ++k) {
+          const Vec2 w = ob.evaluate(k / 400.0);
+          const double dx = w[0] - smp.q[0], dy = w[1] - smp.q[1];
+          EXPECT_GT(robot.value(c * dx + sn * dy, -sn * dx + c * dy), -1e-9) << "edge " << e.id;
+        }
+    }
+  }
+  EXPECT_GE(ending, 6u);
+}
+
 TEST(ImplicitGraph, DiscBetweenLinesIsDegenerate) {
   // The paper's Fig. 3 with an implicit disc: every rotation is a 2-contact.
   RigidGraphOptions o;

@@ -208,9 +208,6 @@ class Certifier {
       // solver left unresolved, a regular point of the arc. (Curvature contacts end only band
       // edges, whose topology is not certified: they are not tried.)
       if (k == GraphVertexKind::ThreeContact) {
-        if (implicit())
-          return "it ends at a 3-contact vertex: the approach of an implicit robot's edge to one is not proved (the 6 x 6 "
-                 "system near the end is not built)";
         if (!ends[s]->certified) return "a 3-contact end is not certified";
         three[s] = true;
       }
@@ -929,7 +926,8 @@ class Certifier {
   /// contacts' robot points, its spatial motion read off X1 Y1): the tube's v ranges widened,
   /// each with its contact piece (the key's), which holds the tube's contacts on the true curve.
   std::vector<SweptImplicitNeighbourhood> implicit_neighbourhoods(const SegSystem& sys, const Located& l, const Tube& t,
-                                                                  const SweptConfiguration& m, double factor) const {
+                                                                  const SweptConfiguration& m, double factor,
+                                                                  const GraphContact* third) const {
     const ImplicitRobotSlice& robot = implicit_builder_->robot();
     // The configuration at the tube's middle (doubles: sizing only) and the contacts' robot points.
     std::array<Interval, 4> qm;
@@ -955,7 +953,32 @@ class Certifier {
       const double dv = d / lo[static_cast<std::size_t>(c)].speed;
       out.push_back({c == 0 ? l.key.ok1 : l.key.ok2, c == 0 ? l.key.op1 : l.key.op2, V.lower() - dv, V.upper() + dv});
     }
+    if (third) {  // the third contact of a 3-contact end, sized alike around its obstacle point
+      const GraphContact& c3 = *third;
+      const int op = piece_in(obstacle_spans_[static_cast<std::size_t>(c3.obstacle)], c3.v);
+      if (op >= 0) {
+        const double dv = d / local(obstacle_piece({c3.obstacle, op}), c3.v).speed;
+        out.push_back({c3.obstacle, op, c3.v - dv, c3.v + dv});
+      }
+    }
     return out;
+  }
+
+  /// The third neighbourhood (last) meets another on the same obstacle (a closed curve's ranges
+  /// compared a period apart too).
+  bool implicit_overlap(const std::vector<SweptImplicitNeighbourhood>& n) const {
+    const auto& b = n.back();
+    const auto ok = static_cast<std::size_t>(b.obstacle);
+    for (std::size_t i = 0; i + 1 < n.size(); ++i) {
+      const auto& a = n[i];
+      if (a.obstacle != b.obstacle) continue;
+      for (int m = -1; m <= 1; ++m) {
+        if (m != 0 && !obstacle_closed_[ok]) continue;
+        const double sh = m * obstacle_period_[ok];
+        if (a.v_lo <= b.v_hi + sh && b.v_lo + sh <= a.v_hi) return true;
+      }
+    }
+    return false;
   }
 
   /// The pieces of a curve meeting [lo, hi] (shifted by whole periods for a closed curve), with
@@ -971,6 +994,48 @@ class Certifier {
       }
     }
     return out;
+  }
+
+  /// One piece tuple of a 3-contact search near an edge's end: the system's box clipped to `box`
+  /// (every unknown but s, index s_index, also to its piece), then a complete zero-dimensional
+  /// solve whose roots, each proved unique, are added to `roots` (wrap: periodic parameters into
+  /// their domains; a root found again on a face shared by two pieces is merged). An empty box adds
+  /// nothing. False (with why) when the solve stops at its budget or a root is not proved unique.
+  template <class Wrap>
+  static bool add_three_contact_roots(PolySystem<Rational>& sys, const std::vector<Interval>& box, std::size_t s_index,
+                                      const Wrap& wrap, std::vector<std::vector<double>>& roots, std::string* why) {
+    for (std::size_t j = 0; j < box.size(); ++j) {
+      Rational lo(box[j].lower()), hi(box[j].upper());
+      if (j != s_index) lo = std::max(lo, sys.box[j].first), hi = std::min(hi, sys.box[j].second);
+      if (!(lo < hi)) return true;
+      sys.box[j] = {lo, hi};
+    }
+    for (auto& e : sys.equations) e = e.restrict_to_box(sys.box);
+    for (auto& c : sys.conditions) c.poly = c.poly.restrict_to_box(sys.box);
+    sys.exact_equations.reset();
+    SolverOptions so;
+    so.max_boxes = 3000;
+    const SolveResult r = solve_zero_dim(sys.cast<Interval>(), so);
+    if (r.status != SolveStatus::Complete) {
+      *why = "the 3-contact search near the end hit its budget";
+      return false;
+    }
+    for (const auto& rb : r.roots) {
+      if (rb.status != RootStatus::CertifiedUnique) {
+        *why = "a 3-contact root box near the end is not proved unique (" + rb.reason + ")";
+        return false;
+      }
+      std::vector<double> x = rb.value;
+      wrap(x);
+      bool dup = false;
+      for (const auto& y : roots) {
+        bool same = true;
+        for (std::size_t j = 0; j < x.size(); ++j) same = same && std::abs(x[j] - y[j]) <= 1e-9 * (1 + std::abs(y[j]));
+        dup = dup || same;
+      }
+      if (!dup) roots.push_back(std::move(x));
+    }
+    return true;
   }
 
   /// The 3-contact system (7 x 7) has exactly one root, proved unique, in the tube times the
@@ -997,40 +1062,11 @@ class Certifier {
         // the neighbourhood's bounds.
         const std::array<Interval, 7> box{t.z[0], t.z[1], t.z[2], t.z[3], Interval(ur[0], ur[1]), Interval(vr[0], vr[1]), t.z[4]};
         // The true configurations have every contact inside its piece: the tube is clipped.
-        bool empty = false;
-        for (std::size_t j = 0; j < 7; ++j) {
-          Rational lo(box[j].lower()), hi(box[j].upper());
-          if (j != 6) lo = std::max(lo, sys.box[j].first), hi = std::min(hi, sys.box[j].second);
-          empty = empty || !(lo < hi);
-          sys.box[j] = {lo, hi};
-        }
-        if (empty) continue;
-        for (auto& e : sys.equations) e = e.restrict_to_box(sys.box);
-        for (auto& c : sys.conditions) c.poly = c.poly.restrict_to_box(sys.box);
-        sys.exact_equations.reset();
-        SolverOptions so;
-        so.max_boxes = 3000;
-        const SolveResult r = solve_zero_dim(sys.cast<Interval>(), so);
-        if (r.status != SolveStatus::Complete) {
-          *why = "the 3-contact search near the end hit its budget";
-          return false;
-        }
-        for (const auto& rb : r.roots) {
-          if (rb.status != RootStatus::CertifiedUnique) {
-            *why = "a 3-contact root box near the end is not proved unique (" + rb.reason + ")";
-            return false;
-          }
-          std::vector<double> x = rb.value;
+        auto wrap = [&](std::vector<double>& x) {
           x[4] = wrap_to(x[4], robot_lo_, robot_period_);
           if (obstacle_closed_[ok]) x[5] = wrap_to(x[5], obstacle_lo_[ok], obstacle_period_[ok]);
-          bool dup = false;  // the same root on a face shared by two pieces
-          for (const auto& y : roots) {
-            bool same = true;
-            for (std::size_t j = 0; j < 7; ++j) same = same && std::abs(x[j] - y[j]) <= 1e-9 * (1 + std::abs(y[j]));
-            dup = dup || same;
-          }
-          if (!dup) roots.push_back(std::move(x));
-        }
+        };
+        if (!add_three_contact_roots(sys, {box.begin(), box.end()}, 6, wrap, roots, why)) return false;
       }
     if (roots.size() != 1) {
       *why = "the 3-contact system has " + std::to_string(roots.size()) + " roots near the end, not exactly one";
@@ -1040,6 +1076,44 @@ class Certifier {
     const double u3 = wrap_to(c3.u, robot_lo_, robot_period_);
     const double v3 = obstacle_closed_[ok] ? wrap_to(c3.v, obstacle_lo_[ok], obstacle_period_[ok]) : c3.v;
     if (std::abs(x[4] - u3) > 1e-6 * robot_period_ || std::abs(x[5] - v3) > 1e-6 * (1 + std::abs(v3))) {
+      *why = "the 3-contact root near the end is not the vertex's";
+      return false;
+    }
+    return true;
+  }
+
+  /// The implicit robot's 3-contact system (6 x 6: v1 X1 Y1 v2 v3 s) has exactly one root,
+  /// proved unique, in the tube times the third neighbourhood n3 (each obstacle piece it meets;
+  /// an open obstacle's range is clipped to its curve), and it is the vertex's (third contact c3).
+  bool one_implicit_three_contact_root(const Located& l, const Tube& t, const SweptImplicitNeighbourhood& n3,
+                                       const GraphContact& c3, std::string* why) const {
+    const auto ok = static_cast<std::size_t>(c3.obstacle);
+    const auto ops = pieces_in(obstacle_spans_[ok], obstacle_closed_[ok], obstacle_period_[ok], n3.v_lo, n3.v_hi);
+    std::vector<std::vector<double>> roots;
+    for (const auto& [op, vr] : ops) {
+      PolySystem<Rational> sys;
+      try {
+        ImplicitContactTuple tt;
+        tt.obstacles = {{l.key.ok1, l.key.op1}, {l.key.ok2, l.key.op2}, {c3.obstacle, op}};
+        tt.chart = l.key.chart;
+        sys = implicit_builder_->build(tt);
+      } catch (const DomainError& e) {
+        *why = e.what();
+        return false;
+      }
+      // The tube's v1 X1 Y1 v2 and s, and the piece's part of the third neighbourhood as v3.
+      const std::array<Interval, 6> box{t.z[0], t.z[1], t.z[2], t.z[3], Interval(vr[0], vr[1]), t.z[4]};
+      auto wrap = [&](std::vector<double>& x) {
+        if (obstacle_closed_[ok]) x[4] = wrap_to(x[4], obstacle_lo_[ok], obstacle_period_[ok]);
+      };
+      if (!add_three_contact_roots(sys, {box.begin(), box.end()}, 5, wrap, roots, why)) return false;
+    }
+    if (roots.size() != 1) {
+      *why = "the 3-contact system has " + std::to_string(roots.size()) + " roots near the end, not exactly one";
+      return false;
+    }
+    const double v3 = obstacle_closed_[ok] ? wrap_to(c3.v, obstacle_lo_[ok], obstacle_period_[ok]) : c3.v;
+    if (std::abs(roots[0][4] - v3) > 1e-6 * (1 + std::abs(v3))) {
       *why = "the 3-contact root near the end is not the vertex's";
       return false;
     }
@@ -1067,12 +1141,24 @@ class Certifier {
     }
     const GraphContact* three = first ? first : last;
     bool narrower = false;  // the last refusal was a neighbourhood condition that shorter segments may pass
-    if (t && m && implicit()) {  // (edge() refuses 3-contact ends of implicit robots)
+    if (t && m && implicit()) {
       for (double factor : {2.0, 6.0}) {
-        const SweptResult r = implicit_swept_->check(*m, implicit_neighbourhoods(sys, l, *t, *m, factor));
+        const auto nbs = implicit_neighbourhoods(sys, l, *t, *m, factor, three);
+        if (three && nbs.size() != 3) {
+          tw = "the third contact lies outside its curve";
+          break;
+        }
+        if (three && implicit_overlap(nbs)) {
+          tw = "the third contact's neighbourhood meets another contact's";
+          break;
+        }
+        const SweptResult r = implicit_swept_->check(*m, nbs);
         if (r.proved) {
-          out.push_back({*t, *m});
-          return true;
+          if (!three || one_implicit_three_contact_root(l, *t, nbs[2], *three, &tw)) {
+            out.push_back({*t, *m});
+            return true;
+          }
+          break;
         }
         tw = r.reason;
         narrower = r.narrower_may_help;
@@ -1179,9 +1265,12 @@ class Certifier {
     auto same = [&](const GraphContact& c, std::size_t e) {
       const auto ok = static_cast<std::size_t>(c.obstacle);
       if (c.obstacle != obs[e]) return false;
+      const auto vi = static_cast<std::size_t>(v_index(static_cast<int>(e)));
+      const double dv = std::abs(near_copy(c.v, z[vi], obstacle_closed_[ok], obstacle_period_[ok]) - z[vi]);
+      if (dv > 1e-7 * (1 + obstacle_period_[ok])) return false;
+      if (implicit()) return true;  // no robot parameter: the obstacle point fixes the contact
       const double du = std::abs(near_copy(c.u, z[2 * e], true, robot_period_) - z[2 * e]);
-      const double dv = std::abs(near_copy(c.v, z[2 * e + 1], obstacle_closed_[ok], obstacle_period_[ok]) - z[2 * e + 1]);
-      return du <= 1e-7 * robot_period_ && dv <= 1e-7 * (1 + obstacle_period_[ok]);
+      return du <= 1e-7 * robot_period_;
     };
     const GraphContact* third = nullptr;
     int matched = 0;

@@ -39,8 +39,8 @@ void certify_edges(RigidGraph& g, const RigidTwoContactBuilder& builder, const S
 
 /// The same for an implicit robot's graph: the tubes follow the implicit 2-contact system
 /// (unknowns v1 X1 Y1 v2 s, implicit_contact.hpp) and the swept check is the implicit one
-/// (swept_implicit_placement.hpp). Edges that end at 3-contact vertices are not tried (their
-/// approach needs the 6 x 6 system near the end, not built here): their free status stays sampled.
+/// (swept_implicit_placement.hpp). At a 3-contact end the third contact's obstacle range is added
+/// and the implicit 3-contact system (6 x 6: v1 X1 Y1 v2 v3 s) must have exactly one root there.
 void certify_edges(RigidGraph& g, const ImplicitContactBuilder& builder, const SweptImplicitPlacement& swept,
                    const RigidGraphOptions& options, double seconds);
 

@@ -11,8 +11,8 @@
 //   and the obstacles are sampled densely at every edge sample; where two contacts on one
 //   obstacle merge, by depth at Newton foot points) and by the certified placement check below
 //   at a few samples;
-// - then, for a parametric robot, the free status along every edge with certified topology is
-//   proved where it can be (graph/src/edge_certify.hpp: Krawczyk tubes around the true curve
+// - then the free status along every edge with certified topology (parametric or implicit
+//   robot) is proved where it can be (graph/src/edge_certify.hpp: Krawczyk tubes around the true curve
 //   between samples and swept placement checks of every configuration in them, with the
 //   approach of a 3-contact end proved too): such an edge has certified = true and free_status
 //   "certified". Others keep free_status "sampled" and say why in `reason`;
