@@ -804,6 +804,22 @@ TEST(CurveSolver, BudgetStopKeepsTheCurveCovered) {
   check_contract(fx, r, opt, true, pr);
   check_coverage(fx, r, opt.sample_spacing, pr);
   EXPECT_TRUE(pr.empty()) << pr.str() << "\n  result: " << describe(r);
+  // An unexamined box that holds part of the circle is reported at a point of it (projected from
+  // the box centre), inside its box, not at the centre.
+  const auto eqs = fx.system.cast<double>().equations;
+  int on_curve = 0;
+  for (const auto& v : r.vertices) {
+    if (v.kind != CurveVertexKind::Budget) continue;
+    ASSERT_EQ(v.point.size(), v.box.size());
+    for (std::size_t j = 0; j < v.box.size(); ++j) {
+      EXPECT_GE(v.point[j], v.box[j][0]);
+      EXPECT_LE(v.point[j], v.box[j][1]);
+    }
+    double res = 0;
+    for (const auto& e : eqs) res = std::max(res, std::abs(e.evaluate(v.point)));
+    on_curve += res <= 1e-10 ? 1 : 0;
+  }
+  EXPECT_GT(on_curve, 0) << describe(r);
 }
 
 TEST(CurveSolver, WorkCapIsAFunctionOfTheComputation) {

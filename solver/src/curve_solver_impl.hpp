@@ -1406,8 +1406,11 @@ class CurveSolver {
       CurveVertex& cv = verts[vi];
       cv.point.resize(n_);
       for (int j = 0; j < n_; ++j) cv.point[j] = 0.5 * (cv.box[j][0] + cv.box[j][1]);
+      // A point of the solution set in the box where one is found (not for a 2-dimensional
+      // region): an unresolved or unexamined box is reported at a solution point, not at its
+      // centre, which may lie well off the curve in a long box.
       std::vector<double> q = cv.point;
-      if (cv.kind == CurveVertexKind::Singular && project(q)) {
+      if (cv.kind != CurveVertexKind::Degenerate && project(q)) {
         bool in = true;
         for (int j = 0; j < n_; ++j) in = in && q[j] >= cv.box[j][0] && q[j] <= cv.box[j][1];
         if (in) cv.point = q;
