@@ -171,7 +171,7 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
       ->check(CLI::PositiveNumber);
   cmd.add_option("--tuple-max-work", g.graph.tuple_max_work,
                  "budget per piece tuple: solver work units, (boxes + face-solve boxes) x the system's size "
-                 "(default 500000000, about 10 s here; 0 for none). Unlike a time limit it gives the same graph on every "
+                 "(default 2000000000, 30 s to a minute here; 0 for none). Unlike a time limit it gives the same graph on every "
                  "machine and under any load")
       ->check(CLI::NonNegativeNumber);
   cmd.add_option("--tuple-time-limit", g.graph.tuple_time_limit_seconds,

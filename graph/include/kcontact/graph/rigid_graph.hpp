@@ -123,12 +123,13 @@ struct RigidGraphOptions {
   double time_limit_seconds = 0;  ///< 0: none
   /// Per tuple: a tuple that exceeds these is stopped (its part of the graph is partial, noted)
   /// and the build goes on with the next one. The box and work caps (CurveSolverOptions::max_work;
-  /// 5e8 units is about 10 s for most tuples on the machine the defaults were measured on, more
-  /// for deep subdivisions of near-degenerate tuples) are functions of the
+  /// 2e9 units is 30 s to a minute for most tuples on the machine the defaults were measured on,
+  /// more for deep subdivisions of near-degenerate tuples; the work cap binds before the box cap
+  /// only on tuples with large polynomials, an implicit cubic or quartic robot) are functions of the
   /// computation alone, so with them the graph is the same on every machine and under any load;
   /// a time cap (0: none, the default) is not.
   std::size_t tuple_max_boxes = 50'000;
-  std::size_t tuple_max_work = 500'000'000;  ///< 0: none
+  std::size_t tuple_max_work = 2'000'000'000;  ///< 0: none
   /// Box cap of each band system solve that certifies a band edge (graph/src/band_chain.cpp);
   /// the work and time caps are the tuples', and the slice's time limit bounds them too. A capped
   /// solve leaves the edge traced in double (its reason says so).
