@@ -112,6 +112,17 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
   EXPECT_GE(order4, 1u);
   EXPECT_EQ(band, g.stats.band_edges);
   EXPECT_GE(proved, 1u);
+  // Three short curves next to the curvature contacts pass the sampled free test (the crossing is
+  // inside its window around a contact) but every checked sample is proved in collision: they
+  // are dropped, each with a note, and no edge holds a collision.
+  std::size_t dropped = 0;
+  for (const auto& n : g.notes) dropped += n.find("not an edge") != std::string::npos;
+  EXPECT_GE(dropped, 1u);
+  EXPECT_GE(g.stats.placement_collisions, dropped);
+  for (const GraphEdge& e : g.edges) {
+    EXPECT_NE(e.free_status, "collision") << "edge " << e.id;
+    for (const auto& c : e.placement) EXPECT_NE(c.status, "collision") << "edge " << e.id << ": " << c.reason;
+  }
 
   // The chain itself (kcontact/graph/band_chain.hpp) with each band edge's samples as the
   // trace: certified again; refused with a wrong or an uncertified order-4 contact, and with

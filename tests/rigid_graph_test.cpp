@@ -16,6 +16,7 @@
 #include "kcontact/kernel/error.hpp"
 #include "kcontact/solver/curve_solver.hpp"
 #include "test_curves.hpp"
+#include "test_support.hpp"
 
 namespace kc {
 namespace {
@@ -23,6 +24,62 @@ namespace {
 using test_curves::ellipse;
 using test_curves::q;
 using test_curves::segment;
+
+using PS = PlacementStatus;
+
+// The parts of an edge kept after its certified placement checks (graph/rigid_graph.hpp).
+TEST(RigidGraph, CheckedFreePartsAreTheRunsBetweenCollisionsThatHoldAContactCheck) {
+  using Parts = std::vector<std::array<std::size_t, 2>>;
+  EXPECT_EQ(checked_free_parts({}), Parts{});
+  EXPECT_EQ(checked_free_parts({PS::Contact, PS::Contact, PS::Contact}), (Parts{{0, 2}}));
+  // A collision in the middle: two parts, each ending at it.
+  EXPECT_EQ(checked_free_parts({PS::Contact, PS::Collision, PS::Contact}), (Parts{{0, 1}, {1, 2}}));
+  // Collisions at both ends of a short curve: nothing survives.
+  EXPECT_EQ(checked_free_parts({PS::Collision, PS::Collision}), Parts{});
+  EXPECT_EQ(checked_free_parts({PS::Collision, PS::Unknown, PS::Collision}), Parts{});
+  // An end in collision: the part runs to it.
+  EXPECT_EQ(checked_free_parts({PS::Contact, PS::Unknown, PS::Collision}), (Parts{{0, 2}}));
+  EXPECT_EQ(checked_free_parts({PS::Collision, PS::Contact, PS::Contact, PS::Collision, PS::Unknown}), (Parts{{0, 3}}));
+  // Properties on random sequences.
+  test::check_property("checked free parts", 2000, [] {
+    const int n = *rc::gen::inRange(0, 14);
+    std::vector<PS> st;
+    for (int i = 0; i < n; ++i) st.push_back(static_cast<PS>(*rc::gen::inRange(0, 4)));
+    const Parts parts = checked_free_parts(st);
+    std::vector<int> covered(st.size(), 0);
+    std::size_t last_end = 0;
+    for (std::size_t p = 0; p < parts.size(); ++p) {
+      const auto [a, b] = parts[p];
+      RC_ASSERT(a <= b);
+      RC_ASSERT(b < st.size());
+      if (p > 0) RC_ASSERT(a >= last_end);  // in order, sharing at most a bounding collision
+      last_end = b;
+      bool contact = false;
+      for (std::size_t i = a; i <= b; ++i) {
+        const bool bound = (i == a || i == b) && st[i] == PS::Collision;
+        RC_ASSERT(bound || st[i] != PS::Collision);  // no collision inside a part
+        if (!bound) ++covered[i];
+        contact = contact || st[i] == PS::Contact;
+      }
+      RC_ASSERT(contact);
+      // Maximal: the part reaches a collision or the sequence's end on both sides.
+      RC_ASSERT(a == 0 || st[a] == PS::Collision);
+      RC_ASSERT(b + 1 == st.size() || st[b] == PS::Collision);
+    }
+    // Every contact-only check is inside exactly one part; a non-collision check outside every
+    // part lies in a run with no contact-only check.
+    for (std::size_t i = 0; i < st.size(); ++i) {
+      if (st[i] == PS::Contact) RC_ASSERT(covered[i] == 1);
+      RC_ASSERT(covered[i] <= 1);
+      if (st[i] != PS::Collision && covered[i] == 0) {
+        std::size_t lo = i, hi = i;
+        while (lo > 0 && st[lo - 1] != PS::Collision) --lo;
+        while (hi + 1 < st.size() && st[hi + 1] != PS::Collision) ++hi;
+        for (std::size_t k = lo; k <= hi; ++k) RC_ASSERT(st[k] != PS::Contact);
+      }
+    }
+  });
+}
 
 
 

@@ -678,6 +678,13 @@ double scene_scale(const std::vector<NurbsCurve>& obstacles, const std::array<do
   return std::max({scale, std::abs(robot_box[0]), std::abs(robot_box[1]), std::abs(robot_box[2]), std::abs(robot_box[3])});
 }
 
+/// A 3-contact configuration as a sample of the 2-contact curve it ends: its first two contacts.
+GraphSample on_the_curve(GraphSample three) {
+  three.contacts.resize(2);
+  if (three.robot_points.size() > 2) three.robot_points.resize(2);
+  return three;
+}
+
 /// Solves the model's tuples, stitches, trims to the free parts (the graph's stats and notes
 /// from the enumeration are in g already).
 RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, const RigidGraphOptions& options,
@@ -1089,13 +1096,10 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
             v.kind = GraphVertexKind::ThreeContact;
             v.at = *three;
             v.reason = how + "; free status sampled";
-            GraphSample on_curve = *three;
-            on_curve.contacts.resize(2);
-            if (on_curve.robot_points.size() > 2) on_curve.robot_points.resize(2);
             if (at_end)
-              e.samples.push_back(on_curve);
+              e.samples.push_back(on_the_curve(*three));
             else
-              e.samples.insert(e.samples.begin(), on_curve);
+              e.samples.insert(e.samples.begin(), on_the_curve(*three));
             ++st.three_contacts;
             g.vertices.push_back(v);
             return v.id;
@@ -1121,13 +1125,101 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
   }
   st.seconds_free = since(tf);
   // The certified placement check (contact/placement.hpp) at a few samples of every edge. Where
-  // it proves a collision at an end sample that the sampled test passed, the edge is cut at the
-  // last sample proved contact-only (bisection over the samples), ending at a 3-contact vertex
-  // when one is proved there (the crossing found starts Newton), else at a penetration vertex.
+  // it proves a collision at a sample that the sampled test passed, the edge is cut there: each
+  // run of checks between proved collisions that holds a check proved contact-only becomes an
+  // edge, its ends cut back from the collisions to the last samples proved contact-only
+  // (bisection over the samples) and ending at a 3-contact vertex when one is proved there (the
+  // crossing found starts Newton), else at a penetration vertex. A run with no check proved
+  // contact-only is dropped, and so is an edge with no such run (a note says so). A closed loop
+  // holding a collision is first opened there.
   const bool certify = m.certify && options.certified_checks_per_edge > 0;
   const auto tc = Clock::now();
   if (certify) {
     const std::size_t edge_count = g.edges.size();
+    std::vector<GraphEdge> extra;          // further parts of edges cut at interior collisions
+    std::vector<bool> drop(edge_count, false);
+    std::vector<std::string> drop_notes;
+    // Cuts an end of `e` whose check is a proved collision back to the nearest check proved
+    // contact-only on the edge (at, res: the checks, in sample order; updated to the kept samples).
+    auto cut_end = [&](GraphEdge& e, std::vector<std::size_t>& at, std::vector<PlacementResult>& res, bool at_end) {
+      const std::size_t bad_check = at_end ? at.size() - 1 : 0;
+      if (res[bad_check].status != PlacementStatus::Collision || e.closed || at.size() < 2) return;
+      std::size_t good_check = bad_check;
+      for (std::size_t j = 0; j < at.size(); ++j)
+        if (res[j].status == PlacementStatus::Contact &&
+            (good_check == bad_check || (at_end ? j > good_check : j < good_check)))
+          good_check = j;
+      if (good_check == bad_check) return;
+      std::size_t lo = at[good_check], hi = at[bad_check];
+      PlacementResult bad = res[bad_check];
+      bool unknown_between = false;
+      while ((lo > hi ? lo - hi : hi - lo) > 1) {
+        const std::size_t mid = (lo + hi) / 2;
+        const PlacementResult r = m.certify(e.samples[mid]);
+        ++st.placement_checks;
+        if (r.status == PlacementStatus::Collision) {
+          hi = mid;
+          bad = r;
+        } else if (r.status == PlacementStatus::Contact) {
+          lo = mid;
+        } else {
+          hi = mid;  // unknown: cut before it, conservatively
+          unknown_between = true;
+          bad = r;
+        }
+      }
+      GraphVertex v;
+      v.id = static_cast<int>(g.vertices.size());
+      std::string how;
+      std::optional<GraphSample> three;
+      if (bad.crossing && !unknown_between)
+        three = m.refine_three(e.samples[lo], e.samples[hi], FreeHit{true, bad.u, bad.v, bad.obstacle}, &how);
+      std::vector<GraphSample> kept = at_end ? std::vector<GraphSample>(e.samples.begin(), e.samples.begin() + static_cast<std::ptrdiff_t>(lo) + 1)
+                                             : std::vector<GraphSample>(e.samples.begin() + static_cast<std::ptrdiff_t>(lo), e.samples.end());
+      if (three) {
+        v.kind = GraphVertexKind::ThreeContact;
+        v.at = *three;
+        v.reason = how + "; found where the certified placement check proves the edge's sample beyond it in collision";
+        if (at_end) kept.push_back(on_the_curve(*three));
+        else kept.insert(kept.begin(), on_the_curve(*three));
+        ++st.three_contacts;
+      } else {
+        v.kind = GraphVertexKind::Penetration;
+        v.at = e.samples[lo];
+        v.reason = std::string("the free part ends here (to the sampling step): the next sample is ") +
+                   (unknown_between ? "not proved free (" : "proved in collision (") + bad.reason + ")" +
+                   (how.empty() ? "" : "; no 3-contact root proved: " + how);
+      }
+      g.vertices.push_back(v);
+      (at_end ? e.to : e.from) = v.id;
+      e.samples = std::move(kept);
+      // The checks now refer to the kept samples: shift or drop.
+      std::vector<std::size_t> at2;
+      std::vector<PlacementResult> res2;
+      for (std::size_t j = 0; j < at.size(); ++j) {
+        if (at_end ? at[j] > lo : at[j] < lo) continue;
+        at2.push_back(at_end ? at[j] : at[j] - lo + (three ? 1 : 0));
+        res2.push_back(res[j]);
+      }
+      at = std::move(at2);
+      res = std::move(res2);
+      ++st.edges_trimmed;
+    };
+    auto finish = [&](GraphEdge& e, const std::vector<std::size_t>& at, const std::vector<PlacementResult>& res) {
+      e.length = 0;
+      for (std::size_t j = 1; j < e.samples.size(); ++j) e.length += distance(e.samples[j - 1], e.samples[j], options.theta_weight);
+      e.placement.clear();
+      for (std::size_t j = 0; j < at.size(); ++j) e.placement.push_back({static_cast<int>(at[j]), to_string(res[j].status), res[j].reason});
+    };
+    auto describe = [&](const GraphEdge& e) {
+      auto at = [&](const GraphSample& s) {
+        char b[96];
+        std::snprintf(b, sizeof b, "(%.6g, %.6g, %.6g)", s.q[0], s.q[1], s.q[2]);
+        return std::string(b);
+      };
+      return "the curve of " + std::to_string(e.samples.size()) + " samples from " + at(e.samples.front()) + " to " +
+             at(e.samples.back());
+    };
     for (std::size_t ei = 0; ei < edge_count; ++ei) {
       GraphEdge& e = g.edges[ei];
       const std::size_t n = e.samples.size();
@@ -1156,91 +1248,84 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
         }
         ++st.placement_checks;
       }
-      // Cut an end in collision back to the nearest contact-only check, when the edge is open.
-      auto cut_end = [&](bool at_end) {
-        const std::size_t bad_check = at_end ? at.size() - 1 : 0;
-        if (res[bad_check].status != PlacementStatus::Collision || e.closed || at.size() < 2) return;
-        std::size_t good_check = bad_check;
-        for (std::size_t j = 0; j < at.size(); ++j)
-          if (res[j].status == PlacementStatus::Contact &&
-              (good_check == bad_check || (at_end ? j > good_check : j < good_check)))
-            good_check = j;
-        if (good_check == bad_check) return;
-        std::size_t lo = at[good_check], hi = at[bad_check];
-        PlacementResult bad = res[bad_check];
-        bool unknown_between = false;
-        while ((lo > hi ? lo - hi : hi - lo) > 1) {
-          const std::size_t mid = (lo + hi) / 2;
-          const PlacementResult r = m.certify(e.samples[mid]);
-          ++st.placement_checks;
-          if (r.status == PlacementStatus::Collision) {
-            hi = mid;
-            bad = r;
-          } else if (r.status == PlacementStatus::Contact) {
-            lo = mid;
-          } else {
-            hi = mid;  // unknown: cut before it, conservatively
-            unknown_between = true;
-            bad = r;
-          }
-        }
-        GraphVertex v;
-        v.id = static_cast<int>(g.vertices.size());
-        std::string how;
-        std::optional<GraphSample> three;
-        if (bad.crossing && !unknown_between)
-          three = m.refine_three(e.samples[lo], e.samples[hi], FreeHit{true, bad.u, bad.v, bad.obstacle}, &how);
-        std::vector<GraphSample> kept = at_end ? std::vector<GraphSample>(e.samples.begin(), e.samples.begin() + static_cast<std::ptrdiff_t>(lo) + 1)
-                                               : std::vector<GraphSample>(e.samples.begin() + static_cast<std::ptrdiff_t>(lo), e.samples.end());
-        if (three) {
-          v.kind = GraphVertexKind::ThreeContact;
-          v.at = *three;
-          v.reason = how + "; found where the certified placement check proves the edge's sample beyond it in collision";
-          GraphSample on_curve = *three;
-          on_curve.contacts.resize(2);
-          if (on_curve.robot_points.size() > 2) on_curve.robot_points.resize(2);
-          if (at_end) kept.push_back(on_curve);
-          else kept.insert(kept.begin(), on_curve);
-          ++st.three_contacts;
-        } else {
-          v.kind = GraphVertexKind::Penetration;
-          v.at = e.samples[lo];
-          v.reason = std::string("the free part ends here (to the sampling step): the next sample is ") +
-                     (unknown_between ? "not proved free (" : "proved in collision (") + bad.reason + ")" +
-                     (how.empty() ? "" : "; no 3-contact root proved: " + how);
-        }
-        g.vertices.push_back(v);
-        (at_end ? e.to : e.from) = v.id;
-        e.samples = std::move(kept);
-        // The checks now refer to the kept samples: shift or drop.
-        std::vector<std::size_t> at2;
-        std::vector<PlacementResult> res2;
+      auto collides = [](const PlacementResult& r) { return r.status == PlacementStatus::Collision; };
+      const auto first_bad = std::find_if(res.begin(), res.end(), collides);
+      if (first_bad == res.end()) {
+        finish(e, at, res);
+        continue;
+      }
+      const std::string bad_reason = first_bad->reason;
+      // Collisions the plain end cuts do not remove: at an interior check, or on a loop.
+      bool inside = e.closed;
+      for (std::size_t j = 1; j + 1 < res.size(); ++j) inside = inside || collides(res[j]);
+      if (inside) ++st.placement_collisions;
+      if (e.closed && n >= 2) {
+        // Open the loop at its first proved collision: it becomes an edge from that sample round
+        // to a copy of it, whose two ends are then cut like any other.
+        std::vector<GraphSample> cyc = e.samples;
+        if (distance(cyc.front(), cyc.back(), scale) <= tol * scale) cyc.pop_back();
+        const std::size_t L = cyc.size();
+        const std::size_t c = at[static_cast<std::size_t>(first_bad - res.begin())] % L;
+        std::rotate(cyc.begin(), cyc.begin() + static_cast<std::ptrdiff_t>(c), cyc.end());
+        cyc.push_back(cyc.front());
+        std::vector<std::pair<std::size_t, PlacementResult>> checks;
         for (std::size_t j = 0; j < at.size(); ++j) {
-          if (at_end ? at[j] > lo : at[j] < lo) continue;
-          at2.push_back(at_end ? at[j] : at[j] - lo + (three ? 1 : 0));
-          res2.push_back(res[j]);
+          const std::size_t r = (at[j] % L + L - c) % L;
+          if (std::none_of(checks.begin(), checks.end(), [&](const auto& x) { return x.first == r; }))
+            checks.push_back({r, res[j]});
         }
-        at = std::move(at2);
-        res = std::move(res2);
-        ++st.edges_trimmed;
-      };
-      cut_end(true);
-      cut_end(false);
-      e.length = 0;
-      for (std::size_t j = 1; j < e.samples.size(); ++j) e.length += distance(e.samples[j - 1], e.samples[j], options.theta_weight);
-      bool collision = false;
-      for (std::size_t j = 0; j < at.size(); ++j) {
-        e.placement.push_back({static_cast<int>(at[j]), to_string(res[j].status), res[j].reason});
-        collision = collision || res[j].status == PlacementStatus::Collision;
+        std::sort(checks.begin(), checks.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        checks.push_back({L, checks.front().second});  // the copy of the collision at the end
+        e.samples = std::move(cyc);
+        e.closed = false;
+        at.clear();
+        res.clear();
+        for (auto& [i, r] : checks) at.push_back(i), res.push_back(std::move(r));
       }
-      if (collision) {
-        ++st.placement_collisions;
-        e.free_status = "collision";
-        g.notes.push_back("edge " + std::to_string(e.id) +
-                          ": the certified placement check proves a collision at a sample the sampled free test passed; "
-                          "do not use this edge");
+      // The runs of checks between proved collisions that hold a contact-only check.
+      const GraphEdge whole = e;
+      std::vector<GraphEdge> parts;
+      std::vector<PlacementStatus> statuses;
+      for (const auto& r : res) statuses.push_back(r.status);
+      for (const auto& [c0, c1] : checked_free_parts(statuses)) {
+        // The part's samples: from the collision before it (or the edge's start) to the one after.
+        const bool cut_from = collides(res[c0]), cut_to = collides(res[c1]);
+        const std::size_t s0 = cut_from ? at[c0] : 0, s1 = cut_to ? at[c1] : whole.samples.size() - 1;
+        GraphEdge p = whole;
+        p.samples.assign(whole.samples.begin() + static_cast<std::ptrdiff_t>(s0),
+                         whole.samples.begin() + static_cast<std::ptrdiff_t>(s1) + 1);
+        std::vector<std::size_t> pat;
+        std::vector<PlacementResult> pres;
+        for (std::size_t q = c0; q <= c1; ++q) pat.push_back(at[q] - s0), pres.push_back(res[q]);
+        if (cut_from) p.from = -1;
+        if (cut_to) p.to = -1;
+        cut_end(p, pat, pres, true);
+        cut_end(p, pat, pres, false);
+        if (p.from >= 0 && p.to >= 0 && p.samples.size() >= 2) {
+          finish(p, pat, pres);
+          parts.push_back(std::move(p));
+        }
       }
+      if (parts.empty()) {
+        drop[ei] = true;
+        if (!inside) ++st.placement_collisions;
+        drop_notes.push_back(describe(whole) +
+                             ": the certified placement check proves a collision where the sampled free test passed, and no "
+                             "checked sample of it is proved contact-only: not an edge (" +
+                             bad_reason + ")");
+        continue;
+      }
+      e = std::move(parts.front());
+      for (std::size_t p = 1; p < parts.size(); ++p) extra.push_back(std::move(parts[p]));
     }
+    // Drop the edges with no free part proved and renumber.
+    std::vector<GraphEdge> edges;
+    for (std::size_t ei = 0; ei < g.edges.size(); ++ei)
+      if (ei >= edge_count || !drop[ei]) edges.push_back(std::move(g.edges[ei]));
+    for (auto& e : extra) edges.push_back(std::move(e));
+    for (std::size_t ei = 0; ei < edges.size(); ++ei) edges[ei].id = static_cast<int>(ei);
+    g.edges = std::move(edges);
+    for (auto& note : drop_notes) g.notes.push_back(std::move(note));
   }
   // One vertex per 3-contact configuration: the (up to three) curves it ends are joined there.
   {
@@ -1303,6 +1388,23 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
 }
 
 }  // namespace
+
+std::vector<std::array<std::size_t, 2>> checked_free_parts(const std::vector<PlacementStatus>& statuses) {
+  std::vector<std::array<std::size_t, 2>> out;
+  const std::size_t n = statuses.size();
+  for (std::size_t j = 0; j < n;) {
+    if (statuses[j] == PlacementStatus::Collision) {
+      ++j;
+      continue;
+    }
+    std::size_t k = j;
+    bool contact = false;
+    for (; k < n && statuses[k] != PlacementStatus::Collision; ++k) contact = contact || statuses[k] == PlacementStatus::Contact;
+    if (contact) out.push_back({j > 0 ? j - 1 : j, k < n ? k : k - 1});
+    j = k;
+  }
+  return out;
+}
 
 RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCurve>& obstacles,
                              const RigidGraphOptions& options) {

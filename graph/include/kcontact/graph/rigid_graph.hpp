@@ -37,6 +37,7 @@
 
 #include "kcontact/bezier/nurbs_curve.hpp"
 #include "kcontact/contact/implicit_contact.hpp"
+#include "kcontact/contact/placement.hpp"
 #include "kcontact/solver/curve_solver.hpp"
 
 namespace kc {
@@ -169,7 +170,10 @@ struct RigidGraphStats {
   std::size_t solver_edges = 0;
   std::size_t three_contacts = 0;    ///< free-part ends located as proved 3-contact roots
   std::size_t placement_checks = 0;      ///< certified placement checks run
-  std::size_t placement_collisions = 0;  ///< edges / vertices where one proved a collision
+  /// Edges cut (at an interior check or on a loop) or dropped (no check proved contact-only) where
+  /// a check proved a collision, and vertices whose check proved one; an end in collision cut
+  /// back alone counts in edges_trimmed.
+  std::size_t placement_collisions = 0;
   std::size_t edges_trimmed = 0;         ///< edge ends cut back where a check proved a collision
   /// The diagonal band (parametric robots, when a curve enters it): certified order-4 contacts
   /// found, candidates left undecided, band edges traced, margin vertices left unjoined, band
@@ -216,5 +220,12 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
 /// diagonal_margin of each obstacle's domain). Throws DomainError on a bad robot or options.
 RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<NurbsCurve>& obstacles,
                              const RigidGraphOptions& options = {});
+
+/// The parts of an edge that survive its certified placement checks (statuses in sample order):
+/// each maximal run of checks with no proved collision that holds a contact-only check, as the
+/// inclusive range of check indices from the proved collision before the run (else its first
+/// check) to the one after it (else its last). The graph keeps each as an edge whose ends at a
+/// collision are cut back to the nearest contact-only sample; none: the curve is dropped.
+std::vector<std::array<std::size_t, 2>> checked_free_parts(const std::vector<PlacementStatus>& statuses);
 
 }  // namespace kc
