@@ -1258,7 +1258,6 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
       // Collisions the plain end cuts do not remove: at an interior check, or on a loop.
       bool inside = e.closed;
       for (std::size_t j = 1; j + 1 < res.size(); ++j) inside = inside || collides(res[j]);
-      if (inside) ++st.placement_collisions;
       if (e.closed && n >= 2) {
         // Open the loop at its first proved collision: it becomes an edge from that sample round
         // to a copy of it, whose two ends are then cut like any other.
@@ -1306,9 +1305,9 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
           parts.push_back(std::move(p));
         }
       }
+      if (inside || parts.empty()) ++st.placement_collisions;
       if (parts.empty()) {
         drop[ei] = true;
-        if (!inside) ++st.placement_collisions;
         drop_notes.push_back(describe(whole) +
                              ": the certified placement check proves a collision where the sampled free test passed, and no "
                              "checked sample of it is proved contact-only: not an edge (" +
@@ -1320,8 +1319,8 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
     }
     // Drop the edges with no free part proved and renumber.
     std::vector<GraphEdge> edges;
-    for (std::size_t ei = 0; ei < g.edges.size(); ++ei)
-      if (ei >= edge_count || !drop[ei]) edges.push_back(std::move(g.edges[ei]));
+    for (std::size_t ei = 0; ei < edge_count; ++ei)
+      if (!drop[ei]) edges.push_back(std::move(g.edges[ei]));
     for (auto& e : extra) edges.push_back(std::move(e));
     for (std::size_t ei = 0; ei < edges.size(); ++ei) edges[ei].id = static_cast<int>(ei);
     g.edges = std::move(edges);
