@@ -317,9 +317,10 @@ TEST(DiagonalBand, ImplicitRobotCurvesEndAtOrderFourContacts) {
   options.diagonal_margin = 0.125;
   options.tuple_max_boxes = 2000;  // box caps only (deterministic)
   options.tuple_time_limit_seconds = 0;
-  // The band systems on the wall's rational pieces need about 8,000 boxes each (minutes): at
-  // 2,000 they stop, and the edges stay traced in double, saying why.
-  options.band_max_boxes = 2000;
+  // The band systems on the wall's rational pieces need about 8,500 boxes and over 1e8 work
+  // units each: at a band work cap of 1e8 (4,400 boxes or fewer, about 7 s in all) they stop,
+  // whatever the box cap, and the edges stay traced in double, saying which cap stopped them.
+  options.band_max_work = 100'000'000;
   const RigidGraph g = build_rigid_graph(robot, scene.obstacles, options);
   const double a = 2, b = 1;
   const double P = (wall.domain_hi() - wall.domain_lo()).to_double();
@@ -361,7 +362,7 @@ TEST(DiagonalBand, ImplicitRobotCurvesEndAtOrderFourContacts) {
     EXPECT_FALSE(e.certified);
     EXPECT_FALSE(e.topology_certified);
     EXPECT_NE(e.reason.find("the band system: band box 1 of"), std::string::npos) << e.reason;
-    EXPECT_NE(e.reason.find("the solve stopped (budget)"), std::string::npos) << e.reason;
+    EXPECT_NE(e.reason.find("the solve stopped (budget: its work cap, 100000000 units"), std::string::npos) << e.reason;
     EXPECT_EQ(g.vertices.at(static_cast<std::size_t>(e.from)).kind, GraphVertexKind::DiagonalMargin);
     EXPECT_EQ(g.vertices.at(static_cast<std::size_t>(e.to)).kind, GraphVertexKind::CurvatureContact);
     ASSERT_GE(e.samples.size(), 3u);

@@ -169,6 +169,10 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
                  "budget of each band system solve certifying a band edge: curve-solver boxes (default 20000; a "
                  "capped solve leaves that edge traced in double, its reason says so)")
       ->check(CLI::PositiveNumber);
+  cmd.add_option("--band-max-work", g.graph.band_max_work,
+                 "budget of each band system solve certifying a band edge: solver work units (default 500000000; "
+                 "0 for none; a capped solve leaves that edge traced in double)")
+      ->check(CLI::NonNegativeNumber);
   cmd.add_option("--tuple-max-work", g.graph.tuple_max_work,
                  "budget per piece tuple: solver work units, (boxes + face-solve boxes) x the system's size "
                  "(default 2000000000, 30 s to a minute here; 0 for none). Unlike a time limit it gives the same graph on every "

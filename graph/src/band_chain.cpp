@@ -406,6 +406,13 @@ BandChain chain(const Model& md, const std::vector<ContactPoint>& pts, const std
     out.work += res.stats.work;
     const std::string where =
         "band box " + std::to_string(r + 1) + " of " + std::to_string(runs.size()) + " (" + Model::text(m) + ")";
+    if (res.status == CurveStatus::Budget) {
+      const std::string cap = res.stats.boxes >= so.max_boxes ? "its box cap, " + std::to_string(so.max_boxes) + " boxes"
+                              : so.max_work > 0 && res.stats.work >= so.max_work
+                                  ? "its work cap, " + std::to_string(so.max_work) + " units"
+                                  : "a time limit";
+      return fail(where + ": the solve stopped (budget: " + cap + ", after " + std::to_string(res.stats.boxes) + " boxes)");
+    }
     if (res.status != CurveStatus::Complete) return fail(where + ": the solve stopped (" + to_string(res.status) + ")");
     if (res.edges.size() != 1 || res.vertices.size() != 2 || res.edges[0].closed)
       return fail(where + " holds " + std::to_string(res.edges.size()) + " arc(s) and " + std::to_string(res.vertices.size()) +

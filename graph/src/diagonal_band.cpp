@@ -427,12 +427,12 @@ std::string knot_note(const NurbsCurve& c, double t, double tol, const char* wha
   return knot;
 }
 
-/// The caps of each band box (band_chain.hpp): band_max_boxes, the tuples' work and time caps,
+/// The caps of each band box (band_chain.hpp): band_max_boxes, band_max_work, the tuples' time cap,
 /// and what is left of the slice's time limit (`seconds` from `t0`; 0: none).
 CurveSolverOptions band_box_options(const RigidGraphOptions& options, double seconds, std::chrono::steady_clock::time_point t0) {
   CurveSolverOptions so = options.solver;
   so.max_boxes = options.band_max_boxes;
-  so.max_work = options.tuple_max_work;
+  so.max_work = options.band_max_work;
   so.time_limit_seconds = options.tuple_time_limit_seconds;
   if (seconds > 0) {
     const double left = std::max(1e-3, seconds - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

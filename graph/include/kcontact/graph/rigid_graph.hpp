@@ -131,10 +131,14 @@ struct RigidGraphOptions {
   /// a time cap (0: none, the default) is not.
   std::size_t tuple_max_boxes = 50'000;
   std::size_t tuple_max_work = 2'000'000'000;  ///< 0: none
-  /// Box cap of each band system solve that certifies a band edge (graph/src/band_chain.cpp);
-  /// the work and time caps are the tuples', and the slice's time limit bounds them too. A capped
-  /// solve leaves the edge traced in double (its reason says so).
+  /// Box and work caps of each band system solve that certifies a band edge
+  /// (graph/src/band_chain.cpp); the time cap is the tuples', and the slice's time limit bounds
+  /// them too. A capped solve leaves the edge traced in double (its reason says so). The work cap
+  /// is its own, lower than the tuples': a band solve that has not certified its edge within 5e8
+  /// units rarely does later (implicit-ellipse-wall: the same graph at 5e8 and 2e9, its band stage
+  /// 20 s against 339 s).
   std::size_t band_max_boxes = 20'000;
+  std::size_t band_max_work = 500'000'000;  ///< 0: none
   double tuple_time_limit_seconds = 0;
   double diagonal_margin = 1.0 / 32;  ///< cell width h of the diagonal cover, fraction of the robot's domain
   double theta_weight = 1.0;      ///< metric weight of theta in edge lengths
