@@ -104,10 +104,14 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
       last_sep = sep;
     }
     EXPECT_EQ(last_sep, 0);  // the edge ends where the contacts merge
-    // The certified placement check at the middle sample: never a collision on a free edge.
-    ASSERT_EQ(e.placement.size(), 1u);
-    EXPECT_NE(e.placement[0].status, "collision") << e.placement[0].reason;
-    proved += e.placement[0].status == "contact";
+    // The certified placement check at the three interior samples a quarter, half and three
+    // quarters along (the ends are the margin vertex and the merge point).
+    ASSERT_EQ(e.placement.size(), 3u);
+    for (std::size_t j = 0; j < 3; ++j) {
+      EXPECT_EQ(e.placement[j].sample, static_cast<int>((e.samples.size() - 1) * (j + 1) / 4)) << "edge " << e.id;
+      EXPECT_NE(e.placement[j].status, "collision") << e.placement[j].reason;
+      proved += e.placement[j].status == "contact";
+    }
   }
   EXPECT_GE(order4, 1u);
   EXPECT_EQ(band, g.stats.band_edges);
@@ -383,9 +387,14 @@ TEST(DiagonalBand, ImplicitRobotCurvesEndAtOrderFourContacts) {
       last_sep = sep;
     }
     EXPECT_EQ(last_sep, 0);
-    ASSERT_EQ(e.placement.size(), 1u);
-    EXPECT_NE(e.placement[0].status, "collision") << e.placement[0].reason;
-    proved += e.placement[0].status == "contact";
+    // The certified placement check at the three interior samples a quarter, half and three
+    // quarters along (the ends are the margin vertex and the merge point).
+    ASSERT_EQ(e.placement.size(), 3u);
+    for (std::size_t j = 0; j < 3; ++j) {
+      EXPECT_EQ(e.placement[j].sample, static_cast<int>((e.samples.size() - 1) * (j + 1) / 4)) << "edge " << e.id;
+      EXPECT_NE(e.placement[j].status, "collision") << e.placement[j].reason;
+      proved += e.placement[j].status == "contact";
+    }
   }
   EXPECT_GE(order4, 2u);
   EXPECT_EQ(band, g.stats.band_edges);

@@ -6,8 +6,7 @@
 //   deeper than 1e-6 of the scene size, and no robot point lies inside a blob or outside a wall
 //   by more than that (containment); the polygons' own chord error (sagitta) is added.
 // No edge holds a sample the certified placement check proved in collision (such curves are cut
-// or dropped), except a band edge (checked at its middle sample alone), marked "collision" and
-// skipped here.
+// or dropped; such band traces are not added), and none is marked "collision".
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -171,14 +170,10 @@ TEST(ShippedScenes, EveryEdgeSampleTouchesTwiceAndIsFree) {
         for (const int v : {e.from, e.to})
           EXPECT_TRUE(e.closed || g.vertices[static_cast<std::size_t>(v)].kind != GraphVertexKind::Loop)
               << path << " slice " << i << " edge " << e.id << " is open and ends at a loop vertex";
-        const bool band = e.reason.find("inside the diagonal band") != std::string::npos;
         for (const auto& c : e.placement)
-          EXPECT_TRUE(band || c.status != "collision")
+          EXPECT_NE(c.status, "collision")
               << path << " slice " << i << " edge " << e.id << " sample " << c.sample << ": " << c.reason;
-        if (e.free_status == "collision") {
-          EXPECT_TRUE(band) << path << " slice " << i << " edge " << e.id;
-          continue;
-        }
+        EXPECT_NE(e.free_status, "collision") << path << " slice " << i << " edge " << e.id;
         for (std::size_t si = 0; si < e.samples.size(); ++si) {
           const GraphSample& s = e.samples[si];
           const std::string ctx = path + " slice " + std::to_string(i) + " edge " + std::to_string(e.id) + " sample " +

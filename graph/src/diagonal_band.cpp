@@ -306,18 +306,40 @@ struct BandEnd {
   bool certified = false;         ///< the samples are the band system's certified arcs (band_chain.hpp)
 };
 
-/// The sampled free test along the trace, then the curvature-contact vertex (once per order-4
-/// contact) and the uncertified band edge from margin vertex `id`. False, with *why, when a
-/// sample is not free (nothing is added).
+/// The sampled free test along the trace and the certified placement check at `checks` interior
+/// samples, then the curvature-contact vertex (once per order-4 contact) and the band edge from
+/// margin vertex `id`. False, with *why, when a sample is not free or a check proves a collision
+/// (nothing is added: only free pieces are edges). The ends are not checked: the margin vertex is
+/// checked with the edge it ends, and the order-4 contact has no strict curvature margin.
 bool add_band_edge(RigidGraph& g, int id, std::vector<GraphSample> samples, const BandEnd& end,
                    const std::function<bool(const GraphSample&, std::string*)>& free,
-                   const std::function<PlacementResult(const GraphSample&)>& certify, double theta_weight,
+                   const std::function<PlacementResult(const GraphSample&)>& certify, int checks, double theta_weight,
                    std::vector<char>& joined, std::string* why) {
   for (std::size_t i = 0; i < samples.size(); ++i) {
     std::string w;
     if (!free(samples[i], &w)) {
       *why = "sample " + std::to_string(i) + " of the trace is not free (" + w + ")";
       return false;
+    }
+  }
+  std::vector<PlacementCheck> placement;
+  const std::size_t n = samples.size();
+  if (certify && checks > 0 && n >= 3) {
+    std::vector<std::size_t> at;
+    for (int i = 1; i <= checks; ++i) {
+      const std::size_t idx = std::clamp<std::size_t>((n - 1) * static_cast<std::size_t>(i) / static_cast<std::size_t>(checks + 1), 1, n - 2);
+      if (at.empty() || at.back() != idx) at.push_back(idx);
+    }
+    for (std::size_t idx : at) {
+      const PlacementResult r = certify(samples[idx]);
+      ++g.stats.placement_checks;
+      if (r.status == PlacementStatus::Collision) {
+        ++g.stats.placement_collisions;
+        *why = "the certified placement check proves sample " + std::to_string(idx) + " of " + std::to_string(n) +
+               " in collision where the sampled free test passed (" + r.reason + "): not an edge";
+        return false;
+      }
+      placement.push_back({static_cast<int>(idx), to_string(r.status), r.reason});
     }
   }
   int to = end.to;
@@ -348,21 +370,7 @@ bool add_band_edge(RigidGraph& g, int id, std::vector<GraphSample> samples, cons
                                  end.how
                            : "inside the diagonal band: continued in double (pseudo-arclength, Newton-corrected), not "
                              "certified; " + end.how;
-  // The certified placement check at the middle sample (the ends are the margin vertex, checked
-  // with the edge it ends, and the order-4 contact, which has no strict curvature margin).
-  if (certify && e.samples.size() >= 3) {
-    const std::size_t mid = e.samples.size() / 2;
-    const PlacementResult r = certify(e.samples[mid]);
-    ++g.stats.placement_checks;
-    e.placement.push_back({static_cast<int>(mid), to_string(r.status), r.reason});
-    if (r.status == PlacementStatus::Collision) {
-      ++g.stats.placement_collisions;
-      e.free_status = "collision";
-      g.notes.push_back("edge " + std::to_string(e.id) +
-                        ": the certified placement check proves a collision at a band sample the sampled free test passed; "
-                        "do not use this edge");
-    }
-  }
+  e.placement = std::move(placement);
   g.edges.push_back(std::move(e));
   g.vertices[static_cast<std::size_t>(id)].reason += "; joined into the band by edge " + std::to_string(g.edges.back().id);
   ++g.stats.band_edges;
@@ -748,7 +756,7 @@ void join_margins(RigidGraph& g, const Side& side, const std::vector<int>& margi
         end.certified = true;
         end.how = "ends where the contacts merge at a knot (" + band_note + ")";
         std::string why2;
-        if (!add_band_edge(g, id, std::move(samples), end, free, certify, options.theta_weight, joined, &why2)) unjoined(why2);
+        if (!add_band_edge(g, id, std::move(samples), end, free, certify, options.certified_checks_per_edge, options.theta_weight, joined, &why2)) unjoined(why2);
         continue;
       }
       samples.push_back(side.order4_sample(best, k));
@@ -774,7 +782,7 @@ void join_margins(RigidGraph& g, const Side& side, const std::vector<int>& margi
       continue;
     }
     std::string why;
-    if (!add_band_edge(g, id, std::move(samples), end, free, certify, options.theta_weight, joined, &why)) unjoined(why);
+    if (!add_band_edge(g, id, std::move(samples), end, free, certify, options.certified_checks_per_edge, options.theta_weight, joined, &why)) unjoined(why);
   }
 }
 

@@ -25,9 +25,9 @@
 // - the certified placement check (contact/placement.hpp: check_placement for parametric robots,
 //   check_implicit_placement for implicit ones) runs at a few samples per edge and at the
 //   3-contact and obstacle-end vertices: a 3-contact vertex whose placement is proved
-//   contact-only is certified; an edge whose end sample is proved in collision is cut back to
-//   the last sample proved contact-only; a proved collision left at an edge sample marks the
-//   edge free_status "collision".
+//   contact-only is certified; an edge is cut at a sample proved in collision, back to the last
+//   samples proved contact-only, and dropped when none is; a band edge with a sample proved in
+//   collision is not added.
 #include <array>
 #include <cstddef>
 #include <functional>
@@ -102,8 +102,8 @@ struct GraphEdge {
   double length = 0;                 ///< polyline length in (x, y, theta_weight * theta)
   bool topology_certified = false;   ///< every solver arc of the edge is certified
   bool certified = false;            ///< topology certified and free status proved along the whole edge
-  /// "certified" (proved along the whole edge), "sampled" (decided by sampling) or "collision"
-  /// (a certified check proved one at a sample).
+  /// "certified" (proved along the whole edge) or "sampled" (decided by sampling). An edge is
+  /// never kept with a sample the certified placement check proves in collision.
   std::string free_status = "sampled";
   std::vector<PlacementCheck> placement;  ///< certified checks of some samples
   std::string reason;                ///< why not certified
