@@ -134,9 +134,8 @@ struct RigidGraphOptions {
   /// Box and work caps of each band system solve that certifies a band edge
   /// (graph/src/band_chain.cpp); the time cap is the tuples', and the slice's time limit bounds
   /// them too. A capped solve leaves the edge traced in double (its reason says so). The work cap
-  /// is its own, lower than the tuples': a band solve that has not certified its edge within 5e8
-  /// units rarely does later (implicit-ellipse-wall: the same graph at 5e8 and 2e9, its band stage
-  /// 20 s against 339 s).
+  /// is its own, lower than the tuples': on implicit-ellipse-wall the graph is the same under 5e8
+  /// and 2e9, and its band stage takes 20 s against 339 s.
   std::size_t band_max_boxes = 20'000;
   std::size_t band_max_work = 500'000'000;  ///< 0: none
   double tuple_time_limit_seconds = 0;
