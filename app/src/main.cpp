@@ -12,6 +12,7 @@
 // Subcommands live in one table (kCommands): each is one entry with its own configure/run pair.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -32,6 +33,26 @@ constexpr int kExitOk = 0;
 constexpr int kExitBadInput = 1;
 constexpr int kExitUsage = 2;
 constexpr int kExitInternal = 3;
+
+/// A number bound check whose message says the bound (CLI11's NonNegativeNumber and
+/// PositiveNumber print a range up to the largest double, which reads "0 not in range 0 to ...").
+CLI::Validator number_at_least(double low, bool strict) {
+  const std::string what = strict ? "a number > " : "a number >= ";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", low);
+  const std::string bound = what + buf;
+  return CLI::Validator(
+      [low, strict, bound](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(text.c_str(), &end);
+        if (text.empty() || end == nullptr || *end != '\0' || !std::isfinite(x)) return "'" + text + "' is not a finite number";
+        if (strict ? !(x > low) : !(x >= low)) return "'" + text + "' is not " + bound;
+        return std::string();
+      },
+      strict ? "POSITIVE" : "NONNEGATIVE");
+}
+const CLI::Validator kNonNegative = number_at_least(0, false);
+const CLI::Validator kPositive = number_at_least(0, true);
 
 /// Every option of every subcommand (each subcommand binds the ones it uses).
 struct CliArgs {
@@ -114,7 +135,7 @@ void configure_solve(CLI::App& cmd, CliArgs& a) {
   cmd.add_option("--mpfr-bits", s.mpfr_bits, "working precision of the mpfr kernel")->check(CLI::Range(53, 100000));
   cmd.add_option("--tolerance", s.solver.tolerance,
                  "square systems: stop splitting boxes narrower than this (absolute width)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   cmd.add_option("--curve-tolerance", s.curve.tolerance,
                  "curve systems: stop splitting boxes narrower than this fraction of the domain (a box that "
                  "small which fails the tests becomes an uncertified vertex)")
@@ -126,7 +147,7 @@ void configure_solve(CLI::App& cmd, CliArgs& a) {
   cmd.add_option_function<double>(
          "--time-limit", [&s](double t) { s.solver.time_limit_seconds = s.curve.time_limit_seconds = t; },
          "budget: seconds (partial results are marked)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   cmd.add_option("--polish-bits", s.solver.polish_bits,
                  "square systems: also polish and prove certified roots in MPFR (>= 100 bits)")
       ->check(CLI::Range(100, 100000));
@@ -158,30 +179,30 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
   cmd.add_flag("--rigid", g.rigid, "the rigid 2-contact graph at each t* (required: the only graph so far)");
   cmd.add_option("--time-limit", g.graph.time_limit_seconds,
                  "budget per slice in seconds, 0 for none (a stopped build is written, marked \"budget\")")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   cmd.add_option("--max-boxes", g.graph.max_boxes, "budget per slice: curve-solver boxes over all piece tuples")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   cmd.add_option("--tuple-max-boxes", g.graph.tuple_max_boxes,
                  "budget per piece tuple: curve-solver boxes (default 50000; a capped tuple is noted and makes the "
                  "status \"budget\")")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   cmd.add_option("--band-max-boxes", g.graph.band_max_boxes,
                  "budget of each band system solve certifying a band edge: curve-solver boxes (default 20000; a "
                  "capped solve leaves that edge traced in double, its reason says so)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   cmd.add_option("--band-max-work", g.graph.band_max_work,
                  "budget of each band system solve certifying a band edge: solver work units (default 500000000; "
                  "0 for none; a capped solve leaves that edge traced in double)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   cmd.add_option("--tuple-max-work", g.graph.tuple_max_work,
                  "budget per piece tuple: solver work units, (boxes + face-solve boxes) x the system's size "
                  "(default 2000000000, 30 s to a minute here; 0 for none). Unlike a time limit it gives the same graph on every "
                  "machine and under any load")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   cmd.add_option("--tuple-time-limit", g.graph.tuple_time_limit_seconds,
                  "budget per piece tuple in seconds (default 0: none; the graph then depends on the machine's speed "
                  "and load)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   cmd.add_option("--diagonal-margin", g.graph.diagonal_margin,
                  "cell width h of the diagonal cover, as a fraction of the robot's parameter domain (0 < F < 0.5): "
                  "configurations whose two robot contacts on one obstacle are closer than 2 h are not analysed; "
@@ -195,7 +216,7 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
           },
           "FRACTION in (0, 0.5)"));
   cmd.add_option("--theta-weight", g.graph.theta_weight, "weight of theta in edge lengths, metric (x, y, W theta)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   cmd.add_flag_callback(
       "--no-edge-proofs", [&g] { g.graph.certify_edges = false; },
       "skip the proof of the free status along the edges (faster; every edge's free status is then sampled)");
