@@ -14,6 +14,8 @@
 namespace kc {
 namespace {
 
+using detail::budget_cap;
+using detail::SolveCap;
 using detail::wrap_angle;
 using detail::wrap_to;
 
@@ -407,10 +409,10 @@ BandChain chain(const Model& md, const std::vector<ContactPoint>& pts, const std
     const std::string where =
         "band box " + std::to_string(r + 1) + " of " + std::to_string(runs.size()) + " (" + Model::text(m) + ")";
     if (res.status == CurveStatus::Budget) {
-      const std::string cap = res.stats.boxes >= so.max_boxes ? "its box cap, " + std::to_string(so.max_boxes) + " boxes"
-                              : so.max_work > 0 && res.stats.work >= so.max_work
-                                  ? "its work cap, " + std::to_string(so.max_work) + " units"
-                                  : "a time limit";
+      const SolveCap which = budget_cap(res.stats, so);
+      const std::string cap = which == SolveCap::Boxes  ? "its box cap, " + std::to_string(so.max_boxes) + " boxes"
+                              : which == SolveCap::Work ? "its work cap, " + std::to_string(so.max_work) + " units"
+                                                        : "a time limit";
       return fail(where + ": the solve stopped (budget: " + cap + ", after " + std::to_string(res.stats.boxes) + " boxes)");
     }
     if (res.status != CurveStatus::Complete) return fail(where + ": the solve stopped (" + to_string(res.status) + ")");

@@ -361,7 +361,7 @@ bool add_band_edge(RigidGraph& g, int id, std::vector<GraphSample> samples, cons
   e.from = id;
   e.to = to;
   e.samples = std::move(samples);
-  for (std::size_t i = 1; i < e.samples.size(); ++i) e.length += distance(e.samples[i - 1], e.samples[i], theta_weight);
+  e.length = polyline_length(e.samples, theta_weight);
   e.topology_certified = end.certified;
   e.certified = false;
   e.reason = end.certified ? "inside the diagonal band: certified arcs of the band system in blown-up coordinates "

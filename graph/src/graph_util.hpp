@@ -2,6 +2,7 @@
 // Small helpers shared by the graph's translation units (private to graph/).
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "kcontact/graph/rigid_graph.hpp"
 
@@ -25,6 +26,21 @@ inline double wrap_angle(double a) {
 inline double distance(const GraphSample& a, const GraphSample& b, double wt) {
   const double dx = a.q[0] - b.q[0], dy = a.q[1] - b.q[1], dt = wrap_angle(a.q[2] - b.q[2]);
   return std::sqrt(dx * dx + dy * dy + wt * wt * dt * dt);
+}
+
+/// Length of a polyline of configurations in that metric.
+inline double polyline_length(const std::vector<GraphSample>& samples, double wt) {
+  double length = 0;
+  for (std::size_t i = 1; i < samples.size(); ++i) length += distance(samples[i - 1], samples[i], wt);
+  return length;
+}
+
+/// Which cap stopped a curve solve with status Budget, tested in the solver's own order.
+enum class SolveCap { Boxes, Work, Time };
+inline SolveCap budget_cap(const CurveSolveStats& stats, const CurveSolverOptions& options) {
+  if (stats.boxes >= options.max_boxes) return SolveCap::Boxes;
+  if (options.max_work > 0 && stats.work >= options.max_work) return SolveCap::Work;
+  return SolveCap::Time;
 }
 
 }  // namespace kc::detail

@@ -51,7 +51,10 @@ const char* to_string(GraphVertexKind k) {
 
 namespace {
 
+using detail::budget_cap;
 using detail::distance;
+using detail::polyline_length;
+using detail::SolveCap;
 using detail::wrap_angle;
 using detail::wrap_to;
 using Clock = std::chrono::steady_clock;
@@ -772,12 +775,13 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
         out.r = solve_curve(sys, so);
         if (out.r.status == CurveStatus::Budget) {
           const CurveSolveStats& rs = out.r.stats;
-          out.stopped_by = rs.boxes >= so.max_boxes
+          const SolveCap cap = budget_cap(rs, so);
+          out.stopped_by = cap == SolveCap::Boxes
                                ? (so.max_boxes == share && share < options.tuple_max_boxes
                                       ? "its share of the slice's remaining box budget (" + std::to_string(so.max_boxes) +
                                             " boxes; --max-boxes)"
                                       : "its box cap (" + std::to_string(so.max_boxes) + " boxes)")
-                           : so.max_work > 0 && rs.work >= so.max_work
+                           : cap == SolveCap::Work
                                ? "its work cap (" + std::to_string(so.max_work) + " units, " +
                                      std::to_string(rs.boxes) + " boxes)"
                                : "a time limit (" + std::to_string(rs.boxes) + " boxes)";
@@ -1117,8 +1121,7 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
       if (e.closed) e.to = e.from;
       e.reason = ch.certified ? "the free status is decided by sampling (certified placement checks at a few samples only)"
                               : "topology not certified: " + ch.reason;
-      for (std::size_t k = 1; k < e.samples.size(); ++k)
-        e.length += distance(e.samples[k - 1], e.samples[k], options.theta_weight);
+      e.length = polyline_length(e.samples, options.theta_weight);
       if (e.samples.size() >= 2 || e.closed) g.edges.push_back(std::move(e));
       i = j + 1;
     }
@@ -1206,8 +1209,7 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
       ++st.edges_trimmed;
     };
     auto finish = [&](GraphEdge& e, const std::vector<std::size_t>& at, const std::vector<PlacementResult>& res) {
-      e.length = 0;
-      for (std::size_t j = 1; j < e.samples.size(); ++j) e.length += distance(e.samples[j - 1], e.samples[j], options.theta_weight);
+      e.length = polyline_length(e.samples, options.theta_weight);
       e.placement.clear();
       for (std::size_t j = 0; j < at.size(); ++j) e.placement.push_back({static_cast<int>(at[j]), to_string(res[j].status), res[j].reason});
     };
