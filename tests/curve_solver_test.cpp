@@ -614,6 +614,50 @@ TEST(CurveSolver, CircleIn3D) {
   EXPECT_GT(r.stats.arcs, 0u);
 }
 
+TEST(CurveSolver, AnExclusionRegionClosesTheBoxesInsideIt) {
+  // A solver takes a declared exclusion region on trust: here x > 1/2, which holds part of the
+  // circle, so that the effect shows. Every box proved inside closes as excluded-region (detail:
+  // the region's index), and no edge sample lies in such a box.
+  CurveFixture fx = kc::test::circle_3d();
+  kc::ExclusionRegion<Rational> right;
+  right.positive.push_back(kc::test::var(fx.system, 0) - kc::test::cst(Rational(1, 2)));
+  right.why = "a test region";
+  fx.system.exclusions.push_back(right);
+  kc::check_system(fx.system);
+  const CurveSolveResult r = solve_curve(fx.system.cast<kc::Interval>());
+  EXPECT_GT(r.stats.excluded_region, 0u) << describe(r);
+  std::size_t leaves = 0;
+  for (const auto& nd : r.certificate.nodes) {
+    if (nd.leaf != kc::CurveLeaf::ExcludedRegion) continue;
+    ++leaves;
+    EXPECT_EQ(nd.detail, 0);
+    EXPECT_GT(nd.box[0].first, Rational(1, 2));
+    for (const auto& e : r.edges)
+      for (const auto& p : e.samples) {
+        bool inside = true;
+        for (std::size_t j = 0; j < p.size(); ++j)
+          inside = inside && p[j] > nd.box[j].first.to_double() && p[j] < nd.box[j].second.to_double();
+        EXPECT_FALSE(inside) << "a sample inside an excluded box";
+      }
+  }
+  EXPECT_EQ(leaves, r.stats.excluded_region);
+  double xmax = -1;
+  for (const auto& e : r.edges)
+    for (const auto& p : e.samples) xmax = std::max(xmax, p[0]);
+  EXPECT_LT(xmax, 0.75) << "the circle reaches x = 1/9 + sqrt(8)/3 * sqrt(8)/3 = 1.0 without the region";
+  // A true exclusion (z > 0.93: the circle's highest point has z = 2/9 + sqrt(40)/9 < 0.9255)
+  // changes nothing: the same certified loop.
+  CurveFixture top = kc::test::circle_3d();
+  kc::ExclusionRegion<Rational> above;
+  above.positive.push_back(kc::test::var(top.system, 2) - kc::test::cst(Rational(93, 100)));
+  top.system.exclusions.push_back(above);
+  const CheckedRun run = expect_fixture<kc::Interval>(top);
+  EXPECT_NEAR(run.result.stats.certified_length, 2 * std::numbers::pi * std::sqrt(8.0) / 3, 1e-3 * 2 * std::numbers::pi);
+  // A region with no polynomial would close every box: refused.
+  fx.system.exclusions.push_back({});
+  EXPECT_THROW(kc::check_system(fx.system), kc::DomainError);
+}
+
 TEST(CurveSolver, TwoDisjointLoops) {
   expect_fixture<kc::Interval>(kc::test::two_loops_3d());
   expect_fixture<kc::Interval>(kc::test::cassini_ovals());

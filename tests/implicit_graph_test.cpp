@@ -182,6 +182,106 @@ TEST(ImplicitContact, APrunedConvexWallPairHasNoSolution) {
 }
 #endif
 
+/// The boundary point of the slice on the line `axis` = a inside the arc's rectangle (bisection
+/// across it, in double), or NaN when F has no sign change there.
+std::array<double, 2> arc_point(const ImplicitRobotSlice& r, const RobotArc& arc, double a) {
+  const int ax = arc.axis, cx = 1 - ax;
+  double lo = arc.rect[static_cast<std::size_t>(cx)].to_double(), hi = arc.rect[static_cast<std::size_t>(cx) + 2].to_double();
+  auto point = [&](double c) {
+    std::array<double, 2> p{};
+    p[static_cast<std::size_t>(ax)] = a;
+    p[static_cast<std::size_t>(cx)] = c;
+    return p;
+  };
+  auto value = [&](double c) {
+    const auto p = point(c);
+    return r.value(p[0], p[1]);
+  };
+  const bool neg = value(lo) < 0;
+  if ((value(hi) < 0) == neg) return {NAN, NAN};
+  for (int it = 0; it < 80; ++it) {
+    const double m = (lo + hi) / 2;
+    ((value(m) < 0) == neg ? lo : hi) = m;
+  }
+  return point(lo);
+}
+
+TEST(ImplicitContact, TheSplittingBlendsWaistIsProvedConcaveWithItsCurvatureBound) {
+  // The shipped implicit-blend-split at t = 1/2: a peanut whose waist, at (0, +-0.2291), bends
+  // away from the solid with curvature -1.9965 (in double), nearly that of the obstacles' circles
+  // of radius 1/2 (curvature 2). The builder must find and prove both waist arcs, each with a
+  // bound under 2, and every point of an arc must satisfy the proved claim (checked in double).
+  const Scene sc = read_scene(std::string(KCONTACT_SCENES) + "/implicit-blend-split.json");
+  const ImplicitRobotSlice slice = implicit_slice_exact(sc.robot, Rational(1, 2));
+  const ImplicitContactBuilder b(slice, sc.obstacles);
+  const auto& arcs = b.robot_arcs();
+  ASSERT_FALSE(arcs.empty());
+  int waists = 0;
+  for (const RobotArc& arc : arcs) {
+    SCOPED_TRACE("arc [" + format_rational(arc.rect[0]) + ", " + format_rational(arc.rect[2]) + "] x [" +
+                 format_rational(arc.rect[1]) + ", " + format_rational(arc.rect[3]) + "], bound " + format_rational(arc.bound));
+    const double bound = arc.bound.to_double();
+    const double a0 = arc.rect[static_cast<std::size_t>(arc.axis)].to_double();
+    const double a1 = arc.rect[static_cast<std::size_t>(arc.axis) + 2].to_double();
+    for (int i = 0; i <= 200; ++i) {
+      const auto p = arc_point(slice, arc, a0 + (a1 - a0) * i / 200);
+      ASSERT_TRUE(std::isfinite(p[0])) << "no boundary point at step " << i;
+      const double k = slice.curvature(p[0], p[1]);
+      if (arc.convex) {
+        EXPECT_GE(k, -1e-9) << p[0] << ", " << p[1];
+      } else {
+        EXPECT_LE(k, 1e-9) << p[0] << ", " << p[1];
+        EXPECT_LT(-k, bound) << p[0] << ", " << p[1];
+      }
+    }
+    for (double y : {0.2291, -0.2291})
+      if (!arc.convex && arc.axis == 0 && arc.rect[0].to_double() < -0.1 && arc.rect[2].to_double() > 0.1 &&
+          arc.rect[1].to_double() < y && arc.rect[3].to_double() > y) {
+        ++waists;
+        EXPECT_LT(bound, 2.0);
+      }
+  }
+  EXPECT_EQ(waists, 2);
+}
+
+#ifndef KCONTACT_SANITIZED
+TEST(ImplicitContact, ExcludedArcsKeepTheTwoContactsOfTwoLobes) {
+  // The peanut of implicit-blend-split (t = 1/2) rocking on top of a circle of radius 2: its two
+  // lobes touch the circle near 76 and 96 degrees when it leans a little, each contact on its own convex arc. The
+  // exclusion regions (both contacts on one proved arc) must leave that 2-contact curve whole:
+  // the same edges with and without them, and at least one edge.
+  const Scene sc = read_scene(std::string(KCONTACT_SCENES) + "/implicit-blend-split.json");
+  const NurbsCurve circle = ellipse(q(2), q(2), q(0), q(-23, 10));
+  const ImplicitContactBuilder b(implicit_slice_exact(sc.robot, Rational(1, 2)), {circle});
+  auto v_at = [&](double degrees) {  // piece 0 runs from 0 to 106 degrees
+    double lo = 0, hi = 0.8;
+    for (int it = 0; it < 60; ++it) {
+      const double m = (lo + hi) / 2;
+      const auto p = circle.evaluate(m);
+      (std::atan2(p[1] + 2.3, p[0]) * 180 / std::numbers::pi < degrees ? lo : hi) = m;
+    }
+    return Rational(std::round(lo * 1024) / 1024);
+  };
+  const Rational d(1, 32);
+  const ImplicitContactTuple t{{{0, 0}, {0, 0}}, 0, {{v_at(76) - d, v_at(76) + d}, {v_at(96) - d, v_at(96) + d}}};
+  ASSERT_FALSE(b.excluded_robot_arcs(t).empty()) << to_string(t);
+  PolySystem<Rational> sys = b.build(t);
+  ASSERT_EQ(sys.exclusions.size(), b.excluded_robot_arcs(t).size());
+  CurveSolverOptions so = RigidGraphOptions::default_solver_options();
+  so.max_boxes = 20000;
+  const CurveSolveResult with = solve_curve(sys.cast<Interval>(), so);
+  sys.exclusions.clear();
+  const CurveSolveResult without = solve_curve(sys.cast<Interval>(), so);
+  EXPECT_EQ(with.status, CurveStatus::Complete);
+  EXPECT_EQ(without.status, CurveStatus::Complete);
+  ASSERT_FALSE(with.edges.empty());
+  ASSERT_EQ(with.edges.size(), without.edges.size());
+  EXPECT_EQ(with.vertices.size(), without.vertices.size());
+  EXPECT_NEAR(with.stats.length, without.stats.length, 1e-9 * (1 + without.stats.length));
+  EXPECT_EQ(without.stats.excluded_region, 0u);
+}
+#endif
+
 TEST(ImplicitContact, BadInputIsRefused) {
   ImplicitRobotSlice constant;
   constant.terms = {{0, 0, q(1)}};

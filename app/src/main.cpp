@@ -220,6 +220,10 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
   cmd.add_flag_callback(
       "--no-edge-proofs", [&g] { g.graph.certify_edges = false; },
       "skip the proof of the free status along the edges (faster; every edge's free status is then sampled)");
+  cmd.add_flag_callback(
+      "--no-arc-exclusions", [&g] { g.graph.arc_exclusions = false; },
+      "implicit robots: solve without the exclusion regions of the robot's proved monotone arcs (the same graph, "
+      "slower; for comparison)");
   cmd.add_flag("--progress", g.graph.progress, "progress line on stderr");
 }
 

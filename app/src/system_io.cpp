@@ -306,6 +306,7 @@ std::string curves_to_json(const PolySystem<Rational>& sys, const CurveSolveResu
                   {"excluded_range", s.excluded_range},
                   {"excluded_condition", s.excluded_condition},
                   {"excluded_preconditioned", s.excluded_preconditioned},
+                  {"excluded_region", s.excluded_region},
                   {"no_loop_empty", s.no_loop_empty},
                   {"arcs", s.arcs},
                   {"singular_leaves", s.singular_leaves},
@@ -412,7 +413,7 @@ std::string curves_to_text(const PolySystem<Rational>& sys, const CurveSolveResu
   const CurveSolveStats& s = r.stats;
   os << "boxes " << s.boxes << " (" << s.arcs << " arc, " << s.no_loop_empty << " empty, excluded: range "
      << s.excluded_range << ", condition " << s.excluded_condition << ", preconditioned " << s.excluded_preconditioned
-     << "; singular " << s.singular_leaves << ", degenerate " << s.degenerate_leaves << "); splits " << s.splits
+     << ", region " << s.excluded_region << "; singular " << s.singular_leaves << ", degenerate " << s.degenerate_leaves << "); splits " << s.splits
      << ", rejected planes " << s.rejected_planes << "; face solves " << s.face_solves << " (" << s.face_boxes
      << " boxes); max depth " << s.max_depth << "; ";
   os.precision(3);

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "kcontact/bezier/rotation.hpp"
 #include "kcontact/kernel/error.hpp"
+#include "robot_arcs.hpp"
 #include "convex_prune.hpp"
 #include "implicit_polys.hpp"
 #include "piece_polys.hpp"
@@ -76,6 +78,19 @@ HomogeneousJet homogeneous_jet(const std::vector<ImplicitCoefficient>& terms, in
   return j;
 }
 
+ContactPointPolys implicit_contact_point(const PiecePolys& d1, const PiecePolys& di, const RPoly& X1, const RPoly& Y1,
+                                         const std::array<RPoly, 3>& rot) {
+  const RPoly& c = rot[0];
+  const RPoly& sn = rot[1];
+  const RPoly A = detail::times_weight(di.x, d1) - detail::times_weight(d1.x, di);
+  const RPoly B = detail::times_weight(di.y, d1) - detail::times_weight(d1.y, di);
+  ContactPointPolys r;
+  r.den = detail::times_weight(detail::times_weight(rot[2], d1), di);
+  r.P = r.den * X1 + c * A + sn * B;
+  r.Q = r.den * Y1 + c * B - sn * A;
+  return r;
+}
+
 void append_implicit_contact_equations(const std::vector<ImplicitCoefficient>& terms, const std::array<Rational, 4>& box,
                                        const std::vector<PiecePolys>& dps, const RPoly& X1, const RPoly& Y1,
                                        const std::array<RPoly, 3>& rot, PolySystem<Rational>& sys,
@@ -83,7 +98,6 @@ void append_implicit_contact_equations(const std::vector<ImplicitCoefficient>& t
   const std::size_t k = dps.size();
   const RPoly& c = rot[0];
   const RPoly& sn = rot[1];
-  const RPoly& w = rot[2];
   int d = 0;
   for (const auto& term : terms) d = std::max(d, term.i + term.j);
   std::vector<RPoly> tangency;
@@ -93,11 +107,10 @@ void append_implicit_contact_equations(const std::vector<ImplicitCoefficient>& t
     // The robot point of contact i as (P, Q) / den.
     RPoly P = X1, Q = Y1, den = RPoly::constant(Rational(1));
     if (i > 0) {
-      const RPoly A = detail::times_weight(dp.x, d1) - detail::times_weight(d1.x, dp);
-      const RPoly B = detail::times_weight(dp.y, d1) - detail::times_weight(d1.y, dp);
-      den = detail::times_weight(detail::times_weight(w, d1), dp);
-      P = den * X1 + c * A + sn * B;
-      Q = den * Y1 + c * B - sn * A;
+      ContactPointPolys pq = implicit_contact_point(d1, dp, X1, Y1, rot);
+      P = std::move(pq.P);
+      Q = std::move(pq.Q);
+      den = std::move(pq.den);
     }
     const HomogeneousJet jet = homogeneous_jet(terms, d, P, Q, den);
     const RPoly &G = jet.f, &Gx = jet.fx, &Gy = jet.fy;
@@ -196,6 +209,41 @@ ImplicitContactBuilder::ImplicitContactBuilder(ImplicitRobotSlice robot, std::ve
   }
   strictly_convex_ = strictly_convex(robot_);
   convexity_ = std::make_shared<detail::LazyConvexity>();
+  arcs_ = std::make_shared<LazyArcs>();
+}
+
+struct ImplicitContactBuilder::LazyArcs {
+  std::once_flag once;
+  std::vector<RobotArc> arcs;
+};
+
+const std::vector<RobotArc>& ImplicitContactBuilder::robot_arcs() const {
+  std::call_once(arcs_->once, [&] { arcs_->arcs = detail::find_robot_arcs(robot_); });
+  return arcs_->arcs;
+}
+
+std::vector<std::size_t> ImplicitContactBuilder::excluded_robot_arcs(const ImplicitContactTuple& t) const {
+  check_tuple(t);
+  std::vector<std::size_t> out;
+  if (t.obstacles.size() != 2 || t.obstacles[0].curve != t.obstacles[1].curve) return out;
+  // A strictly convex robot's tuples on a convex wall are pruned whole (candidate_pairs).
+  if (strictly_convex_) return out;
+  const auto c = static_cast<std::size_t>(t.obstacles[0].curve);
+  auto run = [&](const Rational& k) {
+    return detail::curved_run(obstacle_pieces_[c], obstacle_wraps_[c], t.obstacles[0].piece, span(t, 0),
+                              t.obstacles[1].piece, span(t, 1), k);
+  };
+  const auto& arcs = robot_arcs();
+  int curved = -1;  // the run bends toward the solid with curvature > 0 (computed once)
+  for (std::size_t i = 0; i < arcs.size(); ++i) {
+    if (arcs[i].convex) {
+      if (curved < 0) curved = run(Rational(0)) ? 1 : 0;
+      if (curved == 1) out.push_back(i);
+    } else if (run(arcs[i].bound)) {
+      out.push_back(i);
+    }
+  }
+  return out;
 }
 
 bool ImplicitContactBuilder::on_convex_wall(const ObstaclePieceRef& a, const ObstaclePieceRef& b) const {
@@ -410,6 +458,28 @@ PolySystem<Rational> ImplicitContactBuilder::build(const ImplicitContactTuple& t
   for (const auto& term : robot_.terms)
     if (!term.c.is_zero()) coefficients.push_back({term.i, term.j, RPoly::constant(term.c)});
   detail::append_implicit_contact_equations(coefficients, box, dps, X1, Y1, rot, sys, what);
+  if (k == 2 && arc_exclusions_) {
+    const auto excluded = excluded_robot_arcs(t);
+    if (!excluded.empty()) {
+      const detail::ContactPointPolys p2 = detail::implicit_contact_point(dps[0], dps[1], X1, Y1, rot);
+      for (std::size_t i : excluded) {
+        const RobotArc& a = robot_arcs()[i];
+        ExclusionRegion<Rational> region;
+        for (const RPoly& q : {X1 - RPoly::constant(a.rect[0]), RPoly::constant(a.rect[2]) - X1,
+                               Y1 - RPoly::constant(a.rect[1]), RPoly::constant(a.rect[3]) - Y1,
+                               p2.P - p2.den.scale(a.rect[0]), p2.den.scale(a.rect[2]) - p2.P,
+                               p2.Q - p2.den.scale(a.rect[1]), p2.den.scale(a.rect[3]) - p2.Q})
+          region.positive.push_back(q.without_constant_axes());
+        region.why = "both robot contacts on the " +
+                     (a.convex ? std::string("convex") : "concave (|curvature| < " + format_rational(a.bound) + ")") +
+                     " robot arc in [" + format_rational(a.rect[0]) + ", " + format_rational(a.rect[2]) + "] x [" +
+                     format_rational(a.rect[1]) + ", " + format_rational(a.rect[3]) + "], both obstacle contacts on a run of obstacle " +
+                     std::to_string(t.obstacles[0].curve) +
+                     " bending toward its solid by less than pi (proofs/rigid_two_contact.md, monotone robot arc)";
+        sys.exclusions.push_back(std::move(region));
+      }
+    }
+  }
   for (std::size_t e = 0; e < sys.equations.size(); ++e)
     if (sys.equations[e].sign() == Sign3::Zero)
       throw DomainError("implicit contact " + to_string(t) + ": equation " + what[e] + " vanishes identically");

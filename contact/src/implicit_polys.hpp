@@ -53,6 +53,14 @@ struct HomogeneousJet {
 HomogeneousJet homogeneous_jet(const std::vector<ImplicitCoefficient>& terms, int d, const RPoly& P, const RPoly& Q,
                                const RPoly& h);
 
+/// The robot point p_i = (P, Q) / den of a contact i > 1 (the file comment of implicit_contact.hpp),
+/// from contact 1's obstacle piece d1 and p1 = (X1, Y1); den = w W1 Wi > 0.
+struct ContactPointPolys {
+  RPoly P, Q, den;
+};
+ContactPointPolys implicit_contact_point(const PiecePolys& d1, const PiecePolys& di, const RPoly& X1, const RPoly& Y1,
+                                         const std::array<RPoly, 3>& rot);
+
 void append_implicit_contact_equations(const std::vector<ImplicitCoefficient>& terms, const std::array<Rational, 4>& box,
                                        const std::vector<PiecePolys>& dps, const RPoly& X1, const RPoly& Y1,
                                        const std::array<RPoly, 3>& rot, PolySystem<Rational>& sys,

@@ -396,8 +396,7 @@ PolySystem<Rational> RigidTwoContactBuilder::build(const TwoContactTuple& t) con
     const auto a1 = span(t, 1), a2 = span(t, 2);
     sys.box[kU1] = {a1[0], a1[1]};
     sys.box[kU2] = {a2[0], a2[1]};
-    for (auto& e : sys.equations) e = e.restrict_to_box(sys.box);
-    for (auto& c : sys.conditions) c.poly = c.poly.restrict_to_box(sys.box);
+    restrict_to_own_box(sys);
   }
   check_system(sys);
   return sys;

@@ -399,8 +399,7 @@ BandChain chain(const Model& md, const std::vector<ContactPoint>& pts, const std
     }
     if (r == 0)
       if (const auto cut = md.cut(t, sys, face, L)) sys.conditions.push_back({cut->without_constant_axes(), 1});
-    for (auto& e : sys.equations) e = e.restrict_to_box(sys.box);
-    for (auto& c : sys.conditions) c.poly = c.poly.restrict_to_box(sys.box);
+    restrict_to_own_box(sys);
     sys.exact_equations.reset();
     const CurveSolveResult res = solve_curve(sys.cast<Interval>(), so);
     ++out.runs;

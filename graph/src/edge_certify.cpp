@@ -1010,8 +1010,7 @@ class Certifier {
       if (!(lo < hi)) return true;
       sys.box[j] = {lo, hi};
     }
-    for (auto& e : sys.equations) e = e.restrict_to_box(sys.box);
-    for (auto& c : sys.conditions) c.poly = c.poly.restrict_to_box(sys.box);
+    restrict_to_own_box(sys);
     sys.exact_equations.reset();
     SolverOptions so;
     so.max_boxes = 3000;

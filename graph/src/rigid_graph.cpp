@@ -482,8 +482,7 @@ std::optional<std::vector<double>> prove_single_root(const PolySystem<Rational>&
     }
     bj = {lo, hi};
   }
-  for (auto& e : small.equations) e = e.restrict_to_box(small.box);
-  for (auto& c : small.conditions) c.poly = c.poly.restrict_to_box(small.box);
+  restrict_to_own_box(small);
   small.exact_equations.reset();
   SolverOptions zo;
   zo.max_boxes = 400;
@@ -1520,6 +1519,9 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
         if (e.depends_on(kS)) e = e.restrict_to(kS, sd[0], sd[1]);
       for (auto& c : sys.conditions)
         if (c.poly.depends_on(kS)) c.poly = c.poly.restrict_to(kS, sd[0], sd[1]);
+      for (auto& x : sys.exclusions)
+        for (auto& p : x.positive)
+          if (p.depends_on(kS)) p = p.restrict_to(kS, sd[0], sd[1]);
       sys.exact_equations.reset();
     }
     return sys;
@@ -1651,7 +1653,8 @@ RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<
   RigidGraph g;
   g.implicit_robot = true;
   RigidGraphStats& st = g.stats;
-  const ImplicitContactBuilder builder(robot, obstacles);
+  ImplicitContactBuilder builder(robot, obstacles);
+  builder.set_arc_exclusions(options.arc_exclusions);
   const Rational cell(options.diagonal_margin);
   ImplicitContactBuilder::PruneStats ps;
   std::vector<ImplicitContactTuple> tuples;

@@ -35,6 +35,7 @@ const char* to_string(CurveLeaf l) {
     case CurveLeaf::ExcludedRange: return "excluded-range";
     case CurveLeaf::ExcludedCondition: return "excluded-condition";
     case CurveLeaf::ExcludedPreconditioned: return "excluded-preconditioned";
+    case CurveLeaf::ExcludedRegion: return "excluded-region";
     case CurveLeaf::NoLoopEmpty: return "no-loop-empty";
     case CurveLeaf::NoLoopArc: return "no-loop-arc";
     case CurveLeaf::Singular: return "singular";

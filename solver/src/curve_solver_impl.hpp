@@ -148,6 +148,8 @@ class CurveSolver {
     start_ = Clock::now();
     for (const auto& e : sys_.equations) result_.stats.work_per_box += e.size() * e.axes().size();
     for (const auto& c : sys_.conditions) result_.stats.work_per_box += c.poly.size() * c.poly.axes().size();
+    for (const auto& x : sys_.exclusions)
+      for (const auto& p : x.positive) result_.stats.work_per_box += p.size() * p.axes().size();
     result_.certified_kernel = ScalarTraits<T>::certified;
     prepare_double_system();
     std::optional<Interval::UpwardRounding> upward;
@@ -157,6 +159,7 @@ class CurveSolver {
     root.box = sys_.box;
     root.eqs = sys_.equations;
     for (const auto& c : sys_.conditions) root.conds.push_back(c.poly);
+    for (const auto& x : sys_.exclusions) root.excl.push_back(x.positive);
     root.cert = new_cert_node(root.box, -1);
     domain_faces(root);
     std::vector<Node> stack;
@@ -185,6 +188,7 @@ class CurveSolver {
     RBox box;
     std::vector<BernsteinPoly<T>> eqs;
     std::vector<BernsteinPoly<T>> conds;
+    std::vector<std::vector<BernsteinPoly<T>>> excl;  ///< per exclusion region, its polynomials
     int depth = 0;
     std::vector<int> points;                       ///< ids of the boundary points on the closed box
     std::vector<std::pair<int, Rational>> blind;   ///< planes x_var = value whose points are unknown
@@ -390,6 +394,23 @@ class CurveSolver {
     for (std::size_t i = 0; i < nd.eqs.size(); ++i) {
       Interval r = range_enclosure(nd.eqs[i]);
       if (r.lower() > 0 || r.upper() < 0) return static_cast<int>(i);
+    }
+    return -1;
+  }
+
+  /// The first exclusion region (PolySystem::exclusions) whose polynomials are all proved
+  /// positive on the box, or -1.
+  int excluded_region(const Node& nd) const {
+    for (std::size_t k = 0; k < nd.excl.size(); ++k) {
+      bool inside = true;
+      for (const auto& p : nd.excl[k]) {
+        const Interval r = range_enclosure(p);
+        if (!r.is_valid() || !(r.lower() > 0)) {
+          inside = false;
+          break;
+        }
+      }
+      if (inside) return static_cast<int>(k);
     }
     return -1;
   }
@@ -884,6 +905,11 @@ class CurveSolver {
         close_leaf(nd, CurveLeaf::ExcludedCondition, "", static_cast<int>(k));
         return;
       }
+    if (int k = excluded_region(nd); k >= 0) {
+      ++result_.stats.excluded_region;
+      close_leaf(nd, CurveLeaf::ExcludedRegion, "", k);
+      return;
+    }
     const bool is_blind = blind(nd);
     bool proved_points = !is_blind;
     for (int id : nd.points) proved_points = proved_points && info_[id].ok;
@@ -1115,6 +1141,9 @@ class CurveSolver {
       split_polys(nd.eqs, left.eqs, right.eqs);
     }
     split_polys(nd.conds, left.conds, right.conds);
+    left.excl.resize(nd.excl.size());
+    right.excl.resize(nd.excl.size());
+    for (std::size_t k = 0; k < nd.excl.size(); ++k) split_polys(nd.excl[k], left.excl[k], right.excl[k]);
     for (int id : nd.points) {
       const CurvePointCert& p = result_.certificate.points[id];
       if (p.var == var) {

@@ -73,6 +73,20 @@ struct ImplicitRobotSlice {
   int degree() const;  ///< total degree (>= 1)
 };
 
+/// A rectangle of the robot's frame on which the robot's boundary F = 0 is proved to be one arc,
+/// the graph of a function of coordinate `axis` over the rectangle's whole range in it, that
+/// turns one way: toward the solid (`convex`: curvature >= 0, counter-clockwise around F < 0) or
+/// away from it (curvature in (-bound, 0]). Its tangent range is under pi (it is a graph). Such an
+/// arc cannot touch twice a run of one obstacle that bends toward its solid (curvature > 0, and
+/// >= bound for a concave arc) and turns by less than pi: proofs/rigid_two_contact.md, "Monotone
+/// robot arc, curved wall".
+struct RobotArc {
+  std::array<Rational, 4> rect{};  ///< xmin, ymin, xmax, ymax
+  int axis = 0;                    ///< 0: y = g(x) over [xmin, xmax]; 1: x = g(y) over [ymin, ymax]
+  bool convex = false;
+  Rational bound;                  ///< a concave arc's curvature bound (0 for a convex arc)
+};
+
 /// One tuple of obstacle pieces (contact i with obstacle piece obstacles[i]) and a chart, with
 /// optional sub-ranges of the obstacle parameters (a diagonal cover's sub-box).
 struct ImplicitContactTuple {
@@ -120,6 +134,17 @@ class ImplicitContactBuilder {
   /// a run of its pieces turning left (toward the solid) by less than pi (convex_prune.hpp).
   bool on_convex_wall(const ObstaclePieceRef& a, const ObstaclePieceRef& b) const;
 
+  /// The robot's proved monotone arcs (RobotArc; found and proved on first use, then kept).
+  const std::vector<RobotArc>& robot_arcs() const;
+  /// The robot arcs that the tuple's two contacts cannot both touch: the tuple is a 2-contact
+  /// tuple on one obstacle curve whose spans are joined by a run (one piece, or two consecutive
+  /// ones) proved to bend toward the solid (curvature > 0, and >= the bound of a concave arc) and
+  /// to turn by less than pi. build() adds, for each, the exclusion region "p1 and p2 both inside
+  /// the arc's rectangle" (PolySystem::exclusions). Indices into robot_arcs().
+  std::vector<std::size_t> excluded_robot_arcs(const ImplicitContactTuple& t) const;
+  /// Off: build() adds no exclusion region (the same solutions; for comparison). On by default.
+  void set_arc_exclusions(bool on) { arc_exclusions_ = on; }
+
   /// The (x, y) box of a tuple (file comment): {xmin, ymin, xmax, ymax}; empty (lo > hi) when
   /// the pieces are too far apart for one robot to touch both.
   std::array<Rational, 4> translation_box(const ImplicitContactTuple& t) const;
@@ -153,6 +178,9 @@ class ImplicitContactBuilder {
   /// The obstacles' convexity facts (convex_prune.hpp), computed on first use: per piece its
   /// line when it is straight (file comment), per curve its convex runs.
   std::shared_ptr<detail::LazyConvexity> convexity_;
+  struct LazyArcs;
+  std::shared_ptr<LazyArcs> arcs_;  ///< robot_arcs(), computed on first use
+  bool arc_exclusions_ = true;
 };
 
 }  // namespace kc

@@ -156,6 +156,10 @@ struct RigidGraphOptions {
   /// Prove the free status along every edge with certified topology (parametric robots;
   /// graph/src/edge_certify.hpp); needs certified_checks_per_edge > 0.
   bool certify_edges = true;
+  /// Implicit robots: give 2-contact solves on one obstacle run the exclusion regions of the
+  /// robot's proved monotone arcs (ImplicitContactBuilder::robot_arcs; they change no solution,
+  /// only how soon solution-free boxes close). Off: for comparison.
+  bool arc_exclusions = true;
 };
 
 struct RigidGraphStats {

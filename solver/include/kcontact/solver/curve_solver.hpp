@@ -126,6 +126,7 @@ enum class CurveLeaf {
   ExcludedRange,       ///< equation `detail` certainly has no zero on the box
   ExcludedCondition,   ///< side-condition `detail` certainly fails on the box
   ExcludedPreconditioned,  ///< a combination Y f of the equations certainly has no zero
+  ExcludedRegion,      ///< inside the system's exclusion region `detail` (PolySystem::exclusions)
   NoLoopEmpty,         ///< no-loop proved in `direction`, no boundary point: no curve
   NoLoopArc,           ///< no-loop proved in `direction`, boundary points `points` (two): one arc
   Singular,            ///< tolerance reached, no-loop unproved
@@ -168,6 +169,7 @@ struct CurveSolveStats {
   std::size_t excluded_range = 0;
   std::size_t excluded_condition = 0;
   std::size_t excluded_preconditioned = 0;
+  std::size_t excluded_region = 0;    ///< boxes inside an exclusion region of the system
   std::size_t no_loop_empty = 0;
   std::size_t arcs = 0;               ///< certified single-arc boxes
   std::size_t singular_leaves = 0;
