@@ -105,6 +105,7 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
   out["peak_memory_kb"] = peak_rss_kb >= 0 ? ojson(peak_rss_kb) : ojson(nullptr);
   out["boxes"] = s.boxes;
   out["work"] = s.work;
+  out["boxes_excluded_region"] = s.boxes_excluded_region;
   out["tuples"] = {{"total", s.tuples_total},
                    {"pruned", s.tuples_pruned},
                    {"solved", s.tuples_solved},

@@ -226,7 +226,9 @@ std::vector<RobotArc> find_robot_arcs(const ImplicitRobotSlice& r) {
   // arcs, then gets fewer arcs; an arc left out only prunes less).
   constexpr std::size_t kBudget = 400000;
   std::size_t spent = 0;
-  for (const auto& [line, closed] : components) {
+  for (const auto& component : components) {
+    const std::vector<Pt>& line = component.first;  // (no structured bindings: lambdas capture them)
+    const bool closed = component.second;
     const std::size_t n = line.size();
     double kmax = 0;
     for (const Pt& p : line) kmax = std::max(kmax, std::abs(p.kappa));
@@ -349,7 +351,8 @@ bool curved_run(const std::vector<RationalBezierPiece>& pieces, bool wraps, int 
     std::vector<std::pair<Rational, Rational>> todo{{lo, hi}};
     for (int round = 0; round < 5 && !todo.empty(); ++round) {
       std::vector<std::pair<Rational, Rational>> again;
-      for (const auto& [l, h] : todo) {
+      for (const auto& lh : todo) {
+        const Rational &l = lh.first, &h = lh.second;
         auto restricted = [&](const RPoly& q) { return q.axes().empty() ? q : q.restrict_to(0, l, h); };
         const auto rk = restricted(cp.k).range(), rb = restricted(bound).range();
         if (rk.lo > Rational(0) && (k.is_zero() || !(rb.lo < Rational(0)))) continue;

@@ -819,6 +819,7 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
     const CurveSolveResult& r = solved[ti].r;
     st.boxes += r.stats.boxes;
     st.work += r.stats.work;
+    st.boxes_excluded_region += r.stats.excluded_region;
     st.solver_edges += r.edges.size();
     st.total_length += r.stats.length;
     st.certified_length += r.stats.certified_length;
@@ -1782,6 +1783,15 @@ RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<
     return out;
   };
   RigidGraph out = assemble(m, obstacles, options, t_start, std::move(g));
+  if (options.arc_exclusions && !builder.robot_strictly_convex()) {
+    std::size_t convex = 0;
+    for (const RobotArc& a : builder.robot_arcs()) convex += a.convex ? 1 : 0;
+    out.notes.push_back(std::to_string(builder.robot_arcs().size()) + " arc(s) of the robot proved monotone (" +
+                        std::to_string(convex) + " convex, " + std::to_string(builder.robot_arcs().size() - convex) +
+                        " concave); " + std::to_string(out.stats.boxes_excluded_region) +
+                        " solver box(es) closed because both contacts lay on one of them and on one obstacle run "
+                        "bending toward its solid (proofs/rigid_two_contact.md 3d)");
+  }
   // Curves that end at the diagonal band: continued to the order-4 contacts they reach.
   const double left = options.time_limit_seconds > 0 ? std::max(1.0, options.time_limit_seconds - since(t_start)) : 0.0;
   detail::join_implicit_diagonal_margins(

@@ -174,6 +174,8 @@ struct RigidGraphStats {
   std::size_t tuples_degenerate = 0;
   std::size_t boxes = 0;
   std::size_t work = 0;  ///< the curve solves' work units (CurveSolverOptions::max_work)
+  /// Boxes closed as excluded-region (implicit robots' proved arcs, RigidGraphOptions::arc_exclusions).
+  std::size_t boxes_excluded_region = 0;
   std::size_t solver_edges = 0;
   std::size_t three_contacts = 0;    ///< free-part ends located as proved 3-contact roots
   std::size_t placement_checks = 0;      ///< certified placement checks run
