@@ -178,16 +178,18 @@ std::vector<RobotArc> find_robot_arcs(const ImplicitRobotSlice& r) {
   std::vector<std::pair<std::vector<Pt>, bool>> components;  // points, closed
   for (const auto& s0 : starts) {
     if (visited[static_cast<std::size_t>(cell_of(s0[0], s0[1]))] || components.size() >= 32) continue;
-    std::vector<Pt> line;
+    visited[static_cast<std::size_t>(cell_of(s0[0], s0[1]))] = 1;
+    const auto t0 = unit_tangent(s0[0], s0[1]);
+    if (!t0) continue;
+    const Pt seed{s0[0], s0[1], r.curvature(s0[0], s0[1]), *t0};
+    std::vector<Pt> line{seed};
     bool closed = false;
     for (int dir : {1, -1}) {
       if (closed) break;
       std::vector<Pt> run;
-      std::array<double, 2> p = s0;
+      Pt p = seed;
       for (int step = 0; step < 40000; ++step) {
-        const auto t = unit_tangent(p[0], p[1]);
-        if (!t) break;
-        std::array<double, 2> q{p[0] + dir * h * (*t)[0], p[1] + dir * h * (*t)[1]};
+        std::array<double, 2> q{p.x + dir * h * p.t[0], p.y + dir * h * p.t[1]};
         for (int it = 0; it < 4; ++it) {
           const auto j = r.jet(q[0], q[1]);
           const double g2 = j[1] * j[1] + j[2] * j[2];
@@ -203,18 +205,14 @@ std::vector<RobotArc> find_robot_arcs(const ImplicitRobotSlice& r) {
         }
         run.push_back({q[0], q[1], r.curvature(q[0], q[1]), *tq});
         visited[static_cast<std::size_t>(cell_of(q[0], q[1]))] = 1;
-        p = q;
+        p = run.back();
       }
-      const auto t0 = unit_tangent(s0[0], s0[1]);
-      if (!t0) break;
       if (dir > 0) {
-        line.push_back({s0[0], s0[1], r.curvature(s0[0], s0[1]), *t0});
         line.insert(line.end(), run.begin(), run.end());
       } else {
         line.insert(line.begin(), run.rbegin(), run.rend());
       }
     }
-    visited[static_cast<std::size_t>(cell_of(s0[0], s0[1]))] = 1;
     if (line.size() >= 16) components.emplace_back(std::move(line), closed);
   }
   // Dyadic rounding of the rectangles (small exact numbers for the proofs).

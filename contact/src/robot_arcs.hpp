@@ -32,7 +32,9 @@ bool certify_robot_arc(const ImplicitRobotSlice& r, const RobotArc& arc, std::si
 /// inflections) and the tangent stays within 65 degrees of one axis; a point whose tangent is
 /// between 25 and 65 degrees from the axes lies in two runs, so neighbouring arcs overlap. Each
 /// run's rectangle is then proved by certify_robot_arc (tried with a few margins, and bounds for
-/// a concave run); a run that cannot be proved is left out. Only proved arcs are returned.
+/// a concave run); a run that cannot be proved is left out. Only proved arcs are returned. The
+/// search is bounded (32 traced components, 40,000 steps each way, 400,000 proof boxes in all):
+/// past a bound arcs are left out, which only prunes less.
 std::vector<RobotArc> find_robot_arcs(const ImplicitRobotSlice& r);
 
 /// The part of one obstacle curve that runs from span sa of piece a to span sb of piece b, when

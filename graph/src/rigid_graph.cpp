@@ -1516,13 +1516,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     const auto& sd = s_domain[i];
     if (sd[0] > sys.box[kS].first || sd[1] < sys.box[kS].second) {
       sys.box[kS] = {sd[0], sd[1]};
-      for (auto& e : sys.equations)
-        if (e.depends_on(kS)) e = e.restrict_to(kS, sd[0], sd[1]);
-      for (auto& c : sys.conditions)
-        if (c.poly.depends_on(kS)) c.poly = c.poly.restrict_to(kS, sd[0], sd[1]);
-      for (auto& x : sys.exclusions)
-        for (auto& p : x.positive)
-          if (p.depends_on(kS)) p = p.restrict_to(kS, sd[0], sd[1]);
+      restrict_to_own_box(sys);  // only s changes: the other axes are kept as they are
       sys.exact_equations.reset();
     }
     return sys;

@@ -60,7 +60,8 @@ struct CurveSolverOptions {
   std::size_t max_boxes = 200'000;  ///< curve boxes examined before a Budget stop
   double time_limit_seconds = 0;    ///< 0: none
   /// Work units before a Budget stop (0: none). Work = (curve boxes + boxes of the face and
-  /// plane solves) x the system's size, the sum over its equations and side-conditions of
+  /// plane solves) x the system's size, the sum over its equations, side-conditions and
+  /// exclusion regions' polynomials of
   /// (Bernstein coefficients x unknowns the polynomial depends on). The time per unit varies far
   /// less than the time per box across systems (0.014 to 0.04 microseconds on most tuples of the
   /// shipped scenes, several times more in deep subdivisions of near-degenerate ones), so this
