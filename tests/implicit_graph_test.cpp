@@ -254,13 +254,7 @@ TEST(ImplicitContact, ExcludedArcsKeepTheTwoContactsOfTwoLobes) {
   const NurbsCurve circle = ellipse(q(2), q(2), q(0), q(-23, 10));
   const ImplicitContactBuilder b(implicit_slice_exact(sc.robot, Rational(1, 2)), {circle});
   auto v_at = [&](double degrees) {  // piece 0 runs from 0 to 106 degrees
-    double lo = 0, hi = 0.8;
-    for (int it = 0; it < 60; ++it) {
-      const double m = (lo + hi) / 2;
-      const auto p = circle.evaluate(m);
-      (std::atan2(p[1] + 2.3, p[0]) * 180 / std::numbers::pi < degrees ? lo : hi) = m;
-    }
-    return Rational(std::round(lo * 1024) / 1024);
+    return test_curves::parameter_at_angle(circle, {0, -2.3}, degrees, 0.8);
   };
   const Rational d(1, 32);
   const ImplicitContactTuple t{{{0, 0}, {0, 0}}, 0, {{v_at(76) - d, v_at(76) + d}, {v_at(96) - d, v_at(96) + d}}};

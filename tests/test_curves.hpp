@@ -36,6 +36,18 @@ inline NurbsCurve segment(const RPoint& p, const RPoint& r) {
   return NurbsCurve(2, {q(0), q(0), q(0), q(1), q(1), q(1)}, {p, m, r}, {}, false);
 }
 
+/// The parameter in [0, hi], rounded to a multiple of 1/1024, where curve c is at polar angle
+/// `degrees` about `centre` (bisection: the angle must increase with the parameter on [0, hi]).
+inline Rational parameter_at_angle(const NurbsCurve& c, const std::array<double, 2>& centre, double degrees, double hi) {
+  double lo = 0;
+  for (int it = 0; it < 60; ++it) {
+    const double m = (lo + hi) / 2;
+    const auto p = c.evaluate(m);
+    (std::atan2(p[1] - centre[1], p[0] - centre[0]) * 180 / std::numbers::pi < degrees ? lo : hi) = m;
+  }
+  return Rational(std::round(lo * 1024) / 1024);
+}
+
 /// y = -h (solid below, right to left: x = 4 - 8 v) and y = h (solid above: x = -4 + 8 v),
 /// x in [-4, 4].
 inline std::vector<NurbsCurve> lines(const Rational& h) {

@@ -224,6 +224,10 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
       "--no-arc-exclusions", [&g] { g.graph.arc_exclusions = false; },
       "implicit robots: solve without the exclusion regions of the robot's proved monotone arcs (the same graph, "
       "slower; for comparison)");
+  cmd.add_flag_callback(
+      "--no-pair-signatures", [&g] { g.graph.pair_signatures = false; },
+      "implicit robots: solve every tuple, without first dropping those that pair signatures prove empty (the same "
+      "graph, slower; for comparison)");
   cmd.add_flag("--progress", g.graph.progress, "progress line on stderr");
 }
 

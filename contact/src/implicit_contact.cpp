@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <utility>
@@ -10,6 +11,7 @@
 
 #include "kcontact/bezier/rotation.hpp"
 #include "kcontact/kernel/error.hpp"
+#include "pair_signature.hpp"
 #include "robot_arcs.hpp"
 #include "convex_prune.hpp"
 #include "implicit_polys.hpp"
@@ -210,6 +212,7 @@ ImplicitContactBuilder::ImplicitContactBuilder(ImplicitRobotSlice robot, std::ve
   strictly_convex_ = strictly_convex(robot_);
   convexity_ = std::make_shared<detail::LazyConvexity>();
   arcs_ = std::make_shared<LazyArcs>();
+  cover_ = std::make_shared<LazyCover>();
 }
 
 struct ImplicitContactBuilder::LazyArcs {
@@ -220,6 +223,30 @@ struct ImplicitContactBuilder::LazyArcs {
 const std::vector<RobotArc>& ImplicitContactBuilder::robot_arcs() const {
   std::call_once(arcs_->once, [&] { arcs_->arcs = detail::find_robot_arcs(robot_); });
   return arcs_->arcs;
+}
+
+struct ImplicitContactBuilder::LazyCover {
+  std::once_flag once;
+  std::unique_ptr<detail::RobotBoundaryCover> cover;
+};
+
+bool ImplicitContactBuilder::pair_signatures_exclude(const ImplicitContactTuple& t, std::size_t max_quadruples,
+                                                     std::size_t* quadruples, bool* by_arcs) const {
+  check_tuple(t);
+  if (t.obstacles.size() != 2)
+    throw DomainError("implicit contact " + to_string(t) + ": pair signatures need a 2-contact tuple");
+  // Boxes down to 1/256 of the robot box: fine enough to tell pairs apart a few percent of the
+  // robot's size from a solution, coarse enough to build in milliseconds.
+  std::call_once(cover_->once, [&] { cover_->cover = std::make_unique<detail::RobotBoundaryCover>(robot_, 1.0 / 256); });
+  std::vector<RobotArc> arcs;
+  if (arc_exclusions_)
+    for (std::size_t i : excluded_robot_arcs(t)) arcs.push_back(robot_arcs()[i]);
+  detail::PairSignatureStats st;
+  const bool out = detail::pair_signatures_exclude(*cover_->cover, obstacle_piece(t.obstacles[0]), span(t, 0),
+                                                   obstacle_piece(t.obstacles[1]), span(t, 1), arcs, max_quadruples, &st);
+  if (quadruples) *quadruples += st.quadruples;
+  if (by_arcs) *by_arcs = st.by_arcs;
+  return out;
 }
 
 std::vector<std::size_t> ImplicitContactBuilder::excluded_robot_arcs(const ImplicitContactTuple& t) const {

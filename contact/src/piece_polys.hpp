@@ -16,6 +16,14 @@ namespace kc::detail {
 
 using RPoly = BernsteinPoly<Rational>;
 
+/// Hull of an interval polynomial's coefficients (by the convex-hull property, an enclosure of its
+/// values on its box); invalid when a coefficient is.
+inline Interval coefficient_hull(const BernsteinPoly<Interval>& p) {
+  const auto r = p.range();
+  if (!r.lo.is_valid() || !r.hi.is_valid()) return Interval::invalid();
+  return Interval(r.lo.lower(), r.hi.upper());
+}
+
 /// The same polynomial with every axis at its exact degree (trailing zero monomials dropped):
 /// X' W - X W' has degree 2p - 2 but its product form has degree 2p - 1. Exact in Rational.
 inline RPoly trim_degrees(const RPoly& p) {

@@ -18,6 +18,7 @@
 #include "kcontact/kernel/error.hpp"
 #include "kcontact/kernel/interval.hpp"
 #include "convex_prune.hpp"
+#include "pair_signature.hpp"
 #include "piece_polys.hpp"
 
 namespace kc {
@@ -257,6 +258,18 @@ const RationalBezierPiece& RigidTwoContactBuilder::obstacle_piece(const Obstacle
 
 bool RigidTwoContactBuilder::is_diagonal(const TwoContactTuple& t) {
   return t.robot_piece_1 == t.robot_piece_2 && t.obstacle_1 == t.obstacle_2;
+}
+
+bool RigidTwoContactBuilder::pair_signatures_exclude(const TwoContactTuple& t, std::size_t max_quadruples,
+                                                     std::size_t* quadruples) const {
+  check_tuple(t);
+  const RationalBezierPiece& o1 = obstacle_piece(t.obstacle_1);
+  const RationalBezierPiece& o2 = obstacle_piece(t.obstacle_2);
+  detail::PairSignatureStats st;
+  const bool out = detail::pair_signatures_exclude(robot_piece(t.robot_piece_1), span(t, 1), robot_piece(t.robot_piece_2),
+                                                   span(t, 2), o1, {o1.u0, o1.u1}, o2, {o2.u0, o2.u1}, max_quadruples, &st);
+  if (quadruples) *quadruples += st.quadruples;
+  return out;
 }
 
 std::array<Rational, 2> RigidTwoContactBuilder::span(const TwoContactTuple& t, int contact) const {

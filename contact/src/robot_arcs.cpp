@@ -14,13 +14,6 @@ namespace {
 using IPoly = BernsteinPoly<Interval>;
 using RBox = std::vector<std::pair<Rational, Rational>>;
 
-/// Hull of an interval polynomial's coefficients; invalid when a coefficient is.
-Interval enclosure(const IPoly& p) {
-  const auto r = p.range();
-  if (!r.lo.is_valid() || !r.hi.is_valid()) return Interval::invalid();
-  return Interval(r.lo.lower(), r.hi.upper());
-}
-
 /// +1 / -1 when the univariate (or constant) exact polynomial has that strict sign on [lo, hi]
 /// (bisected up to `depth` times), 0 when not shown.
 int strict_sign(const RPoly& p, const Rational& lo, const Rational& hi, int depth) {
@@ -101,9 +94,9 @@ bool certify_robot_arc(const ImplicitRobotSlice& r, const RobotArc& arc, std::si
     Node nd = std::move(stack.back());
     stack.pop_back();
     if (++count > max_nodes) return false;
-    const Interval rf = enclosure(nd.p[0]);
+    const Interval rf = coefficient_hull(nd.p[0]);
     if (rf.is_valid() && (rf.lower() > 0 || rf.upper() < 0)) continue;  // no point of the curve
-    const Interval rd = enclosure(nd.p[1]), rn = enclosure(nd.p[2]), rm = enclosure(nd.p[3]);
+    const Interval rd = coefficient_hull(nd.p[1]), rn = coefficient_hull(nd.p[2]), rm = coefficient_hull(nd.p[3]);
     const bool across_ok = rd.is_valid() && (sigma > 0 ? rd.lower() > 0 : rd.upper() < 0);
     const bool turn_ok = rn.is_valid() && (arc.convex ? rn.lower() >= 0 : rn.upper() <= 0 && rm.is_valid() && rm.lower() > 0);
     if (across_ok && turn_ok) continue;

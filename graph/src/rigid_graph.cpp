@@ -1407,6 +1407,73 @@ std::vector<std::array<std::size_t, 2>> checked_free_parts(const std::vector<Pla
   return out;
 }
 
+/// Runs job(i) for every i in [0, n) on the graph's threads (options.threads, else one per
+/// core), in any order; past the time limit no new job starts (the rest are left undone). The
+/// first exception a job throws is rethrown here.
+template <class Job>
+void run_on_threads(std::size_t n, Job&& job, const RigidGraphOptions& options, Clock::time_point t_start) {
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr failed;
+  std::mutex failed_mutex;
+  auto work = [&]() {
+    try {
+      for (std::size_t i = next++; i < n; i = next++) {
+        if (options.time_limit_seconds > 0 && since(t_start) > options.time_limit_seconds) return;
+        job(i);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(failed_mutex);
+      if (!failed) failed = std::current_exception();
+    }
+  };
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned nt = std::max(1u, options.threads > 0 ? options.threads : hw);
+  {
+    std::vector<std::jthread> pool;
+    for (unsigned k = 1; k < nt; ++k) pool.emplace_back(work);
+    work();
+  }
+  if (failed) std::rethrow_exception(failed);
+}
+
+/// Pair-signature pruning of a tuple list (both robot kinds): decide(i) (0: not shown, 1: proved
+/// empty, 2: proved empty with the help of the robot's arcs) runs once per chart-free key on the
+/// threads, until the time limit (an undecided key keeps its tuples). Returns per tuple the answer.
+template <class Tuple, class Key, class Decide>
+std::vector<char> pair_signature_answers(const std::vector<Tuple>& tuples, Key&& key, Decide&& decide,
+                                         const RigidGraphOptions& options, Clock::time_point t_start) {
+  std::map<std::string, std::size_t> index;
+  std::vector<std::size_t> key_of(tuples.size()), first;
+  for (std::size_t i = 0; i < tuples.size(); ++i) {
+    const auto ins = index.emplace(key(tuples[i]), first.size());
+    if (ins.second) first.push_back(i);
+    key_of[i] = ins.first->second;
+  }
+  std::vector<char> answer(first.size(), 0);
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  double last_progress = -1;
+  run_on_threads(
+      first.size(),
+      [&](std::size_t i) {
+        if (options.progress) {
+          std::lock_guard<std::mutex> lock(progress_mutex);
+          const double elapsed = since(t_start);
+          if (elapsed - last_progress > 0.5) {
+            last_progress = elapsed;
+            std::fprintf(stderr, "\r[graph] stage pair signatures: cell %zu/%zu, %.1f s   ", done.load(), first.size(), elapsed);
+          }
+        }
+        answer[i] = decide(first[i]);
+        ++done;
+      },
+      options, t_start);
+  if (options.progress && last_progress >= 0) std::fprintf(stderr, "\n");
+  std::vector<char> out(tuples.size());
+  for (std::size_t i = 0; i < tuples.size(); ++i) out[i] = answer[key_of[i]];
+  return out;
+}
+
 RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCurve>& obstacles,
                              const RigidGraphOptions& options) {
   check_options(options);
@@ -1440,31 +1507,14 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
         if (index.emplace(k, keys.size()).second) keys.push_back(k);
     std::vector<std::vector<std::array<Rational, 2>>> range_of(keys.size());
     std::vector<char> range_done(keys.size(), 0);
-    {
-      std::atomic<std::size_t> next_key{0};
-      std::exception_ptr failed;
-      std::mutex failed_mutex;
-      auto work = [&]() {
-        try {
-          for (std::size_t i = next_key++; i < keys.size(); i = next_key++) {
-            if (options.time_limit_seconds > 0 && since(t_start) > options.time_limit_seconds) return;
-            const auto& k = keys[i];
-            range_of[i] = builder.rotation_ranges(k[0], {k[1], k[2]}, k[3], kRotationCell);
-            range_done[i] = 1;
-          }
-        } catch (...) {
-          std::lock_guard<std::mutex> lock(failed_mutex);
-          if (!failed) failed = std::current_exception();
-        }
-      };
-      const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-      const unsigned nt = std::max(1u, options.threads > 0 ? options.threads : hw);
-      std::vector<std::jthread> pool;
-      for (unsigned k = 1; k < nt; ++k) pool.emplace_back(work);
-      work();
-      pool.clear();
-      if (failed) std::rethrow_exception(failed);
-    }
+    run_on_threads(
+        keys.size(),
+        [&](std::size_t i) {
+          const auto& k = keys[i];
+          range_of[i] = builder.rotation_ranges(k[0], {k[1], k[2]}, k[3], kRotationCell);
+          range_done[i] = 1;
+        },
+        options, t_start);
     auto meet = [&](const TwoContactTuple& t) {
       const std::size_t a = index.at({t.robot_piece_1, t.obstacle_1.curve, t.obstacle_1.piece, t.chart});
       const std::size_t b = index.at({t.robot_piece_2, t.obstacle_2.curve, t.obstacle_2.piece, t.chart});
@@ -1498,6 +1548,42 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
       }
     }
     tuples = std::move(kept);
+    // Pair signatures: the chord and both tangents of the two contacts (both charts at once).
+    if (options.pair_signatures) {
+      const std::vector<char> answer = pair_signature_answers(
+          tuples,
+          [](const TwoContactTuple& u) {  // exact: pieces and spans, not the chart
+            std::string k = std::to_string(u.robot_piece_1) + " " + std::to_string(u.obstacle_1.curve) + "." +
+                            std::to_string(u.obstacle_1.piece) + " " + std::to_string(u.robot_piece_2) + " " +
+                            std::to_string(u.obstacle_2.curve) + "." + std::to_string(u.obstacle_2.piece) + ";";
+            for (const Rational& x : u.u1_span) k += " " + x.str();
+            k += ";";
+            for (const Rational& x : u.u2_span) k += " " + x.str();
+            return k;
+          },
+          [&](std::size_t i) -> char {
+            return builder.pair_signatures_exclude(tuples[i], options.pair_signature_quadruples) ? 1 : 0;
+          },
+          options, t_start);
+      std::vector<TwoContactTuple> left;
+      std::vector<std::array<Rational, 2>> left_s;
+      std::size_t pruned = 0;
+      for (std::size_t i = 0; i < tuples.size(); ++i) {
+        if (answer[i] != 0) {
+          ++pruned;
+        } else {
+          left.push_back(std::move(tuples[i]));
+          left_s.push_back(s_domain[i]);
+        }
+      }
+      tuples = std::move(left);
+      s_domain = std::move(left_s);
+      st.tuples_pruned_certified += pruned;
+      if (pruned > 0)
+        g.notes.push_back(std::to_string(pruned) +
+                          " tuple(s) not solved: pair signatures prove that no two robot points match their two contacts "
+                          "(chord, tangents; outward-rounded Bernstein and interval enclosures; proofs/rigid_two_contact.md 3e)");
+    }
     st.seconds_prune = since(tr);
   }
   const double robot_period = builder.robot_period().to_double();
@@ -1662,6 +1748,50 @@ RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<
                       " piece pair(s) not solved: the robot polynomial is strictly convex on its box (Hessian positive "
                       "definite, exact Bernstein bounds) and both pieces lie on one straight line or on one obstacle curve "
                       "bending toward its solid, where the robot cannot touch twice");
+  // Certified pair-signature pruning: the tuples whose two contacts no pair of robot boundary
+  // points can match (rigid invariants of the two contacts; the chart does not enter, so each
+  // cell is decided once for both charts).
+  if (options.pair_signatures) {
+    const auto tr = Clock::now();
+    const std::vector<char> answer = pair_signature_answers(
+        tuples,
+        [](const ImplicitContactTuple& u) {  // exact: pieces and spans, not the chart
+          std::string k;
+          for (std::size_t c = 0; c < u.obstacles.size(); ++c) {
+            k += std::to_string(u.obstacles[c].curve) + "." + std::to_string(u.obstacles[c].piece);
+            if (c < u.v_spans.size())
+              for (const Rational& x : u.v_spans[c]) k += " " + x.str();
+            k += ";";
+          }
+          return k;
+        },
+        [&](std::size_t i) -> char {
+          bool by_arcs = false;
+          if (!builder.pair_signatures_exclude(tuples[i], options.pair_signature_quadruples, nullptr, &by_arcs)) return 0;
+          return by_arcs ? 2 : 1;
+        },
+        options, t_start);
+    std::vector<ImplicitContactTuple> kept;
+    std::size_t pruned = 0, with_arcs = 0;
+    for (std::size_t i = 0; i < tuples.size(); ++i) {
+      if (answer[i] != 0) {
+        ++pruned;
+        with_arcs += answer[i] == 2 ? 1 : 0;
+      } else {
+        kept.push_back(std::move(tuples[i]));
+      }
+    }
+    tuples = std::move(kept);
+    st.tuples_pruned_certified = pruned;
+    st.seconds_prune = since(tr);
+    if (pruned > 0)
+      g.notes.push_back(std::to_string(pruned) +
+                        " tuple(s) not solved: pair signatures prove that no two robot boundary points match their two "
+                        "contacts (chord, tangents; outward-rounded Bernstein and interval enclosures" +
+                        (with_arcs > 0 ? ", with the robot's proved monotone arcs in " + std::to_string(with_arcs) + " of them"
+                                       : std::string()) +
+                        "; proofs/rigid_two_contact.md 3e)");
+  }
   const ObstacleDomains od(obstacles);
   const std::vector<double>& obstacle_period = od.period;
   const std::vector<bool>& obstacle_closed = od.closed;

@@ -142,8 +142,20 @@ class ImplicitContactBuilder {
   /// to turn by less than pi. build() adds, for each, the exclusion region "p1 and p2 both inside
   /// the arc's rectangle" (PolySystem::exclusions). Indices into robot_arcs().
   std::vector<std::size_t> excluded_robot_arcs(const ImplicitContactTuple& t) const;
-  /// Off: build() adds no exclusion region (the same solutions; for comparison). On by default.
+  /// Off: build() adds no exclusion region, and pair_signatures_exclude() uses no arc (the same
+  /// solutions; for comparison). On by default.
   void set_arc_exclusions(bool on) { arc_exclusions_ = on; }
+
+  /// True when the 2-contact tuple is proved to hold no 2-contact, in either chart, by pair
+  /// signatures: rigid invariants of two contacts (chord length, the chord and the other tangent
+  /// in the frame of each contact's tangent) compared between boxes covering the robot's boundary
+  /// and parts of the obstacle spans, outward-rounded; quadruples of boxes whose two robot boxes
+  /// lie on one robot arc of excluded_robot_arcs(t) are closed too (proofs/rigid_two_contact.md,
+  /// "Pair signatures"). False means "not shown" (at most max_quadruples are examined, each
+  /// counted in *quadruples when given; *by_arcs is set when an arc closed one). Throws
+  /// DomainError unless t is a valid 2-contact tuple.
+  bool pair_signatures_exclude(const ImplicitContactTuple& t, std::size_t max_quadruples,
+                               std::size_t* quadruples = nullptr, bool* by_arcs = nullptr) const;
 
   /// The (x, y) box of a tuple (file comment): {xmin, ymin, xmax, ymax}; empty (lo > hi) when
   /// the pieces are too far apart for one robot to touch both.
@@ -180,6 +192,8 @@ class ImplicitContactBuilder {
   std::shared_ptr<detail::LazyConvexity> convexity_;
   struct LazyArcs;
   std::shared_ptr<LazyArcs> arcs_;  ///< robot_arcs(), computed on first use
+  struct LazyCover;
+  std::shared_ptr<LazyCover> cover_;  ///< the boundary cover of pair_signatures_exclude(), made on first use
   bool arc_exclusions_ = true;
 };
 

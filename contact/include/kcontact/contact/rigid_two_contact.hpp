@@ -154,6 +154,14 @@ class RigidTwoContactBuilder {
   /// True when two sets of rotation_ranges share a point.
   static bool ranges_meet(const std::vector<std::array<Rational, 2>>& a, const std::vector<std::array<Rational, 2>>& b);
 
+  /// True when the tuple is proved to hold no 2-contact, in either chart, by pair signatures:
+  /// rigid invariants of two contacts (chord length, the chord and the other tangent in the frame
+  /// of each contact's tangent) compared between parts of the robot spans and of the obstacle
+  /// pieces, outward-rounded (proofs/rigid_two_contact.md, "Pair signatures"). False means "not
+  /// shown" (at most max_quadruples are examined, each counted in *quadruples when given).
+  bool pair_signatures_exclude(const TwoContactTuple& t, std::size_t max_quadruples,
+                               std::size_t* quadruples = nullptr) const;
+
   /// Period of the closed robot curve's parameter (domain_hi - domain_lo).
   Rational robot_period() const { return robot_.domain_hi() - robot_.domain_lo(); }
 

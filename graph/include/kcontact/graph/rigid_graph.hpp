@@ -160,13 +160,20 @@ struct RigidGraphOptions {
   /// robot's proved monotone arcs (ImplicitContactBuilder::robot_arcs; they change no solution,
   /// only how soon solution-free boxes close). Off: for comparison.
   bool arc_exclusions = true;
+  /// Implicit robots: before solving, drop the 2-contact tuples that pair signatures prove empty
+  /// (ImplicitContactBuilder::pair_signatures_exclude, at most pair_signature_quadruples per
+  /// tuple; counted in tuples_pruned_certified). Off: every tuple is solved (for comparison).
+  bool pair_signatures = true;
+  std::size_t pair_signature_quadruples = 200'000;
 };
 
 struct RigidGraphStats {
   std::size_t tuples_total = 0;      ///< piece tuples x charts enumerated
   std::size_t tuples_pruned = 0;     ///< discarded before solving (bounding discs, tangent cones)
-  /// Tuples (after the diagonal cover) proved empty by the certified rotation ranges of their
-  /// two contacts (RigidTwoContactBuilder::rotation_ranges), before any system is built.
+  /// Tuples (after the diagonal cover) proved empty before any system is built: parametric
+  /// robots by the certified rotation ranges of their two contacts
+  /// (RigidTwoContactBuilder::rotation_ranges), implicit robots by pair signatures
+  /// (RigidGraphOptions::pair_signatures).
   std::size_t tuples_pruned_certified = 0;
   double seconds_prune = 0;
   std::size_t tuples_solved = 0;        ///< tuples examined (including those proved empty)
