@@ -226,8 +226,8 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
       "slower; for comparison)");
   cmd.add_flag_callback(
       "--no-pair-signatures", [&g] { g.graph.pair_signatures = false; },
-      "implicit robots: solve every tuple, without first dropping those that pair signatures prove empty (the same "
-      "graph, slower; for comparison)");
+      "solve every tuple, without first dropping those that pair signatures prove empty (the same graph, slower; for "
+      "comparison)");
   cmd.add_flag("--progress", g.graph.progress, "progress line on stderr");
 }
 

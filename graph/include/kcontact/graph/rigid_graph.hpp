@@ -160,9 +160,10 @@ struct RigidGraphOptions {
   /// robot's proved monotone arcs (ImplicitContactBuilder::robot_arcs; they change no solution,
   /// only how soon solution-free boxes close). Off: for comparison.
   bool arc_exclusions = true;
-  /// Implicit robots: before solving, drop the 2-contact tuples that pair signatures prove empty
-  /// (ImplicitContactBuilder::pair_signatures_exclude, at most pair_signature_quadruples per
-  /// tuple; counted in tuples_pruned_certified). Off: every tuple is solved (for comparison).
+  /// Before solving, drop the 2-contact tuples that pair signatures prove empty (both robot kinds:
+  /// ImplicitContactBuilder / RigidTwoContactBuilder::pair_signatures_exclude, at most
+  /// pair_signature_quadruples per tuple; counted in tuples_pruned_certified). Off: every tuple is
+  /// solved (the same graph; for comparison).
   bool pair_signatures = true;
   std::size_t pair_signature_quadruples = 200'000;
 };
