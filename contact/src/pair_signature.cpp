@@ -35,6 +35,7 @@ Interval dot(const std::array<Interval, 2>& a, const std::array<Interval, 2>& b)
 Interval cross(const std::array<Interval, 2>& a, const std::array<Interval, 2>& b) { return a[0] * b[1] - a[1] * b[0]; }
 
 constexpr int kMaxCurveDepth = 30;
+constexpr std::size_t kMaxCurveNodes = 32'768;
 
 /// A part [lo, hi] of an obstacle span: its polynomials there, the enclosures of its points and
 /// of its unit tangent, children made on demand.
@@ -44,6 +45,7 @@ struct ObstacleNode {
   std::array<Interval, 2> p, tangent;
   double size = 0;
   int depth = 0;
+  bool split = false;  ///< children made (the polynomials are then dropped: only they needed them)
   int child[2] = {-1, -1};
 };
 
@@ -89,10 +91,14 @@ class CurveCover {
   }
   bool ok() const { return ok_; }
   const ObstacleNode& operator[](int i) const { return nodes_[static_cast<std::size_t>(i)]; }
-  bool can_split(int i) const { return nodes_[static_cast<std::size_t>(i)].depth < kMaxCurveDepth; }
+  /// At most 30 halvings, and at most kMaxCurveNodes nodes (about 1 kB each) per cover.
+  bool can_split(int i) const {
+    const ObstacleNode& n = nodes_[static_cast<std::size_t>(i)];
+    return n.depth < kMaxCurveDepth && (n.split || nodes_.size() + 2 <= kMaxCurveNodes);
+  }
   /// The two halves of node i (made on first call); -2 entries when an enclosure failed.
   std::array<int, 2> split(int i) {
-    if (nodes_[static_cast<std::size_t>(i)].child[0] < 0) {
+    if (!nodes_[static_cast<std::size_t>(i)].split) {
       const ObstacleNode& n = nodes_[static_cast<std::size_t>(i)];
       const Rational mid = (n.lo + n.hi) / Rational(2);
       ObstacleNode a, b;
@@ -120,6 +126,8 @@ class CurveCover {
       ObstacleNode& parent = nodes_[static_cast<std::size_t>(i)];
       parent.child[0] = oka ? ia : -2;
       parent.child[1] = okb ? ia + 1 : -2;
+      parent.split = true;
+      parent.x = parent.y = parent.w = parent.dx = parent.dy = IPoly();
     }
     const ObstacleNode& n = nodes_[static_cast<std::size_t>(i)];
     return {n.child[0], n.child[1]};
