@@ -37,9 +37,9 @@ Interval cross(const std::array<Interval, 2>& a, const std::array<Interval, 2>& 
 constexpr int kMaxCurveDepth = 30;
 constexpr std::size_t kMaxCurveNodes = 32'768;
 
-/// A part [lo, hi] of an obstacle span: its polynomials there, the enclosures of its points and
-/// of its unit tangent, children made on demand.
-struct ObstacleNode {
+/// A part [lo, hi] of a curve span (an obstacle's, or a parametric robot's): its polynomials
+/// there, the enclosures of its points and of its unit tangent, children made on demand.
+struct CurveNode {
   IPoly x, y, w, dx, dy;
   Rational lo, hi;
   std::array<Interval, 2> p, tangent;
@@ -51,7 +51,7 @@ struct ObstacleNode {
 
 /// Fills p, tangent and size from the polynomials; false when the point enclosure fails (a
 /// weight not proved positive, or an unexpected layout).
-bool fill(ObstacleNode& n) {
+bool fill(CurveNode& n) {
   const auto& X = n.x.coefficients();
   const auto& Y = n.y.coefficients();
   const auto& W = n.w.coefficients();
@@ -77,7 +77,7 @@ class CurveCover {
  public:
   CurveCover(const RationalBezierPiece& piece, const std::array<Rational, 2>& span) {
     const PiecePolys pp = piece_polys(piece, 0);
-    ObstacleNode root;
+    CurveNode root;
     root.lo = span[0];
     root.hi = span[1];
     auto on_span = [&](const RPoly& q) { return q.restrict_to(0, span[0], span[1]).cast<Interval>(); };
@@ -90,18 +90,18 @@ class CurveCover {
     nodes_.push_back(std::move(root));
   }
   bool ok() const { return ok_; }
-  const ObstacleNode& operator[](int i) const { return nodes_[static_cast<std::size_t>(i)]; }
+  const CurveNode& operator[](int i) const { return nodes_[static_cast<std::size_t>(i)]; }
   /// At most 30 halvings, and at most kMaxCurveNodes nodes (about 1 kB each) per cover.
   bool can_split(int i) const {
-    const ObstacleNode& n = nodes_[static_cast<std::size_t>(i)];
+    const CurveNode& n = nodes_[static_cast<std::size_t>(i)];
     return n.depth < kMaxCurveDepth && (n.split || nodes_.size() + 2 <= kMaxCurveNodes);
   }
   /// The two halves of node i (made on first call); -2 entries when an enclosure failed.
   std::array<int, 2> split(int i) {
     if (!nodes_[static_cast<std::size_t>(i)].split) {
-      const ObstacleNode& n = nodes_[static_cast<std::size_t>(i)];
+      const CurveNode& n = nodes_[static_cast<std::size_t>(i)];
       const Rational mid = (n.lo + n.hi) / Rational(2);
-      ObstacleNode a, b;
+      CurveNode a, b;
       a.lo = n.lo, a.hi = mid, b.lo = mid, b.hi = n.hi;
       a.depth = b.depth = n.depth + 1;
       auto cut = [&](const IPoly& q, IPoly& l, IPoly& r) {
@@ -123,18 +123,18 @@ class CurveCover {
       const int ia = static_cast<int>(nodes_.size());
       nodes_.push_back(std::move(a));
       nodes_.push_back(std::move(b));
-      ObstacleNode& parent = nodes_[static_cast<std::size_t>(i)];
+      CurveNode& parent = nodes_[static_cast<std::size_t>(i)];
       parent.child[0] = oka ? ia : -2;
       parent.child[1] = okb ? ia + 1 : -2;
       parent.split = true;
       parent.x = parent.y = parent.w = parent.dx = parent.dy = IPoly();
     }
-    const ObstacleNode& n = nodes_[static_cast<std::size_t>(i)];
+    const CurveNode& n = nodes_[static_cast<std::size_t>(i)];
     return {n.child[0], n.child[1]};
   }
 
  private:
-  std::vector<ObstacleNode> nodes_;
+  std::vector<CurveNode> nodes_;
   bool ok_ = false;
 };
 
@@ -154,7 +154,7 @@ class BoundaryView {
 /// Closes a quadruple when one rigid invariant's two enclosures are disjoint (file comment of
 /// the header). J, K: the robot's nodes of contacts 1, 2; A, B: the obstacles'.
 template <class RJ, class RK>
-bool separated(const RJ& J, const RK& K, const ObstacleNode& A, const ObstacleNode& B) {
+bool separated(const RJ& J, const RK& K, const CurveNode& A, const CurveNode& B) {
   const std::array<Interval, 2> c{K.p[0] - J.p[0], K.p[1] - J.p[1]};
   const std::array<Interval, 2> e{B.p[0] - A.p[0], B.p[1] - A.p[1]};
   if (apart(square(c[0]) + square(c[1]), square(e[0]) + square(e[1]))) return true;
@@ -307,7 +307,7 @@ bool pair_signatures_exclude(const RationalBezierPiece& robot1, const std::array
   PairSignatureStats& st = stats ? *stats : local;
   CurveCover r1(robot1, uspan1), r2(robot2, uspan2), o1(piece1, span1), o2(piece2, span2);
   if (!r1.ok() || !r2.ok() || !o1.ok() || !o2.ok()) return false;
-  return search(r1, r2, o1, o2, [](const ObstacleNode&, const ObstacleNode&) { return false; }, max_quadruples, st);
+  return search(r1, r2, o1, o2, [](const CurveNode&, const CurveNode&) { return false; }, max_quadruples, st);
 }
 
 }  // namespace kc::detail

@@ -1,6 +1,6 @@
 #pragma once
-// Pair signatures of an implicit robot's 2-contact tuples (private to contact/): a certified
-// proof that a tuple holds no 2-contact, before any system is built or solved.
+// Pair signatures of 2-contact tuples, implicit and parametric robots (private to contact/): a
+// certified proof that a tuple holds no 2-contact, before any system is built or solved.
 // proofs/rigid_two_contact.md, "Pair signatures".
 //
 // A rigid motion (R, T) maps the robot points q1, q2 of two contacts to the obstacle points p1, p2
@@ -9,16 +9,16 @@
 // e = p2 - p1, the rigid invariants agree:
 //   |c|^2 = |e|^2,  c . tau_i = -e . sigma_i,  cross(tau_i, c) = -cross(sigma_i, e)  (i = 1, 2),
 //   tau_1 . tau_2 = sigma_1 . sigma_2,  cross(tau_1, tau_2) = cross(sigma_1, sigma_2).
-// The robot's boundary F = 0 is covered by the boxes of a binary tree (a box is dropped only
-// where F's Bernstein range excludes 0), each with an outward-rounded enclosure of tau; each
-// obstacle span by sub-intervals with enclosures of the point (hull of the projected control
+// An implicit robot's boundary F = 0 is covered by the boxes of a binary tree (a box is dropped
+// only where F's Bernstein range excludes 0), each with an outward-rounded enclosure of tau; a
+// parametric robot's spans, and each obstacle span, by sub-intervals with enclosures of the point (hull of the projected control
 // points, weights positive) and of sigma. A quadruple (robot box 1, robot box 2, span part 1, span
-// part 2) is closed when one invariant's two enclosures are disjoint, or when both robot boxes lie
-// in the rectangle of one proved monotone robot arc that the tuple's obstacle run excludes
+// part 2) is closed when one invariant's two enclosures are disjoint, or (implicit robots) when
+// both robot boxes lie in the rectangle of one proved monotone robot arc that the tuple's obstacle run excludes
 // (robot_arcs.hpp); otherwise its largest member is split. Every closed quadruple holds no
 // 2-contact and the children of a quadruple cover it, so when none is left open the tuple holds
-// none. The answer is one-sided: false (open quadruples left at the budget or at the finest
-// boxes) only means "not shown".
+// none. The answer is one-sided: false (open quadruples left at the budget, at the finest boxes,
+// after 30 halvings of a span or at 32,768 parts of one) only means "not shown".
 #include <array>
 #include <cstddef>
 #include <vector>
@@ -58,7 +58,7 @@ struct PairSignatureStats {
 };
 
 /// True when the 2-contact tuple (any chart) is proved to hold no 2-contact (file comment).
-/// `pieces` are the obstacle curves' Bezier pieces; `arcs` the robot arcs that the tuple's
+/// Contact i's obstacle point is on piece_i over span_i; `arcs` are the robot arcs that the tuple's
 /// contacts cannot both touch (ImplicitContactBuilder::excluded_robot_arcs). At most
 /// max_quadruples are examined.
 bool pair_signatures_exclude(const RobotBoundaryCover& robot, const RationalBezierPiece& piece1,
