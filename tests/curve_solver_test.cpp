@@ -867,8 +867,9 @@ TEST(CurveSolver, BudgetStopKeepsTheCurveCovered) {
 }
 
 TEST(CurveSolver, WorkCapIsAFunctionOfTheComputation) {
-  // The work cap: (curve boxes + face-solve boxes) x the system's size. It stops the solve like a
-  // box cap (Budget vertices, the curve still covered), and two runs stop at the same box.
+  // The work cap: (curve boxes + face-solve boxes + polynomial no-loop tests) x the system's
+  // size. It stops the solve like a box cap (Budget vertices, the curve still covered), and two
+  // runs stop at the same box.
   const CurveFixture fx = kc::test::circle_3d();
   const auto sys = fx.system.cast<kc::Interval>();
   std::size_t size = 0;
@@ -877,7 +878,7 @@ TEST(CurveSolver, WorkCapIsAFunctionOfTheComputation) {
   const CurveSolveResult full = kc::solve_curve(sys, CurveSolverOptions{});
   ASSERT_EQ(full.status, CurveStatus::Complete) << describe(full);
   EXPECT_EQ(full.stats.work_per_box, size);
-  EXPECT_EQ(full.stats.work, (full.stats.boxes + full.stats.face_boxes) * size);
+  EXPECT_EQ(full.stats.work, (full.stats.boxes + full.stats.face_boxes + full.stats.no_loop_polys_tried) * size);
   ASSERT_GT(full.stats.boxes, 8u);
 
   CurveSolverOptions opt;
@@ -975,6 +976,75 @@ TEST(CurveSolver, FloatKernelNeverCertifiesAndAgrees) {
   for (const auto& e : fr.edges) EXPECT_FALSE(e.certified);
   EXPECT_FALSE(fr.certified_kernel);
   EXPECT_EQ(fr.stats.certified_length, 0.0);
+}
+
+/// The circle of sphere = 0, plane = 0 written ill-conditioned: sphere = 0 and sphere + eps plane
+/// = 0 have the same solution set, but the Jacobian's rows differ by eps grad(plane).
+CurveFixture ill_conditioned_circle(const std::vector<Rational>& c, const Rational& R, const std::vector<Rational>& n,
+                                    const Rational& delta, const kc::test::Box& box, const Rational& eps) {
+  CurveFixture fx = kc::test::sphere_plane_circle(c, R, n, delta, box, "ill_conditioned_circle");
+  fx.system.equations[1] = fx.system.equations[0] + fx.system.equations[1].scale(eps);
+  return fx;
+}
+
+TEST(CurveSolver, PolynomialNoLoopPassesWhereTheJacobianIsIllConditioned) {
+  // eps = 1/64: C ~ the inverse of [J; v^T] has entries ~ 64 that cancel at every point, so the
+  // interval test needs boxes ~ eps wide while the polynomial one passes in wide boxes. All three
+  // runs (off, the default, tried everywhere) find the same certified circle (contract, coverage
+  // and topology checked).
+  const CurveFixture fx = ill_conditioned_circle({Rational(0), Rational(0), Rational(0)}, Rational(1),
+                                                 {Rational(1), Rational(2), Rational(2)}, Rational(1),
+                                                 kc::test::cube(3, Rational(-6, 5), Rational(5, 4)), Rational(1, 64));
+  CurveSolverOptions off, everywhere;
+  off.polynomial_no_loop = false;
+  everywhere.polynomial_no_loop_below = std::numeric_limits<double>::infinity();
+  const CheckedRun without = expect_fixture<kc::Interval>(fx, off);
+  const CheckedRun dflt = expect_fixture<kc::Interval>(fx);
+  const CheckedRun all = expect_fixture<kc::Interval>(fx, everywhere);
+  const std::string counts = "boxes: off " + std::to_string(without.result.stats.boxes) + ", default " +
+                             std::to_string(dflt.result.stats.boxes) + ", everywhere " + std::to_string(all.result.stats.boxes);
+  for (const CheckedRun* r : {&without, &dflt, &all}) {
+    EXPECT_EQ(r->result.status, CurveStatus::Complete) << describe(r->result);
+    EXPECT_LE(r->result.stats.no_loop_polys_proved, r->result.stats.no_loop_polys_tried);
+    EXPECT_NEAR(r->result.stats.certified_length, without.result.stats.certified_length,
+                1e-3 * without.result.stats.certified_length);
+  }
+  EXPECT_EQ(without.result.stats.no_loop_polys_tried, 0u);
+  EXPECT_GT(dflt.result.stats.no_loop_polys_proved, 0u);
+  // Above the bound of 2 the default keeps trying only because it pays here.
+  EXPECT_LT(20 * dflt.result.stats.boxes, without.result.stats.boxes) << counts;
+  EXPECT_LT(20 * all.result.stats.boxes, without.result.stats.boxes) << counts;
+  // The well-conditioned circle: the polynomial test changes little there, never for the worse.
+  const CurveFixture plain = kc::test::circle_3d();
+  const CheckedRun p = expect_fixture<kc::Interval>(plain);
+  const CheckedRun q = expect_fixture<kc::Interval>(plain, off);
+  EXPECT_LE(p.result.stats.boxes, q.result.stats.boxes);
+}
+
+TEST(CurveSolverProperty, IllConditionedCirclesStayCertifiedAndComplete) {
+  // Random circles written with eps from 1/16 to 1/4096, with the polynomial no-loop test on (the
+  // default): every planted circle is found and certified with the right topology and length, and
+  // the harness refutes nothing that is certified.
+  check_property("ill-conditioned circles", 24, [] {
+    const std::vector<Rational> c{Rational(*rc::gen::inRange(-4, 5), 4), Rational(*rc::gen::inRange(-4, 5), 4),
+                                  Rational(*rc::gen::inRange(-4, 5), 4)};
+    const Rational R(*rc::gen::inRange(2, 7), 4);
+    std::vector<Rational> nrm{Rational(*rc::gen::inRange(-3, 4)), Rational(*rc::gen::inRange(-3, 4)), Rational(*rc::gen::inRange(-3, 4))};
+    if (nrm[0].is_zero() && nrm[1].is_zero() && nrm[2].is_zero()) nrm[2] = Rational(1);
+    const Rational nmax = std::max({kc::abs(nrm[0]), kc::abs(nrm[1]), kc::abs(nrm[2])});
+    const Rational delta = Rational(*rc::gen::inRange(-4, 5), 8) * R * nmax;
+    kc::test::Box box;
+    for (std::size_t i = 0; i < 3; ++i)
+      box.push_back({c[i] - R - Rational(*rc::gen::inRange(1, 5), 8), c[i] + R + Rational(*rc::gen::inRange(1, 5), 8)});
+    const Rational eps(1, 1L << *rc::gen::inRange(4, 13));
+    const CurveFixture fx = ill_conditioned_circle(c, R, nrm, delta, box, eps);
+    CurveSolverOptions opt;
+    opt.max_boxes = 60000;
+    const CheckedRun run = run_and_check<kc::Interval>(fx, opt);
+    RC_LOG() << "eps " << eps.str() << ": " << run.message(fx, "interval");
+    RC_ASSERT(run.problems.empty());
+    RC_ASSERT(run.result.status == CurveStatus::Complete);
+  });
 }
 
 TEST(CurveSolver, BothSplitRulesGiveTheSameCertifiedCurves) {

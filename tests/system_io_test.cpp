@@ -146,6 +146,8 @@ kc::CurveSolveResult hand_built(bool certified_kernel) {
   s.excluded_preconditioned = 4;
   s.excluded_region = 16;
   s.no_loop_empty = 5;
+  s.no_loop_polys_tried = 18;
+  s.no_loop_polys_proved = 17;
   s.arcs = 6;
   s.singular_leaves = 7;
   s.degenerate_leaves = 8;
@@ -262,10 +264,11 @@ TEST(SystemIo, CurvesJsonFollowsTheContract) {
       {"no_loop_empty", 5}, {"arcs", 6},           {"singular_leaves", 7},    {"degenerate_leaves", 8},
       {"splits", 9},        {"rejected_planes", 10}, {"face_solves", 12},     {"face_boxes", 13},
       {"samples", 7},       {"max_depth", 14},     {"seconds", 0.25},         {"certified_length", 2.8284271247461903},
-      {"work", 360},        {"work_per_box", 15},     {"excluded_region", 16}};
+      {"work", 360},        {"work_per_box", 15},     {"excluded_region", 16},   {"no_loop_polys_tried", 18},
+      {"no_loop_polys_proved", 17}};
   for (const auto& [key, value] : stats) EXPECT_EQ(s[key].get<double>(), value) << key;
   EXPECT_EQ(s["length"].get<double>(), 2.8284271247461903 + 1.2502499750049990);
-  EXPECT_EQ(s.size(), 20u);  // every CurveSolveStats field, nothing else
+  EXPECT_EQ(s.size(), 22u);  // every CurveSolveStats field, nothing else
 
   // Keys in the contract's order, format first.
   const std::string text = kc::curves_to_json(circle_system(), hand_built(true), "interval", false);

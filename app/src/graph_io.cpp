@@ -106,6 +106,7 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
   out["boxes"] = s.boxes;
   out["work"] = s.work;
   out["boxes_excluded_region"] = s.boxes_excluded_region;
+  out["no_loop_polynomial"] = {{"tried", s.no_loop_polys_tried}, {"proved", s.no_loop_polys_proved}};
   out["tuples"] = {{"total", s.tuples_total},
                    {"pruned", s.tuples_pruned},
                    {"solved", s.tuples_solved},

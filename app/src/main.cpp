@@ -162,6 +162,9 @@ void configure_solve(CLI::App& cmd, CliArgs& a) {
       "--no-precondition", [&s](std::int64_t) { s.solver.precondition = s.curve.precondition = false; },
       "disable preconditioning (square systems: the Krawczyk test and contraction; curves: the range of Y f)");
   cmd.add_flag("!--no-clipping", s.solver.domain_reduction, "square systems: disable projected-polyhedron clipping");
+  cmd.add_flag("!--no-polynomial-no-loop", s.curve.polynomial_no_loop,
+               "curve systems: run only the interval no-loop test, not also the polynomial one where it fails (more "
+               "boxes where the Jacobian is ill-conditioned; for comparison)");
   cmd.add_flag_function(
       "--progress", [&s](std::int64_t) { s.solver.progress = s.curve.progress = true; }, "progress line on stderr");
 }
@@ -228,6 +231,10 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
       "--no-pair-signatures", [&g] { g.graph.pair_signatures = false; },
       "solve every tuple, without first dropping those that pair signatures prove empty (the same graph, slower; for "
       "comparison)");
+  cmd.add_flag_callback(
+      "--no-polynomial-no-loop", [&g] { g.graph.solver.polynomial_no_loop = false; },
+      "curve solves: run only the interval no-loop test, not also the polynomial one where it fails (more boxes "
+      "where the Jacobian is ill-conditioned, so more tuples stop at their caps; for comparison)");
   cmd.add_flag("--progress", g.graph.progress, "progress line on stderr");
 }
 

@@ -308,6 +308,8 @@ std::string curves_to_json(const PolySystem<Rational>& sys, const CurveSolveResu
                   {"excluded_preconditioned", s.excluded_preconditioned},
                   {"excluded_region", s.excluded_region},
                   {"no_loop_empty", s.no_loop_empty},
+                  {"no_loop_polys_tried", s.no_loop_polys_tried},
+                  {"no_loop_polys_proved", s.no_loop_polys_proved},
                   {"arcs", s.arcs},
                   {"singular_leaves", s.singular_leaves},
                   {"degenerate_leaves", s.degenerate_leaves},
@@ -415,7 +417,8 @@ std::string curves_to_text(const PolySystem<Rational>& sys, const CurveSolveResu
      << s.excluded_range << ", condition " << s.excluded_condition << ", preconditioned " << s.excluded_preconditioned
      << ", region " << s.excluded_region << "; singular " << s.singular_leaves << ", degenerate " << s.degenerate_leaves << "); splits " << s.splits
      << ", rejected planes " << s.rejected_planes << "; face solves " << s.face_solves << " (" << s.face_boxes
-     << " boxes); max depth " << s.max_depth << "; ";
+     << " boxes); polynomial no-loop tests " << s.no_loop_polys_proved << " of " << s.no_loop_polys_tried
+     << " passed; max depth " << s.max_depth << "; ";
   os.precision(3);
   os << s.seconds << " s\n";
   return os.str();

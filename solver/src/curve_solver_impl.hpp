@@ -218,7 +218,9 @@ class CurveSolver {
   // ---- bookkeeping ------------------------------------------------------------------------
 
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
-  std::size_t work() const { return (result_.stats.boxes + result_.stats.face_boxes) * result_.stats.work_per_box; }
+  std::size_t work() const {
+    return (result_.stats.boxes + result_.stats.face_boxes) * result_.stats.work_per_box + polys_work_;
+  }
   bool budget_exhausted() const {
     if (result_.stats.boxes >= opt_.max_boxes) return true;
     if (opt_.max_work > 0 && work() >= opt_.max_work) return true;
@@ -425,20 +427,27 @@ class CurveSolver {
     return 0;
   }
 
-  /// The interval Jacobian of the node's equations over its box.
-  bool interval_jacobian(const Node& nd, std::vector<std::vector<Interval>>& J) const {
+  /// The interval Jacobian of the node's equations over its box (the Bernstein ranges of the
+  /// partial derivatives); the derivatives are kept in jac_polys_ (for no_loop_polys).
+  bool interval_jacobian(const Node& nd, std::vector<std::vector<Interval>>& J) {
     J.assign(n_ - 1, std::vector<Interval>(n_, Interval(0)));
-    for (int i = 0; i < n_ - 1; ++i)
+    jac_polys_.resize(static_cast<std::size_t>(n_ - 1));
+    for (int i = 0; i < n_ - 1; ++i) {
+      jac_polys_[i].resize(static_cast<std::size_t>(n_));
       for (int j = 0; j < n_; ++j) {
         if (!nd.eqs[i].depends_on(j)) continue;
-        J[i][j] = range_enclosure(nd.eqs[i].derivative(j));
+        jac_polys_[i][j] = nd.eqs[i].derivative(j);
+        J[i][j] = range_enclosure(jac_polys_[i][j]);
         if (!J[i][j].is_valid() || !std::isfinite(J[i][j].lower()) || !std::isfinite(J[i][j].upper())) return false;
       }
+    }
     return true;
   }
 
   /// No-loop test: [J(X); v^T] regular for v ~ the tangent at the centre. On success v is set.
-  bool no_loop(const std::vector<std::vector<Interval>>& J, std::vector<double>& v) const {
+  /// First with the interval matrix J(X); where that fails, with the preconditioner applied to
+  /// the Jacobian's polynomials (no_loop_polys).
+  bool no_loop(const Node& nd, const std::vector<std::vector<Interval>>& J, std::vector<double>& v) {
     Eigen::MatrixXd M(n_ - 1, n_);
     for (int i = 0; i < n_ - 1; ++i)
       for (int j = 0; j < n_; ++j) M(i, j) = J[i][j].mid();
@@ -457,7 +466,7 @@ class CurveSolver {
     for (int j = 0; j < n_; ++j) A(n_ - 1, j) = vv[j];
     Eigen::MatrixXd C;
     if (!dense::full_lu_inverse(A, C) || !C.allFinite()) return false;
-    double norm = 0;
+    double norm = 0;  // the whole bound (no early exit): it decides whether to try the polynomials
     for (int r = 0; r < n_; ++r) {
       double row = 0;
       for (int k = 0; k < n_; ++k) {
@@ -469,9 +478,82 @@ class CurveSolver {
         row = (Interval(row) + abs(b)).upper();
       }
       norm = std::max(norm, row);
-      if (!(norm < 1)) return false;
+    }
+    if (!(norm < 1)) {
+      // The interval matrix forgets that the entries of J move together across X; an
+      // ill-conditioned J (large C with cancelling entries) then fails in boxes where every
+      // J(x) passes. A try costs about a box (0.42 ms against 0.35 ms per box on
+      // irit-example-1), so above polynomial_no_loop_below it is tried only while it pays in
+      // this solve (see that option).
+      if (!opt_.polynomial_no_loop || !std::isfinite(norm)) return false;
+      const bool high = !(norm < opt_.polynomial_no_loop_below);
+      if (high) {
+        const bool paying = high_tried_ < kHighProbe || 4 * high_proved_ >= high_tried_;
+        if (!paying && ++high_skipped_ % kHighReprobe != 0) return false;
+        ++high_tried_;
+      }
+      ++result_.stats.no_loop_polys_tried;
+      polys_work_ += result_.stats.work_per_box;
+      if (!no_loop_polys(nd, vv, C)) return false;
+      ++result_.stats.no_loop_polys_proved;
+      if (high) ++high_proved_;
     }
     v = vv;
+    return true;
+  }
+
+  /// The no-loop test on the polynomials: for every x in X, ||I - C [J(x); v^T]||_inf < 1, with
+  /// each entry delta_rk - C_r,n v_k - sum_i C_ri df_i/dx_k (x) bounded over X by the Bernstein
+  /// range of that one polynomial (the derivatives raised to common degrees, combined
+  /// coefficient by coefficient in T). Then every [J(x); v^T] is invertible, which is all the
+  /// no-loop argument uses (proofs/curve_solver.md section 2).
+  bool no_loop_polys(const Node& nd, const std::vector<double>& vv, const Eigen::MatrixXd& C) const {
+    std::vector<Interval> row(n_, Interval(0));
+    std::vector<BernsteinPoly<T>> D(n_ - 1);
+    std::vector<char> has(n_ - 1);
+    std::vector<T> g;
+    for (int k = 0; k < n_; ++k) {
+      // Column k: df_i / dx_k on the box, raised to common degrees.
+      std::vector<int> degree(n_, -1);
+      for (int i = 0; i < n_ - 1; ++i) {
+        has[i] = nd.eqs[i].depends_on(k);
+        if (!has[i]) continue;
+        D[i] = jac_polys_[i][k];
+        for (const auto& a : D[i].axes()) degree[a.var] = std::max(degree[a.var], a.degree);
+      }
+      double size = 1;
+      for (int d : degree) size *= d < 0 ? 1.0 : double(d + 1);
+      if (size > 40000) return false;
+      int first = -1;
+      for (int i = 0; i < n_ - 1; ++i) {
+        if (!has[i]) continue;
+        for (int j = 0; j < n_; ++j)
+          if (degree[j] >= 0 && (!D[i].depends_on(j) || D[i].axes()[D[i].axis_of(j)].degree < degree[j]))
+            D[i] = D[i].elevate(j, degree[j], nd.box[j].first, nd.box[j].second);
+        if (first < 0) first = i;
+        // Coefficient q of every D_i must be the same Bernstein basis function.
+        if (!(D[i].axes() == D[first].axes())) return false;
+      }
+      const std::size_t m = first < 0 ? 1 : D[first].size();  // none depends on x_k: constants
+      for (int r = 0; r < n_; ++r) {
+        const T c0 = from_double<T>(r == k ? 1.0 : 0.0) - from_double<T>(C(r, n_ - 1)) * from_double<T>(vv[k]);
+        g.assign(m, c0);
+        for (int i = 0; i < n_ - 1; ++i) {
+          if (!has[i] || C(r, i) == 0) continue;
+          const T y = from_double<T>(C(r, i));
+          const auto& c = D[i].coefficients();
+          for (std::size_t q = 0; q < m; ++q) g[q] = g[q] - y * c[q];
+        }
+        double big = 0;
+        for (const T& e : g) {
+          const double lo = lower_of(e), hi = upper_of(e);
+          if (!(lo <= hi) || !std::isfinite(lo) || !std::isfinite(hi)) return false;
+          big = std::max({big, -lo, hi});
+        }
+        row[r] += Interval(big);
+        if (!(row[r].upper() < 1)) return false;
+      }
+    }
     return true;
   }
 
@@ -916,7 +998,7 @@ class CurveSolver {
     std::vector<std::vector<Interval>> J;
     std::vector<double> v;
     const bool have_j = interval_jacobian(nd, J);
-    const bool noloop = have_j && no_loop(J, v);
+    const bool noloop = have_j && no_loop(nd, J, v);
     std::string why;
     if (noloop) {
       result_.certificate.nodes[nd.cert].direction = v;
@@ -1577,6 +1659,13 @@ class CurveSolver {
   const PolySystem<T>& sys_;
   CurveSolverOptions opt_;
   CurveSolveResult result_;
+  std::size_t polys_work_ = 0;  ///< work of the polynomial no-loop tests (a box's worth each)
+  /// Polynomial no-loop tests above polynomial_no_loop_below: tried, passed, and skipped since
+  /// they stopped paying (the first kHighProbe are always tried, then while >= 1 in 4 passes,
+  /// else 1 in kHighReprobe).
+  std::size_t high_tried_ = 0, high_proved_ = 0, high_skipped_ = 0;
+  static constexpr std::size_t kHighProbe = 8, kHighReprobe = 64;
+  std::vector<std::vector<BernsteinPoly<T>>> jac_polys_;  ///< the last box's df_i / dx_j (interval_jacobian)
   int n_ = 0;
   Clock::time_point start_;
   double last_progress_ = 0;

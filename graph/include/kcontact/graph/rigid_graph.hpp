@@ -184,6 +184,9 @@ struct RigidGraphStats {
   std::size_t work = 0;  ///< the curve solves' work units (CurveSolverOptions::max_work)
   /// Boxes closed as excluded-region (implicit robots' proved arcs, RigidGraphOptions::arc_exclusions).
   std::size_t boxes_excluded_region = 0;
+  /// Boxes where the interval no-loop test failed and the polynomial one ran, and those it
+  /// proved (CurveSolverOptions::polynomial_no_loop).
+  std::size_t no_loop_polys_tried = 0, no_loop_polys_proved = 0;
   std::size_t solver_edges = 0;
   std::size_t three_contacts = 0;    ///< free-part ends located as proved 3-contact roots
   std::size_t placement_checks = 0;      ///< certified placement checks run

@@ -60,9 +60,9 @@ struct CurveSolverOptions {
   std::size_t max_boxes = 200'000;  ///< curve boxes examined before a Budget stop
   double time_limit_seconds = 0;    ///< 0: none
   /// Work units before a Budget stop (0: none). Work = (curve boxes + boxes of the face and
-  /// plane solves) x the system's size, the sum over its equations, side-conditions and
-  /// exclusion regions' polynomials of
-  /// (Bernstein coefficients x unknowns the polynomial depends on). The time per unit varies far
+  /// plane solves + polynomial no-loop tests) x the system's size, the sum over its
+  /// equations, side-conditions and exclusion regions' polynomials of (Bernstein coefficients x
+  /// unknowns the polynomial depends on). The time per unit varies far
   /// less than the time per box across systems (0.014 to 0.04 microseconds on most tuples of the
   /// shipped scenes, several times more in deep subdivisions of near-degenerate ones), so this
   /// bounds the effort roughly like a time limit does, but it is a function of the computation
@@ -80,6 +80,17 @@ struct CurveSolverOptions {
   /// degenerate (the motion graph reports such a tuple as a whole).
   bool stop_on_degenerate = false;
   bool precondition = true;       ///< Bernstein range of Y f (Y ~ the inverse of n-1 columns of J(c))
+  /// Where the no-loop test on the interval Jacobian fails, retry it on the polynomials
+  /// C J(x) (each entry one polynomial's Bernstein range, proofs/curve_solver.md section 2): it
+  /// passes in far larger boxes where J is ill-conditioned. Counted as a box of work.
+  bool polynomial_no_loop = true;
+  /// ... always where the interval test's bound is below this. Above it, only while it pays in
+  /// this solve: the first 8 such boxes, then as long as at least 1 in 4 of them passed, else
+  /// 1 in 64. (On the shipped scenes it hardly ever passes above 2, where J's entries do not
+  /// cancel; on a system written with nearly dependent equations it passes in boxes hundreds of
+  /// times wider. A try costs about a box.) The order of the boxes is fixed, so the choice is
+  /// the same on every run.
+  double polynomial_no_loop_below = 2;
   std::size_t face_max_boxes = 1000;  ///< budget of each zero-dimensional face / plane solve
   bool keep_certificate = true;   ///< keep the subdivision tree (CurveSolveResult::certificate)
   bool progress = false;          ///< progress line on stderr
@@ -172,6 +183,8 @@ struct CurveSolveStats {
   std::size_t excluded_preconditioned = 0;
   std::size_t excluded_region = 0;    ///< boxes inside an exclusion region of the system
   std::size_t no_loop_empty = 0;
+  std::size_t no_loop_polys_tried = 0;   ///< boxes where the polynomial no-loop test ran
+  std::size_t no_loop_polys_proved = 0;  ///< ... and passed (the interval one had failed)
   std::size_t arcs = 0;               ///< certified single-arc boxes
   std::size_t singular_leaves = 0;
   std::size_t degenerate_leaves = 0;
@@ -179,7 +192,7 @@ struct CurveSolveStats {
   std::size_t rejected_planes = 0;    ///< split planes shifted because a point was unproved / near an edge
   std::size_t face_solves = 0;
   std::size_t face_boxes = 0;         ///< boxes examined by the face / plane solves
-  std::size_t work = 0;               ///< (boxes + face_boxes) x work_per_box (CurveSolverOptions::max_work)
+  std::size_t work = 0;               ///< (boxes + face_boxes + no_loop_polys_tried) x work_per_box (max_work)
   std::size_t work_per_box = 0;       ///< the system's size: sum of coefficients x unknowns per polynomial
   std::size_t samples = 0;
   double length = 0;                  ///< total polyline length of the edges
