@@ -188,7 +188,7 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
 
 TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJumps) {
 #ifdef KCONTACT_SANITIZED
-  GTEST_SKIP() << "a 35 s graph build in Release: too slow under the sanitizers";
+  GTEST_SKIP() << "a 45 s graph build in Release: too slow under the sanitizers";
 #endif
   // The corridor's robot in the corner of its wall: two curves enter the band and end where
   // both contacts merge at the wall's knot v = 5 (a uniform cubic: C^2 there, its third
@@ -202,13 +202,12 @@ TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJ
   const NurbsCurve& wall = scene.obstacles.at(0);
   RigidGraphOptions options;
   options.tuple_time_limit_seconds = 0;
-  // Two near-degenerate tuples next to the band need more than 65,000 boxes each; the former
-  // default cap keeps this test at 40 s (the band edges are the same with the default cap).
-  options.tuple_max_boxes = 20'000;
   const RigidGraph g = build_rigid_graph(robot, scene.obstacles, options);
-  // The ellipse's flank in the rounded corner gives near-degenerate tuples that stop at their
-  // box caps (as in the corridor; deterministic): the graph is partial, its band edges are not.
-  EXPECT_EQ(g.status, "budget");
+  // The ellipse's flank in the rounded corner gives two ill-conditioned tuples next to the band.
+  // With the interval no-loop test alone they stop at the 50,000-box cap; with the polynomial one
+  // (the default) they complete, and so does the graph.
+  EXPECT_EQ(g.status, "complete");
+  EXPECT_GT(g.stats.no_loop_polys_proved, 0u);
   EXPECT_EQ(g.stats.margins_unjoined, 0u);
   ASSERT_GE(g.stats.band_edges, 2u);
   EXPECT_EQ(g.stats.band_edges_certified, g.stats.band_edges);
