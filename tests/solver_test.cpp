@@ -3,10 +3,15 @@
 // an exact re-check of every Krawczyk claim.
 #include <gtest/gtest.h>
 
+#include <rapidcheck.h>
+
+#include <algorithm>
+#include <array>
 #include <cfenv>
 #include <random>
 
 #include "kcontact/solver/zero_dim_solver.hpp"
+#include "test_support.hpp"
 
 namespace {
 
@@ -50,6 +55,29 @@ RI operator*(const RI& a, const RI& b) {
   return {std::min({c[0], c[1], c[2], c[3]}), std::max({c[0], c[1], c[2], c[3]})};
 }
 
+// Y = M^-1 by Gauss-Jordan in double (any Y works for the Krawczyk theorem); false if singular.
+bool inverse_double(std::vector<std::vector<double>> A, std::vector<std::vector<double>>& Y) {
+  const int n = static_cast<int>(A.size());
+  Y.assign(n, std::vector<double>(n, 0.0));
+  for (int i = 0; i < n; ++i) Y[i][i] = 1;
+  for (int col = 0; col < n; ++col) {
+    int piv = col;
+    for (int r = col; r < n; ++r)
+      if (std::abs(A[r][col]) > std::abs(A[piv][col])) piv = r;
+    if (A[piv][col] == 0) return false;
+    std::swap(A[piv], A[col]);
+    std::swap(Y[piv], Y[col]);
+    double d = A[col][col];
+    for (int k = 0; k < n; ++k) A[col][k] /= d, Y[col][k] /= d;
+    for (int r = 0; r < n; ++r) {
+      if (r == col) continue;
+      double f = A[r][col];
+      for (int k = 0; k < n; ++k) A[r][k] -= f * A[col][k], Y[r][k] -= f * Y[col][k];
+    }
+  }
+  return true;
+}
+
 // Krawczyk in exact arithmetic on box z (Y: any matrix, here the inverse of J at the centre in
 // double): true when K(z) is inside int(z), i.e. z holds exactly one root.
 bool exact_krawczyk_unique(const PolySystem<Rational>& sys, const std::vector<std::pair<Rational, Rational>>& z) {
@@ -71,24 +99,8 @@ bool exact_krawczyk_unique(const PolySystem<Rational>& sys, const std::vector<st
       M[i][j] = ((lo + hi) / Rational(2)).to_double();
     }
   }
-  // Y = M^-1 by Gauss-Jordan in double (any Y works for the theorem).
-  std::vector<std::vector<double>> A = M, Y(n, std::vector<double>(n, 0.0));
-  for (int i = 0; i < n; ++i) Y[i][i] = 1;
-  for (int col = 0; col < n; ++col) {
-    int piv = col;
-    for (int r = col; r < n; ++r)
-      if (std::abs(A[r][col]) > std::abs(A[piv][col])) piv = r;
-    if (A[piv][col] == 0) return false;
-    std::swap(A[piv], A[col]);
-    std::swap(Y[piv], Y[col]);
-    double d = A[col][col];
-    for (int k = 0; k < n; ++k) A[col][k] /= d, Y[col][k] /= d;
-    for (int r = 0; r < n; ++r) {
-      if (r == col) continue;
-      double f = A[r][col];
-      for (int k = 0; k < n; ++k) A[r][k] -= f * A[col][k], Y[r][k] -= f * Y[col][k];
-    }
-  }
+  std::vector<std::vector<double>> Y;
+  if (!inverse_double(M, Y)) return false;
   for (int j = 0; j < n; ++j) {
     RI acc{c[j], c[j]};
     for (int i = 0; i < n; ++i) {
@@ -167,7 +179,7 @@ Planted planted_products(int n, int inside_pairs, std::uint64_t seed) {
 }
 
 template <class T>
-void expect_planted_found(const Planted& p, const kc::SolveResult& r, const std::string& ctx) {
+void expect_planted_found(const Planted& p, const kc::SolveResult& r, const std::string& ctx, double value_tol = 1e-12) {
   const RootStatus want = kc::ScalarTraits<T>::certified ? RootStatus::CertifiedUnique : RootStatus::Unique;
   EXPECT_EQ(r.status, kc::SolveStatus::Complete) << ctx;
   ASSERT_EQ(r.roots.size(), p.roots.size()) << ctx;
@@ -188,7 +200,7 @@ void expect_planted_found(const Planted& p, const kc::SolveResult& r, const std:
       if (near(rb)) {
         ++hits;
         EXPECT_EQ(rb.status, want) << ctx << " " << rb.reason;
-        for (std::size_t j = 0; j < root.size(); ++j) EXPECT_NEAR(rb.value[j], root[j].to_double(), 1e-12) << ctx;
+        for (std::size_t j = 0; j < root.size(); ++j) EXPECT_NEAR(rb.value[j], root[j].to_double(), value_tol) << ctx;
       }
     EXPECT_EQ(hits, 1) << ctx << ": a planted root must lie in exactly one box";
   }
@@ -442,4 +454,178 @@ TEST(ZeroDimSolver, RootsAreTightInEveryUnknownWhenOneIsFixedByItsOwnEquation) {
                                                        << rb.box[j][0] << ", " << rb.box[j][1] << "]";
     }
   }
+}
+
+namespace {
+
+// Krawczyk in exact arithmetic on box z with each entry of I - Y J narrowed to its polynomial's
+// Bernstein range (proofs/zero_dim_solver.md section 3): the derivatives of one column raised to
+// common degrees and combined exactly. True when K(z) is inside int(z).
+bool exact_polynomial_krawczyk_unique(const PolySystem<Rational>& sys, const std::vector<std::pair<Rational, Rational>>& z) {
+  const int n = sys.num_unknowns();
+  std::vector<Rational> c(n);
+  for (int j = 0; j < n; ++j) c[j] = (z[j].first + z[j].second) / Rational(2);
+  std::vector<P> eqs;
+  for (const auto& e : sys.equations) eqs.push_back(e.restrict_to_box(z));
+  std::vector<std::vector<double>> M(n, std::vector<double>(n, 0.0)), Y;
+  std::vector<std::vector<P>> D(n, std::vector<P>(n));
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < n; ++k) {
+      D[i][k] = eqs[i].depends_on(k) ? eqs[i].derivative(k) : cst(Rational(0));
+      M[i][k] = D[i][k].evaluate(c).to_double();
+    }
+  if (!inverse_double(M, Y)) return false;
+  for (int j = 0; j < n; ++j) {
+    Rational lo = c[j], hi = c[j];
+    for (int i = 0; i < n; ++i) {
+      const Rational t = Rational(Y[j][i]) * eqs[i].evaluate(c);
+      lo -= t;
+      hi -= t;
+    }
+    for (int k = 0; k < n; ++k) {
+      P g = cst(Rational(j == k ? 1 : 0));
+      for (int i = 0; i < n; ++i) g = g - D[i][k].scale(Rational(Y[j][i]));
+      const auto& cf = g.coefficients();
+      const Rational alo = *std::min_element(cf.begin(), cf.end()), ahi = *std::max_element(cf.begin(), cf.end());
+      const RI a = RI{alo, ahi} * RI{z[k].first - c[k], z[k].second - c[k]};
+      lo += a.lo;
+      hi += a.hi;
+    }
+    if (!(lo > z[j].first && hi < z[j].second)) return false;
+  }
+  return true;
+}
+
+// f1 = g = L1 L2 and f2 = g + eps h, h = L3 L4, for random lines L in (x, y): rows of the
+// Jacobian that differ by O(eps), so J is ill-conditioned everywhere. With three unknowns also
+// f3 = z - l(x, y) and a term b (z - l) in f2, which vanishes on the roots. The roots are the
+// points L_a = L_b = 0 (a in {1, 2}, b in {3, 4}) inside the box (z = l there); `ok` is false
+// when two lines are parallel, two roots are closer than 1/40, or a root lies within 1/40 of
+// the box's boundary (such cases are not what this family tests).
+struct NearlyDependent {
+  Planted planted;
+  bool ok = true;
+};
+
+NearlyDependent nearly_dependent(int n, const Rational& eps, const std::vector<std::array<Rational, 3>>& lines,
+                                 const std::array<Rational, 3>& plane, const Rational& b) {
+  NearlyDependent out{{unit_box(n), {}}, true};
+  PolySystem<Rational>& sys = out.planted.sys;
+  const P x = var(0, sys), y = var(1, sys);
+  auto line = [&](const std::array<Rational, 3>& l) { return x.scale(l[0]) + y.scale(l[1]) + cst(l[2]); };
+  const P g = line(lines[0]) * line(lines[1]), h = line(lines[2]) * line(lines[3]);
+  if (n == 2) {
+    sys.equations = {g, g + h.scale(eps)};
+  } else {
+    const P zl = var(2, sys) - x.scale(plane[0]) - y.scale(plane[1]) - cst(plane[2]);
+    sys.equations = {g, g + h.scale(eps) + zl.scale(b), zl};
+  }
+  const Rational margin(1, 40);
+  for (int a = 0; a < 2; ++a)
+    for (int bb = 2; bb < 4; ++bb) {
+      const auto& p = lines[a];
+      const auto& q = lines[bb];
+      const Rational det = p[0] * q[1] - p[1] * q[0];
+      if (det.is_zero()) {
+        out.ok = false;
+        continue;
+      }
+      std::vector<Rational> r{(p[1] * q[2] - q[1] * p[2]) / det, (q[0] * p[2] - p[0] * q[2]) / det};
+      if (n == 3) r.push_back(plane[0] * r[0] + plane[1] * r[1] + plane[2]);
+      bool inside = true, near_boundary = false;
+      for (const auto& v : r) {
+        inside = inside && v > Rational(0) && v < Rational(1);
+        near_boundary = near_boundary || (kc::abs(v) < margin) || (kc::abs(v - Rational(1)) < margin);
+      }
+      if (near_boundary) out.ok = false;
+      if (!inside) continue;
+      for (const auto& o : out.planted.roots) {
+        Rational d(0);
+        for (std::size_t j = 0; j < r.size(); ++j) d = std::max(d, kc::abs(o[j] - r[j]));
+        if (d < margin) out.ok = false;
+      }
+      out.planted.roots.push_back(r);
+    }
+  return out;
+}
+
+void expect_claims_rechecked(const Planted& p, const kc::SolveResult& r, const std::string& ctx) {
+  for (const auto& rb : r.roots) {
+    if (rb.status != RootStatus::CertifiedUnique) continue;
+    std::vector<std::pair<Rational, Rational>> z;
+    for (const auto& b : rb.box) {
+      const Rational lo(b[0]), hi(b[1]), w = (hi - lo) + Rational(1, 1L << 40);
+      z.push_back({lo - w, hi + w});
+    }
+    EXPECT_TRUE(exact_krawczyk_unique(p.sys, z) || exact_polynomial_krawczyk_unique(p.sys, z))
+        << ctx << ": a certified box fails both exact re-checks";
+  }
+}
+
+}  // namespace
+
+TEST(ZeroDimSolver, PolynomialKrawczykProvesRootsOfNearlyDependentEquations) {
+  // Four roots where the rows of J differ by eps = 1/1024. The interval Krawczyk test (I - Y J(X)
+  // with the interval J(X)) passes only in boxes about eps times the roots' spacing; narrowed to
+  // the entries' polynomials it passes in boxes as wide as the interval test needs for a
+  // well-conditioned system. Both prove the same four roots, the narrowed one in far fewer boxes.
+  // x = 1/3 + y/5, x = 3/4 - y/6, y = 1/4 + x/7, y = 3/4 - x/5: four roots near (0.4 .. 0.7)^2.
+  const std::vector<std::array<Rational, 3>> lines{{Rational(1), Rational(-1, 5), Rational(-1, 3)},
+                                                    {Rational(1), Rational(1, 6), Rational(-3, 4)},
+                                                    {Rational(-1, 7), Rational(1), Rational(-1, 4)},
+                                                    {Rational(1, 5), Rational(1), Rational(-3, 4)}};
+  for (int n = 2; n <= 3; ++n) {
+    const NearlyDependent nd =
+        nearly_dependent(n, Rational(1, 1L << 16), lines, {Rational(1, 3), Rational(1, 4), Rational(1, 5)}, Rational(1, 2));
+    ASSERT_TRUE(nd.ok);
+    ASSERT_EQ(nd.planted.roots.size(), 4u);
+    kc::SolverOptions off;
+    off.polynomial_krawczyk = false;
+    const kc::SolveResult a = kc::solve_zero_dim(nd.planted.sys.cast<kc::Interval>(), off);
+    const kc::SolveResult b = kc::solve_zero_dim(nd.planted.sys.cast<kc::Interval>());
+    const kc::SolveResult e = kc::solve_zero_dim(nd.planted.sys);  // the exact kernel
+    const std::string ctx = "n = " + std::to_string(n);
+    // The values are Newton-polished in double: J's condition number (about 1/eps) times rounding.
+    expect_planted_found<kc::Interval>(nd.planted, a, ctx + ", off", 1e-9);
+    expect_planted_found<kc::Interval>(nd.planted, b, ctx + ", on", 1e-9);
+    expect_planted_found<Rational>(nd.planted, e, ctx + ", exact kernel", 1e-9);
+    expect_claims_rechecked(nd.planted, b, ctx);
+    EXPECT_EQ(a.stats.krawczyk_polys_tried, 0u) << ctx;
+    EXPECT_GT(b.stats.krawczyk_polys_decided, 0u) << ctx;
+    EXPECT_LE(b.stats.krawczyk_polys_decided, b.stats.krawczyk_polys_tried) << ctx;
+    EXPECT_LT(4 * b.stats.boxes, a.stats.boxes) << ctx << ": " << b.stats.boxes << " boxes on, " << a.stats.boxes << " off";
+  }
+}
+
+TEST(ZeroDimSolverProperty, NearlyDependentEquationsKeepEveryClaim) {
+  // Random lines, eps from 1/16 to 1/65536, two or three unknowns, the narrowed test on (the
+  // default): every root is found, proved, and lies in exactly one box; each certified box holds
+  // exactly one of the known roots and passes an exact re-check.
+  kc::test::check_property("nearly dependent equations", 40, [] {
+    auto r = [](int lo, int hi, long den) { return Rational(*rc::gen::inRange(lo, hi + 1), den); };
+    std::vector<std::array<Rational, 3>> lines;
+    for (int k = 0; k < 4; ++k) {
+      // Through a random point of the box, with a random direction.
+      const Rational px = r(1, 96, 97), py = r(1, 96, 97), a = r(-8, 8, 8), bb = r(-8, 8, 8);
+      RC_PRE(!(a.is_zero() && bb.is_zero()));
+      lines.push_back({a, bb, -(a * px + bb * py)});
+    }
+    const int n = *rc::gen::inRange(2, 4);
+    const Rational eps(1, 1L << *rc::gen::inRange(4, 17));
+    const NearlyDependent nd = nearly_dependent(n, eps, lines, {r(-4, 4, 8), r(-4, 4, 8), r(2, 6, 8)}, r(-4, 4, 4));
+    RC_PRE(nd.ok);
+    const kc::SolveResult res = kc::solve_zero_dim(nd.planted.sys.cast<kc::Interval>());
+    RC_LOG() << "n " << n << ", eps " << eps.str() << ", " << nd.planted.roots.size() << " roots, " << res.stats.boxes
+             << " boxes";
+    RC_ASSERT(res.status == kc::SolveStatus::Complete);
+    RC_ASSERT(res.roots.size() == nd.planted.roots.size());
+    for (const auto& rb : res.roots) {
+      RC_LOG() << kc::to_string(rb.status) << " " << rb.reason << "\n";
+      int held = 0;
+      for (const auto& root : nd.planted.roots) held += box_contains(rb, root) ? 1 : 0;
+      RC_ASSERT(held == 1);
+      RC_ASSERT(rb.status == RootStatus::CertifiedUnique);
+    }
+    expect_claims_rechecked(nd.planted, res, "property");
+  });
 }

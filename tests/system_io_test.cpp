@@ -81,6 +81,9 @@ TEST(SystemIo, RootsJsonFollowsTheContract) {
   EXPECT_NEAR(x - y + 0.1, 0.0, 1e-14);
   EXPECT_LE(root["box"][0][0].get<double>(), x);
   EXPECT_GE(root["box"][0][1].get<double>(), x);
+  const auto& kp = j["stats"]["krawczyk_polynomial"];
+  EXPECT_EQ(kp["tried"], r.stats.krawczyk_polys_tried);
+  EXPECT_EQ(kp["decided"], r.stats.krawczyk_polys_decided);
 }
 
 // ---- kcontact-curves/1 and the curve certificate, on hand-built results (independent of the
@@ -155,6 +158,8 @@ kc::CurveSolveResult hand_built(bool certified_kernel) {
   s.rejected_planes = 10;
   s.face_solves = 12;
   s.face_boxes = 13;
+  s.krawczyk_polys_tried = 20;
+  s.krawczyk_polys_decided = 19;
   s.work_per_box = 15;
   s.work = (11 + 13) * 15;
   s.samples = 7;
@@ -265,10 +270,10 @@ TEST(SystemIo, CurvesJsonFollowsTheContract) {
       {"splits", 9},        {"rejected_planes", 10}, {"face_solves", 12},     {"face_boxes", 13},
       {"samples", 7},       {"max_depth", 14},     {"seconds", 0.25},         {"certified_length", 2.8284271247461903},
       {"work", 360},        {"work_per_box", 15},     {"excluded_region", 16},   {"no_loop_polys_tried", 18},
-      {"no_loop_polys_proved", 17}};
+      {"no_loop_polys_proved", 17}, {"krawczyk_polys_tried", 20}, {"krawczyk_polys_decided", 19}};
   for (const auto& [key, value] : stats) EXPECT_EQ(s[key].get<double>(), value) << key;
   EXPECT_EQ(s["length"].get<double>(), 2.8284271247461903 + 1.2502499750049990);
-  EXPECT_EQ(s.size(), 22u);  // every CurveSolveStats field, nothing else
+  EXPECT_EQ(s.size(), 24u);  // every CurveSolveStats field, nothing else
 
   // Keys in the contract's order, format first.
   const std::string text = kc::curves_to_json(circle_system(), hand_built(true), "interval", false);

@@ -166,6 +166,12 @@ void configure_solve(CLI::App& cmd, CliArgs& a) {
                "curve systems: run only the interval no-loop test, not also the polynomial one where it fails (more "
                "boxes where the Jacobian is ill-conditioned; for comparison)");
   cmd.add_flag_function(
+      "--no-polynomial-krawczyk",
+      [&s](std::int64_t) { s.solver.polynomial_krawczyk = s.curve.polynomial_krawczyk = false; },
+      "run only the interval Krawczyk test, not also the one with I - Y J(X) narrowed to its entries' polynomial "
+      "ranges where the first leaves a box open (square systems, and the face and plane solves of curve systems; "
+      "for comparison)");
+  cmd.add_flag_function(
       "--progress", [&s](std::int64_t) { s.solver.progress = s.curve.progress = true; }, "progress line on stderr");
 }
 
@@ -235,6 +241,11 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
       "--no-polynomial-no-loop", [&g] { g.graph.solver.polynomial_no_loop = false; },
       "curve solves: run only the interval no-loop test, not also the polynomial one where it fails (more boxes "
       "where the Jacobian is ill-conditioned, so more tuples stop at their caps; for comparison)");
+  cmd.add_flag_callback(
+      "--no-polynomial-krawczyk", [&g] { g.graph.solver.polynomial_krawczyk = false; },
+      "curve solves: their face and plane solves run only the interval Krawczyk test, not also the one with "
+      "I - Y J(X) narrowed to its entries' polynomial ranges where the first leaves a box open (more boxes where "
+      "the Jacobian is ill-conditioned; for comparison)");
   cmd.add_flag("--progress", g.graph.progress, "progress line on stderr");
 }
 

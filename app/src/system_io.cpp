@@ -200,6 +200,7 @@ std::string roots_to_json(const PolySystem<Rational>& sys, const SolveResult& r,
                   {"excluded", {{"range", s.excluded_range}, {"condition", s.excluded_condition},
                                 {"krawczyk", s.excluded_krawczyk}, {"preconditioned", s.excluded_preconditioned},
                                 {"clipping", s.excluded_clipping}}},
+                  {"krawczyk_polynomial", {{"tried", s.krawczyk_polys_tried}, {"decided", s.krawczyk_polys_decided}}},
                   {"reductions", s.reductions},
                   {"max_depth", s.max_depth},
                   {"seconds", s.seconds}};
@@ -228,7 +229,8 @@ std::string roots_to_text(const PolySystem<Rational>& sys, const SolveResult& r,
   }
   const auto& s = r.stats;
   os << "boxes " << s.boxes << ", excluded: range " << s.excluded_range << ", condition " << s.excluded_condition
-     << ", krawczyk " << s.excluded_krawczyk << ", preconditioned " << s.excluded_preconditioned << ", clipping " << s.excluded_clipping << "; max depth " << s.max_depth << "; ";
+     << ", krawczyk " << s.excluded_krawczyk << ", preconditioned " << s.excluded_preconditioned << ", clipping " << s.excluded_clipping << "; polynomial Krawczyk tests " << s.krawczyk_polys_decided << " of "
+     << s.krawczyk_polys_tried << " decided; max depth " << s.max_depth << "; ";
   os.precision(3);
   os << s.seconds << " s\n";
   return os.str();
@@ -317,6 +319,8 @@ std::string curves_to_json(const PolySystem<Rational>& sys, const CurveSolveResu
                   {"rejected_planes", s.rejected_planes},
                   {"face_solves", s.face_solves},
                   {"face_boxes", s.face_boxes},
+                  {"krawczyk_polys_tried", s.krawczyk_polys_tried},
+                  {"krawczyk_polys_decided", s.krawczyk_polys_decided},
                   {"work", s.work},
                   {"work_per_box", s.work_per_box},
                   {"samples", s.samples},
@@ -417,7 +421,8 @@ std::string curves_to_text(const PolySystem<Rational>& sys, const CurveSolveResu
      << s.excluded_range << ", condition " << s.excluded_condition << ", preconditioned " << s.excluded_preconditioned
      << ", region " << s.excluded_region << "; singular " << s.singular_leaves << ", degenerate " << s.degenerate_leaves << "); splits " << s.splits
      << ", rejected planes " << s.rejected_planes << "; face solves " << s.face_solves << " (" << s.face_boxes
-     << " boxes); polynomial no-loop tests " << s.no_loop_polys_proved << " of " << s.no_loop_polys_tried
+     << " boxes, polynomial Krawczyk tests " << s.krawczyk_polys_decided << " of " << s.krawczyk_polys_tried
+     << " decided); polynomial no-loop tests " << s.no_loop_polys_proved << " of " << s.no_loop_polys_tried
      << " passed; max depth " << s.max_depth << "; ";
   os.precision(3);
   os << s.seconds << " s\n";

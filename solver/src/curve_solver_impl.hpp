@@ -6,6 +6,7 @@
 // instantiates it for one scalar type, so that the four instantiations compile in parallel.
 #include "kcontact/solver/curve_solver.hpp"
 
+#include "common_axes.hpp"
 #include "enclosure.hpp"
 
 #include "dense.hpp"
@@ -509,39 +510,27 @@ class CurveSolver {
   /// no-loop argument uses (proofs/curve_solver.md section 2).
   bool no_loop_polys(const Node& nd, const std::vector<double>& vv, const Eigen::MatrixXd& C) const {
     std::vector<Interval> row(n_, Interval(0));
-    std::vector<BernsteinPoly<T>> D(n_ - 1);
-    std::vector<char> has(n_ - 1);
+    std::vector<BernsteinPoly<T>> D;
+    std::vector<int> eq;  // D[e] is df_{eq[e]} / dx_k
     std::vector<T> g;
     for (int k = 0; k < n_; ++k) {
-      // Column k: df_i / dx_k on the box, raised to common degrees.
-      std::vector<int> degree(n_, -1);
-      for (int i = 0; i < n_ - 1; ++i) {
-        has[i] = nd.eqs[i].depends_on(k);
-        if (!has[i]) continue;
-        D[i] = jac_polys_[i][k];
-        for (const auto& a : D[i].axes()) degree[a.var] = std::max(degree[a.var], a.degree);
-      }
-      double size = 1;
-      for (int d : degree) size *= d < 0 ? 1.0 : double(d + 1);
-      if (size > 40000) return false;
-      int first = -1;
-      for (int i = 0; i < n_ - 1; ++i) {
-        if (!has[i]) continue;
-        for (int j = 0; j < n_; ++j)
-          if (degree[j] >= 0 && (!D[i].depends_on(j) || D[i].axes()[D[i].axis_of(j)].degree < degree[j]))
-            D[i] = D[i].elevate(j, degree[j], nd.box[j].first, nd.box[j].second);
-        if (first < 0) first = i;
-        // Coefficient q of every D_i must be the same Bernstein basis function.
-        if (!(D[i].axes() == D[first].axes())) return false;
-      }
-      const std::size_t m = first < 0 ? 1 : D[first].size();  // none depends on x_k: constants
+      // Column k: the df_i / dx_k that are not identically 0, on the box, raised to common axes.
+      D.clear();
+      eq.clear();
+      for (int i = 0; i < n_ - 1; ++i)
+        if (nd.eqs[i].depends_on(k)) {
+          D.push_back(jac_polys_[i][k]);
+          eq.push_back(i);
+        }
+      if (!solver_detail::raise_to_common_axes(D, nd.box, 40000)) return false;
+      const std::size_t m = D.empty() ? 1 : D.front().size();  // none depends on x_k: constants
       for (int r = 0; r < n_; ++r) {
         const T c0 = from_double<T>(r == k ? 1.0 : 0.0) - from_double<T>(C(r, n_ - 1)) * from_double<T>(vv[k]);
         g.assign(m, c0);
-        for (int i = 0; i < n_ - 1; ++i) {
-          if (!has[i] || C(r, i) == 0) continue;
-          const T y = from_double<T>(C(r, i));
-          const auto& c = D[i].coefficients();
+        for (std::size_t e = 0; e < D.size(); ++e) {
+          if (C(r, eq[e]) == 0) continue;
+          const T y = from_double<T>(C(r, eq[e]));
+          const auto& c = D[e].coefficients();
           for (std::size_t q = 0; q < m; ++q) g[q] = g[q] - y * c[q];
         }
         double big = 0;
@@ -560,14 +549,6 @@ class CurveSolver {
   /// Bernstein range of the combinations Y f, Y ~ the inverse of the n-1 columns of J(centre)
   /// with the largest minor: every zero of f is a zero of Y f.
   bool preconditioned_excluded(const Node& nd, const std::vector<std::vector<Interval>>& J) const {
-    std::vector<int> degree(n_, -1);
-    for (const auto& p : nd.eqs)
-      for (const auto& a : p.axes()) degree[a.var] = std::max(degree[a.var], a.degree);
-    double size = 1;
-    for (int d : degree) size *= d < 0 ? 1.0 : double(d + 1);
-    if (size > 20000 || n_ < 3) {
-      if (n_ >= 3) return false;
-    }
     Eigen::MatrixXd M(n_ - 1, n_);
     for (int i = 0; i < n_ - 1; ++i)
       for (int j = 0; j < n_; ++j) M(i, j) = J[i][j].mid() * W_[j];
@@ -584,19 +565,10 @@ class CurveSolver {
     Eigen::MatrixXd Y;
     if (!dense::full_lu_inverse(S, Y) || !Y.allFinite()) return false;
     // Raise every equation once to the common axes and degrees; then each combination is a plain
-    // weighted sum of coefficient vectors.
-    std::vector<BernsteinPoly<T>> E;
-    E.reserve(nd.eqs.size());
-    for (const auto& p : nd.eqs) {
-      BernsteinPoly<T> q = p;
-      for (int j = 0; j < n_; ++j)
-        if (degree[j] > 0 && (!q.depends_on(j) || q.axes()[q.axis_of(j)].degree < degree[j]))
-          q = q.elevate(j, degree[j], nd.box[j].first, nd.box[j].second);
-      E.push_back(std::move(q));
-    }
+    // weighted sum of coefficient vectors. (Two unknowns: always; more: up to 20,000 coefficients.)
+    std::vector<BernsteinPoly<T>> E = nd.eqs;
+    if (!solver_detail::raise_to_common_axes(E, nd.box, n_ < 3 ? INFINITY : 20000)) return false;
     const std::size_t m = E[0].size();
-    for (const auto& q : E)
-      if (q.size() != m) return false;
     std::vector<T> g(m);
     for (int r = 0; r < n_ - 1; ++r) {
       std::fill(g.begin(), g.end(), T(0));
@@ -766,11 +738,14 @@ class CurveSolver {
     for (const auto& b : face.box) fw = std::max(fw, (b.second - b.first).to_double());
     zo.tolerance = std::max(1e-300, 1e-6 * fw);
     zo.max_boxes = opt_.face_max_boxes;
+    zo.polynomial_krawczyk = opt_.polynomial_krawczyk;
     if (opt_.time_limit_seconds > 0) zo.time_limit_seconds = std::max(1e-3, opt_.time_limit_seconds - elapsed());
     ++result_.stats.face_solves;
     try {
       SolveResult r = solve_zero_dim(face, zo);
       result_.stats.face_boxes += r.stats.boxes;
+      result_.stats.krawczyk_polys_tried += r.stats.krawczyk_polys_tried;
+      result_.stats.krawczyk_polys_decided += r.stats.krawczyk_polys_decided;
       return r;
     } catch (const DomainError&) {
       return std::nullopt;  // an identically zero equation on the face: the curve may lie in it
@@ -1292,6 +1267,7 @@ class CurveSolver {
       sq.equations.push_back(sys_.conditions[k].poly.restrict_to_box(nd.box));
       SolverOptions zo;
       zo.max_boxes = opt_.face_max_boxes;
+      zo.polynomial_krawczyk = opt_.polynomial_krawczyk;
       double fw = 0;
       for (const auto& b : nd.box) fw = std::max(fw, (b.second - b.first).to_double());
       zo.tolerance = std::max(1e-300, 1e-7 * fw);
@@ -1303,6 +1279,8 @@ class CurveSolver {
         return false;
       }
       result_.stats.face_boxes += r.stats.boxes;
+      result_.stats.krawczyk_polys_tried += r.stats.krawczyk_polys_tried;
+      result_.stats.krawczyk_polys_decided += r.stats.krawczyk_polys_decided;
       if (r.status != SolveStatus::Complete) return false;
       for (const RootBox& rb : r.roots) {
         if (!root_ok(rb)) return false;

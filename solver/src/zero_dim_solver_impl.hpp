@@ -6,6 +6,7 @@
 // instantiates it for one scalar type, so that the four instantiations compile in parallel.
 #include "kcontact/solver/zero_dim_solver.hpp"
 
+#include "common_axes.hpp"
 #include "enclosure.hpp"
 
 #include "dense.hpp"
@@ -69,12 +70,98 @@ struct KrawczykResult {
   KrawczykOutcome outcome = KrawczykOutcome::Failed;
   std::vector<Interval> k;  // K(X)
   Eigen::MatrixXd Y;        // the preconditioner used (approximate inverse Jacobian at the centre)
+  bool polynomial_tried = false;  // the per-entry polynomial bound of I - Y J was computed
 };
+
+/// K(X) = c - Y f(c) + A (X - c) for an interval matrix A holding every I - Y J(x), x in X, and
+/// its outcome against the exact box.
+inline void krawczyk_image(const std::vector<double>& c, const std::vector<Interval>& yfc,
+                           const std::vector<std::vector<Interval>>& A, const RBox& box, KrawczykResult& res) {
+  const int n = static_cast<int>(box.size());
+  res.k.assign(n, Interval(0));
+  bool inside = true;
+  for (int j = 0; j < n; ++j) {
+    Interval acc = Interval(c[j]) - yfc[j];
+    for (int k = 0; k < n; ++k)
+      if (A[j][k].lower() != 0 || A[j][k].upper() != 0) acc += A[j][k] * (box_interval(box[k]) - Interval(c[k]));
+    if (!acc.is_valid()) {
+      res.outcome = KrawczykOutcome::Failed;
+      return;
+    }
+    res.k[j] = acc;
+    // Exact comparisons against the rational box.
+    if (Rational(acc.upper()) < box[j].first || Rational(acc.lower()) > box[j].second) {
+      res.outcome = KrawczykOutcome::NoRoot;
+      return;
+    }
+    if (!(Rational(acc.lower()) > box[j].first && Rational(acc.upper()) < box[j].second)) inside = false;
+  }
+  res.outcome = inside ? KrawczykOutcome::Unique : KrawczykOutcome::Contracted;
+}
+
+constexpr double kMaxKrawczykPolySize = 4096;  ///< coefficients of one column's raised derivatives
+
+/// Narrows each entry A_jk (which holds the range of delta_jk - sum_i Y_ji df_i/dx_k over the box)
+/// to the Bernstein range of that polynomial: the derivatives of one column raised to common axes
+/// and combined coefficient by coefficient in T. Unlike the interval product, this keeps the
+/// cancellation between terms that move together across the box (an ill-conditioned Jacobian).
+/// A column whose raised derivatives would be too large keeps its intervals. Returns whether any
+/// column was narrowed.
+template <Scalar T>
+bool narrow_by_polynomials(const std::vector<std::vector<BernsteinPoly<T>>>& dpoly, const std::vector<char>& depends,
+                           const Eigen::MatrixXd& Y, const RBox& box, std::vector<std::vector<Interval>>& A) {
+  const int n = static_cast<int>(box.size());
+  std::vector<BernsteinPoly<T>> D;
+  std::vector<int> eq;
+  std::vector<T> g;
+  bool narrowed = false;
+  for (int k = 0; k < n; ++k) {
+    D.clear();
+    eq.clear();
+    for (int i = 0; i < n; ++i)
+      if (depends[i * n + k]) {
+        D.push_back(dpoly[i][k]);
+        eq.push_back(i);
+      }
+    if (!solver_detail::raise_to_common_axes(D, box, kMaxKrawczykPolySize)) continue;  // column left as it is
+    narrowed = true;
+    const std::size_t m = D.empty() ? 1 : D.front().size();
+    for (int j = 0; j < n; ++j) {
+      g.assign(m, from_double<T>(j == k ? 1.0 : 0.0));
+      for (std::size_t e = 0; e < D.size(); ++e) {
+        if (Y(j, eq[e]) == 0) continue;
+        const T y = from_double<T>(Y(j, eq[e]));
+        const auto& cf = D[e].coefficients();
+        for (std::size_t q = 0; q < m; ++q) g[q] = g[q] - y * cf[q];
+      }
+      double lo = INFINITY, hi = -INFINITY;
+      for (const T& v : g) {
+        const double l = lower_of(v), h = upper_of(v);
+        if (!(l <= h) || !std::isfinite(l) || !std::isfinite(h)) {
+          lo = -INFINITY;  // no bound: the entry keeps its interval
+          hi = INFINITY;
+          break;
+        }
+        lo = std::min(lo, l);
+        hi = std::max(hi, h);
+      }
+      // Both enclose the entry's range: keep their intersection (never empty in exact terms; if
+      // rounding made it so, the entry keeps its interval).
+      lo = std::max(lo, A[j][k].lower());
+      hi = std::min(hi, A[j][k].upper());
+      if (lo <= hi) A[j][k] = Interval(lo, hi);
+    }
+  }
+  return narrowed;
+}
 
 /// The Krawczyk operator K(X) = c - Y f(c) + (I - Y J(X)) (X - c), with Y ~ J(c)^-1 in double.
 /// Every root of f in X lies in K(X); K(X) inside int(X) proves exactly one root in X.
+/// With `polynomial`, where the interval matrix I - Y J(X) leaves the outcome open (neither no
+/// root nor a unique one), its entries are narrowed to their polynomials' Bernstein ranges and
+/// K(X) is formed again (proofs/zero_dim_solver.md section 3).
 template <Scalar T>
-KrawczykResult krawczyk(const std::vector<BernsteinPoly<T>>& eqs, const RBox& box) {
+KrawczykResult krawczyk(const std::vector<BernsteinPoly<T>>& eqs, const RBox& box, bool polynomial = false) {
   const int n = static_cast<int>(box.size());
   KrawczykResult res;
   std::vector<double> c(n);
@@ -85,12 +172,19 @@ KrawczykResult krawczyk(const std::vector<BernsteinPoly<T>>& eqs, const RBox& bo
   }
   std::vector<Interval> fc(n);
   std::vector<std::vector<Interval>> J(n, std::vector<Interval>(n, Interval(0)));
+  std::vector<std::vector<BernsteinPoly<T>>> dpoly(polynomial ? n : 0, std::vector<BernsteinPoly<T>>(n));
+  std::vector<char> depends(static_cast<std::size_t>(n) * n, 0);
   Eigen::MatrixXd M(n, n);
   for (int i = 0; i < n; ++i) {
     fc[i] = enclosure(eqs[i].evaluate(xc));
     if (!fc[i].is_valid()) return res;
     for (int j = 0; j < n; ++j) {
-      if (eqs[i].depends_on(j)) J[i][j] = range_enclosure(eqs[i].derivative(j));
+      if (eqs[i].depends_on(j)) {
+        depends[i * n + j] = 1;
+        BernsteinPoly<T> d = eqs[i].derivative(j);
+        J[i][j] = range_enclosure(d);
+        if (polynomial) dpoly[i][j] = std::move(d);
+      }
       if (!J[i][j].is_valid() || !std::isfinite(J[i][j].lower()) || !std::isfinite(J[i][j].upper())) return res;
       M(i, j) = J[i][j].mid();
     }
@@ -98,27 +192,25 @@ KrawczykResult krawczyk(const std::vector<BernsteinPoly<T>>& eqs, const RBox& bo
   Eigen::MatrixXd Y;
   if (!dense::full_lu_inverse(M, Y) || !Y.allFinite()) return res;
   res.Y = Y;
-  res.k.resize(n);
-  bool inside = true;
+  std::vector<Interval> yfc(n, Interval(0));
+  std::vector<std::vector<Interval>> A(n, std::vector<Interval>(n, Interval(0)));
   for (int j = 0; j < n; ++j) {
-    Interval acc(c[j]);
-    for (int i = 0; i < n; ++i) acc -= Interval(Y(j, i)) * fc[i];
+    for (int i = 0; i < n; ++i) yfc[j] += Interval(Y(j, i)) * fc[i];
     for (int k = 0; k < n; ++k) {
       Interval a(j == k ? 1.0 : 0.0);
       for (int i = 0; i < n; ++i)
         if (J[i][k].lower() != 0 || J[i][k].upper() != 0) a -= Interval(Y(j, i)) * J[i][k];
-      acc += a * (box_interval(box[k]) - Interval(c[k]));
+      A[j][k] = a;
     }
-    if (!acc.is_valid()) return res;
-    res.k[j] = acc;
-    // Exact comparisons against the rational box.
-    if (Rational(acc.upper()) < box[j].first || Rational(acc.lower()) > box[j].second) {
-      res.outcome = KrawczykOutcome::NoRoot;
-      return res;
-    }
-    if (!(Rational(acc.lower()) > box[j].first && Rational(acc.upper()) < box[j].second)) inside = false;
   }
-  res.outcome = inside ? KrawczykOutcome::Unique : KrawczykOutcome::Contracted;
+  krawczyk_image(c, yfc, A, box, res);
+  if (!polynomial || res.outcome == KrawczykOutcome::NoRoot || res.outcome == KrawczykOutcome::Unique) return res;
+  res.polynomial_tried = true;
+  if (!narrow_by_polynomials(dpoly, depends, Y, box, A)) return res;
+  // A only narrowed, so the new image lies inside the old one.
+  KrawczykResult narrowed = res;
+  krawczyk_image(c, yfc, A, box, narrowed);
+  if (narrowed.outcome != KrawczykOutcome::Failed) res = std::move(narrowed);
   return res;
 }
 
@@ -314,7 +406,7 @@ class ZeroDimSolver {
         if (shrunk && excluded(nd)) return false;
       }
       if (opt_.precondition) {
-        KrawczykResult kr = krawczyk(nd.eqs, nd.box);
+        KrawczykResult kr = run_krawczyk(nd.eqs, nd.box);
         if (kr.outcome == KrawczykOutcome::NoRoot) {
           ++result_.stats.excluded_krawczyk;
           return false;
@@ -403,11 +495,22 @@ class ZeroDimSolver {
       if (!ok) return std::nullopt;
       // Restrict the original equations (not the node's): extrapolating a tiny box's polynomials
       // outward would amplify their rounding errors.
-      KrawczykResult kr = krawczyk(restricted_equations(z), z);
+      KrawczykResult kr = run_krawczyk(restricted_equations(z), z);
       if (kr.outcome == KrawczykOutcome::Unique) return std::pair<RBox, std::vector<Interval>>{z, kr.k};
       if (kr.outcome == KrawczykOutcome::NoRoot) return std::nullopt;
     }
     return std::nullopt;
+  }
+
+  /// Krawczyk with the polynomial bound of I - Y J where the interval one leaves the outcome open
+  /// (SolverOptions::polynomial_krawczyk), counted in the stats.
+  KrawczykResult run_krawczyk(const std::vector<BernsteinPoly<T>>& eqs, const RBox& box) {
+    KrawczykResult kr = krawczyk(eqs, box, opt_.polynomial_krawczyk);
+    if (kr.polynomial_tried) {
+      ++result_.stats.krawczyk_polys_tried;
+      if (kr.outcome == KrawczykOutcome::Unique || kr.outcome == KrawczykOutcome::NoRoot) ++result_.stats.krawczyk_polys_decided;
+    }
+    return kr;
   }
 
   /// The system's equations re-expressed on box z (any box: inside, around or beyond the domain).
@@ -584,7 +687,7 @@ class ZeroDimSolver {
         ok = cand[j].first < cand[j].second;
       }
       if (!ok) break;
-      KrawczykResult kr = krawczyk(restricted_equations(cand), cand);
+      KrawczykResult kr = run_krawczyk(restricted_equations(cand), cand);
       if (kr.outcome != KrawczykOutcome::Unique) break;
       bool progress = false;
       // Krawczyk contracts linearly at first (a wide box), then quadratically.
@@ -605,7 +708,7 @@ class ZeroDimSolver {
       bool open = true;
       for (int j = 0; j < n && open; ++j) open = tight[j].first < tight[j].second;
       if (!open) break;
-      KrawczykResult kr = krawczyk(restricted_equations(tight), tight);
+      KrawczykResult kr = run_krawczyk(restricted_equations(tight), tight);
       if (kr.outcome != KrawczykOutcome::Unique && kr.outcome != KrawczykOutcome::Contracted) break;
       bool progress = false;
       for (int j = 0; j < n; ++j) {
@@ -635,7 +738,7 @@ class ZeroDimSolver {
           ok = cand[j].first < cand[j].second && cand[j].first >= tight[j].first && cand[j].second <= tight[j].second;
         }
         if (!ok) break;
-        KrawczykResult kr = krawczyk(restricted_equations(cand), cand);
+        KrawczykResult kr = run_krawczyk(restricted_equations(cand), cand);
         if (kr.outcome != KrawczykOutcome::Unique) break;
         for (int j = 0; j < n; ++j)
           tight[j] = {std::max(cand[j].first, Rational(kr.k[j].lower())), std::min(cand[j].second, Rational(kr.k[j].upper()))};
@@ -769,7 +872,7 @@ class ZeroDimSolver {
             infl[j] = {(Interval(hull[j][0]) - Interval(pad)).lower(), (Interval(hull[j][1]) + Interval(pad)).upper()};
           }
           RBox hb = to_rational_box(infl);
-          if (krawczyk(restricted_equations(hb), hb).outcome == KrawczykOutcome::Unique) {
+          if (run_krawczyk(restricted_equations(hb), hb).outcome == KrawczykOutcome::Unique) {
             same_root = true;
             break;
           }

@@ -92,6 +92,9 @@ struct CurveSolverOptions {
   /// the same on every run.
   double polynomial_no_loop_below = 2;
   std::size_t face_max_boxes = 1000;  ///< budget of each zero-dimensional face / plane solve
+  /// The face / plane solves narrow Krawczyk's I - Y J(X) to its entries' polynomial ranges where
+  /// the interval test leaves a box open (SolverOptions::polynomial_krawczyk).
+  bool polynomial_krawczyk = true;
   bool keep_certificate = true;   ///< keep the subdivision tree (CurveSolveResult::certificate)
   bool progress = false;          ///< progress line on stderr
 };
@@ -192,6 +195,8 @@ struct CurveSolveStats {
   std::size_t rejected_planes = 0;    ///< split planes shifted because a point was unproved / near an edge
   std::size_t face_solves = 0;
   std::size_t face_boxes = 0;         ///< boxes examined by the face / plane solves
+  std::size_t krawczyk_polys_tried = 0;    ///< their Krawczyk tests narrowed by polynomial ranges
+  std::size_t krawczyk_polys_decided = 0;  ///< ... which then proved a unique root or none
   std::size_t work = 0;               ///< (boxes + face_boxes + no_loop_polys_tried) x work_per_box (max_work)
   std::size_t work_per_box = 0;       ///< the system's size: sum of coefficients x unknowns per polynomial
   std::size_t samples = 0;

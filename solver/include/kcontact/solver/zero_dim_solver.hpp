@@ -28,6 +28,9 @@ struct SolverOptions {
   double time_limit_seconds = 0;     ///< 0: none
   bool precondition = true;          ///< Krawczyk test and contraction, Bernstein range of Y f (Y ~ J(c)^-1)
   bool domain_reduction = true;      ///< projected-polyhedron (Bezier) clipping per axis
+  /// Where the interval Krawczyk test leaves a box open, narrow each entry of I - Y J(X) to its
+  /// polynomial's Bernstein range and test again (passes where J is ill-conditioned)
+  bool polynomial_krawczyk = true;
   int polish_bits = 0;               ///< >= 100: also polish certified roots in MPFR at this precision
   bool progress = false;             ///< progress line on stderr
 };
@@ -56,6 +59,8 @@ struct SolveStats {
   std::size_t excluded_krawczyk = 0;     ///< by the Krawczyk test (K(X) misses X)
   std::size_t excluded_preconditioned = 0;  ///< by the Bernstein range of the preconditioned system Y f
   std::size_t excluded_clipping = 0;     ///< by projected-polyhedron clipping
+  std::size_t krawczyk_polys_tried = 0;    ///< Krawczyk tests narrowed by the polynomial bound of I - Y J
+  std::size_t krawczyk_polys_decided = 0;  ///< ... whose outcome then was a unique root or no root
   std::size_t reductions = 0;            ///< boxes shrunk by contraction / clipping
   std::size_t certified = 0;
   std::size_t unresolved = 0;
