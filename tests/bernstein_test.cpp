@@ -229,6 +229,31 @@ void prop_restrict() {
 }
 
 template <Scalar T>
+void prop_restrict_box() {
+  // Every axis at once to a random interval around its domain (restrict_to_box; in Rational on
+  // integer numerators over one denominator). Values agree with the exact reference inside the
+  // new box; in Rational the coefficients equal those of restricting axis by axis.
+  const SystemBox box = *gen_system_box();
+  const auto p = *gen_poly(box);
+  SystemBox to = box;
+  for (auto& dom : to) {
+    const Rational lo = *gen_in_domain(dom.first, dom.second, true);
+    dom = {lo, lo + (dom.second - dom.first) * *gen_open_unit_rational() * Rational(3, 2)};
+  }
+  const auto r = to_kernel_poly<T>(p).restrict_to_box(to);
+  RC_ASSERT(r.axes().size() == p.axes().size());
+  for (const auto& ax : r.axes()) {
+    RC_ASSERT(ax.lo == to[static_cast<std::size_t>(ax.var)].first);
+    RC_ASSERT(ax.hi == to[static_cast<std::size_t>(ax.var)].second);
+  }
+  BernsteinPoly<Rational> step = p;
+  for (const auto& ax : p.axes()) step = step.restrict_to(ax.var, to[static_cast<std::size_t>(ax.var)].first, to[static_cast<std::size_t>(ax.var)].second);
+  if constexpr (std::same_as<T, Rational>) RC_ASSERT(r.coefficients() == step.coefficients());
+  const auto y = *gen_point(to);
+  check_value<T>(eval_at(r, y), reference_eval(p, y), max_abs_coefficient(p) + float_scale<T>(step, y), "restrict_to_box");
+}
+
+template <Scalar T>
 void check_pieces(const BernsteinPoly<Rational>& p, const SystemBox& box, int var, const Rational& at,
                   const BernsteinPoly<T>& left, const BernsteinPoly<T>& right) {
   const int k = p.axis_of(var);
@@ -497,6 +522,7 @@ KC_ALL_KERNELS(Multiply, prop_multiply)
 KC_ALL_KERNELS(ScaleNegate, prop_scale_negate)
 KC_ALL_KERNELS(Derivative, prop_derivative)
 KC_ALL_KERNELS(RestrictTo, prop_restrict)
+KC_ALL_KERNELS(RestrictToBox, prop_restrict_box)
 KC_ALL_KERNELS(Subdivide, prop_subdivide)
 KC_ALL_KERNELS(SubdivideLocal, prop_subdivide_local)
 KC_ALL_KERNELS(Elevate, prop_elevate)

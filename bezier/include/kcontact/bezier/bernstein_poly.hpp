@@ -100,11 +100,10 @@ class BernsteinPoly {
   /// current domain: the polynomial identity holds everywhere). No-op if p does not depend on var.
   BernsteinPoly restrict_to(int var, const Rational& lo, const Rational& hi) const;
   /// The same polynomial on a box given per global unknown (box[var] for each axis var of p).
-  BernsteinPoly restrict_to_box(const std::vector<std::pair<Rational, Rational>>& box) const {
-    BernsteinPoly q = *this;
-    for (const auto& a : axes_) q = q.restrict_to(a.var, box[a.var].first, box[a.var].second);
-    return q;
-  }
+  /// In Rational every axis is changed at once on integer numerators over one common
+  /// denominator, reduced once per coefficient at the end (the same exact result as restricting
+  /// axis by axis, without a gcd per product).
+  BernsteinPoly restrict_to_box(const std::vector<std::pair<Rational, Rational>>& box) const;
   /// Splits axis `var` at the global parameter `at` (strictly inside the domain, else
   /// DomainError) into the pieces over [lo, at] and [at, hi]. If p does not depend on var, both
   /// pieces are p.

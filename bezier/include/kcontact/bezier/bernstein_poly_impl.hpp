@@ -247,6 +247,13 @@ inline RMatrix restriction_matrix(int d, const Rational& alpha, const Rational& 
   return m;
 }
 
+/// The coefficient tensor `c` on `axes` with maps[k] applied along axis k (an empty map leaves
+/// the axis as it is; each map square, of the axis's size), computed on integer numerators over
+/// a common denominator and reduced once per coefficient at the end. Exact. Defined with the
+/// Rational kernel (bernstein_poly_rational.cpp).
+std::vector<Rational> apply_exact_maps(const std::vector<BernsteinAxis>& axes, const std::vector<Rational>& c,
+                                       const std::vector<RMatrix>& maps);
+
 inline RMatrix multiply_matrices(const RMatrix& a, const RMatrix& b) {
   RMatrix c(a.size(), std::vector<Rational>(b.empty() ? 0 : b[0].size()));
   for (std::size_t i = 0; i < a.size(); ++i)
@@ -790,6 +797,33 @@ BernsteinPoly<T> BernsteinPoly<T>::restrict_to(int var, const Rational& lo, cons
   auto m = bd::to_map<T>(bd::restriction_matrix(ax.degree, (lo - ax.lo) / w, (hi - ax.lo) / w));
   std::vector<T> c = bd::apply_along_axis(coeffs_, bd::outer_of(axes_, ku), bd::inner_of(axes_, ku), m);
   return BernsteinPoly(Trusted{}, std::move(axes), std::move(c));
+}
+
+template <Scalar T>
+BernsteinPoly<T> BernsteinPoly<T>::restrict_to_box(const std::vector<std::pair<Rational, Rational>>& box) const {
+  namespace bd = bernstein_detail;
+  if constexpr (std::same_as<T, Rational>) {
+    std::vector<BernsteinAxis> axes = axes_;
+    std::vector<bd::RMatrix> maps(axes_.size());
+    bool any = false;
+    for (std::size_t k = 0; k < axes_.size(); ++k) {
+      const BernsteinAxis& ax = axes_[k];
+      const auto& [lo, hi] = box[static_cast<std::size_t>(ax.var)];
+      if (!(lo < hi)) bd::fail("restrict_to: empty interval [" + lo.str() + ", " + hi.str() + "]");
+      axes[k].lo = lo;
+      axes[k].hi = hi;
+      if (ax.degree == 0 || (lo == ax.lo && hi == ax.hi)) continue;
+      const Rational w = ax.hi - ax.lo;
+      maps[k] = bd::restriction_matrix(ax.degree, (lo - ax.lo) / w, (hi - ax.lo) / w);
+      any = true;
+    }
+    if (!any) return BernsteinPoly(Trusted{}, std::move(axes), coeffs_);
+    return BernsteinPoly(Trusted{}, std::move(axes), bd::apply_exact_maps(axes_, coeffs_, maps));
+  } else {
+    BernsteinPoly q = *this;
+    for (const auto& a : axes_) q = q.restrict_to(a.var, box[static_cast<std::size_t>(a.var)].first, box[static_cast<std::size_t>(a.var)].second);
+    return q;
+  }
 }
 
 template <Scalar T>
