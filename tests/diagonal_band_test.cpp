@@ -50,6 +50,7 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
   // Box caps only (deterministic): a per-tuple time cap could stop a tuple on a loaded machine.
   RigidGraphOptions options;
   options.tuple_time_limit_seconds = 0;
+  options.threads = 2;  // the band chains are certified ahead on a second thread
   const RigidGraph g = build_rigid_graph(robot, scene.obstacles, options);
   ASSERT_EQ(g.status, "complete");
   const NurbsCurve& obstacle = scene.obstacles.at(0);
@@ -126,6 +127,32 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
   for (const GraphEdge& e : g.edges) {
     EXPECT_NE(e.free_status, "collision") << "edge " << e.id;
     for (const auto& c : e.placement) EXPECT_NE(c.status, "collision") << "edge " << e.id << ": " << c.reason;
+  }
+
+  // With one thread (no chain certified ahead) the graph is the same, band boxes included.
+  {
+    RigidGraphOptions one = options;
+    one.threads = 1;
+    const RigidGraph g1 = build_rigid_graph(robot, scene.obstacles, one);
+    EXPECT_EQ(g1.status, g.status);
+    EXPECT_EQ(g1.stats.band_boxes, g.stats.band_boxes);
+    EXPECT_EQ(g1.stats.band_edges, g.stats.band_edges);
+    EXPECT_EQ(g1.stats.band_edges_certified, g.stats.band_edges_certified);
+    EXPECT_EQ(g1.stats.margins_unjoined, g.stats.margins_unjoined);
+    EXPECT_EQ(g1.notes, g.notes);
+    ASSERT_EQ(g1.vertices.size(), g.vertices.size());
+    for (std::size_t i = 0; i < g.vertices.size(); ++i) {
+      EXPECT_EQ(g1.vertices[i].kind, g.vertices[i].kind) << "vertex " << i;
+      EXPECT_EQ(g1.vertices[i].at.q, g.vertices[i].at.q) << "vertex " << i;
+      EXPECT_EQ(g1.vertices[i].reason, g.vertices[i].reason) << "vertex " << i;
+    }
+    ASSERT_EQ(g1.edges.size(), g.edges.size());
+    for (std::size_t i = 0; i < g.edges.size(); ++i) {
+      EXPECT_EQ(g1.edges[i].reason, g.edges[i].reason) << "edge " << i;
+      ASSERT_EQ(g1.edges[i].samples.size(), g.edges[i].samples.size()) << "edge " << i;
+      for (std::size_t j = 0; j < g.edges[i].samples.size(); ++j)
+        EXPECT_EQ(g1.edges[i].samples[j].q, g.edges[i].samples[j].q) << "edge " << i << " sample " << j;
+    }
   }
 
   // The chain itself (kcontact/graph/band_chain.hpp) with each band edge's samples as the

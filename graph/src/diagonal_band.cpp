@@ -1,11 +1,19 @@
 #include "diagonal_band.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
-#include <deque>
 #include <cmath>
+#include <cstdio>
+#include <deque>
+#include <map>
+#include <mutex>
 #include <numbers>
+#include <optional>
 #include <string>
+#include <thread>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -437,6 +445,18 @@ std::string knot_note(const NurbsCurve& c, double t, double tol, const char* wha
 
 /// The caps of each band box (band_chain.hpp): band_max_boxes, band_max_work, the tuples' time cap,
 /// and what is left of the slice's time limit (`seconds` from `t0`; 0: none).
+/// Band chains certified ahead of the join on worker threads (prefetch_chains), keyed by the
+/// obstacle curve, the order-4 contact (-1: a knot) and the trace. A chain is a function of its
+/// key (and of the time left), so the join uses it where its own trace is the same, and gets the
+/// graph a serial join gets.
+struct ChainCache {
+  std::map<std::tuple<int, int, std::vector<ContactPoint>>, BandChain> chains;
+  const BandChain* find(int k, int best, const std::vector<ContactPoint>& trace) const {
+    const auto it = chains.find({k, best, trace});
+    return it == chains.end() ? nullptr : &it->second;
+  }
+};
+
 CurveSolverOptions band_box_options(const RigidGraphOptions& options, double seconds, std::chrono::steady_clock::time_point t0) {
   CurveSolverOptions so = options.solver;
   so.max_boxes = options.band_max_boxes;
@@ -464,6 +484,7 @@ struct ParametricBand {
   std::size_t* boxes;  ///< the band solves' boxes, summed
   double seconds;      ///< the band phase's time bound (the slice's remaining time limit; 0: none)
   std::chrono::steady_clock::time_point t0;
+  const ChainCache* cache = nullptr;
   static constexpr const char* sep_what = " of each other";
 
   const NurbsCurve& obstacle(int k) const { return builder.obstacles()[static_cast<std::size_t>(k)]; }
@@ -521,8 +542,7 @@ struct ParametricBand {
   /// Empty with *why otherwise.
   std::vector<GraphSample> certified_arc(const BandSystem& sys, const std::vector<Z>& pts, const GraphSample& margin,
                                          int best, int k, std::string* why) const {
-    const BandChain chain = certify_band_trace(builder, k, contact_points(sys, pts),
-                                               &cc.contacts[static_cast<std::size_t>(best)], cell, band_solver_options());
+    const BandChain chain = this->chain(k, chain_trace(sys, pts), best);
     *boxes += chain.boxes;
     if (chain.points.empty()) return *why = chain.why, std::vector<GraphSample>{};
     std::vector<GraphSample> out = chain_samples(sys, chain, margin, k);
@@ -536,7 +556,7 @@ struct ParametricBand {
   /// configuration in *end, its vertex's reason in *reason; empty with *why otherwise.
   std::vector<GraphSample> knot_arc(const BandSystem& sys, const std::vector<Z>& pts, const GraphSample& margin, int k,
                                     GraphSample* end, std::string* reason, std::string* why) const {
-    const BandChain chain = certify_band_trace(builder, k, contact_points(sys, pts), nullptr, cell, band_solver_options());
+    const BandChain chain = this->chain(k, chain_trace(sys, pts), -1);
     *boxes += chain.boxes;
     if (chain.points.empty()) return *why = chain.why, std::vector<GraphSample>{};
     std::vector<GraphSample> out = chain_samples(sys, chain, margin, k);
@@ -552,10 +572,19 @@ struct ParametricBand {
     return out;
   }
 
-  std::vector<ContactPoint> contact_points(const BandSystem& sys, const std::vector<Z>& pts) const {
+  /// The trace as the band chain takes it (robot and obstacle parameters in their domains).
+  std::vector<ContactPoint> chain_trace(const BandSystem& sys, const std::vector<Z>& pts) const {
     std::vector<ContactPoint> trace;
     for (const Z& z : pts) trace.push_back({sys.u(z[0]), sys.v(z[1]), sys.u(z[2]), sys.v(z[3]), z[4]});
     return trace;
+  }
+  /// The band chain of `trace` to order-4 contact `best` (-1: to a knot), from the cache when
+  /// it holds it.
+  BandChain chain(int k, const std::vector<ContactPoint>& trace, int best) const {
+    if (cache)
+      if (const BandChain* c = cache->find(k, best, trace)) return *c;
+    return certify_band_trace(builder, k, trace, best >= 0 ? &cc.contacts[static_cast<std::size_t>(best)] : nullptr, cell,
+                              band_solver_options());
   }
   CurveSolverOptions band_solver_options() const { return band_box_options(options, seconds, t0); }
   /// The chain's points as graph samples, the first replaced by the margin vertex's own.
@@ -583,6 +612,7 @@ struct ImplicitBand {
   std::size_t* boxes;  ///< the band solves' boxes, summed
   double seconds;      ///< as ParametricBand's
   std::chrono::steady_clock::time_point t0;
+  const ChainCache* cache = nullptr;
   static constexpr const char* sep_what = " of each other in v";
 
   const NurbsCurve& obstacle(int k) const { return builder.obstacles()[static_cast<std::size_t>(k)]; }
@@ -639,9 +669,7 @@ struct ImplicitBand {
   std::vector<GraphSample> certified_arc(const ImplicitBandSystem& sys, const std::vector<Z>& pts, const GraphSample& margin,
                                          int best, int k, std::string* why) const {
     bool swap = false;
-    const BandChain chain = certify_implicit_band_trace(builder, k, ordered(sys, pts, &swap),
-                                                        &cc.contacts[static_cast<std::size_t>(best)],
-                                                        Rational(options.diagonal_margin), band_box_options(options, seconds, t0));
+    const BandChain chain = this->chain(k, ordered(sys, pts, &swap), best);
     *boxes += chain.boxes;
     if (chain.points.empty()) return *why = chain.why, std::vector<GraphSample>{};
     std::vector<GraphSample> out = chain_samples(sys, chain, swap, margin, k);
@@ -652,8 +680,7 @@ struct ImplicitBand {
   std::vector<GraphSample> knot_arc(const ImplicitBandSystem& sys, const std::vector<Z>& pts, const GraphSample& margin, int k,
                                     GraphSample* end, std::string* reason, std::string* why) const {
     bool swap = false;
-    const BandChain chain = certify_implicit_band_trace(builder, k, ordered(sys, pts, &swap), nullptr,
-                                                        Rational(options.diagonal_margin), band_box_options(options, seconds, t0));
+    const BandChain chain = this->chain(k, ordered(sys, pts, &swap), -1);
     *boxes += chain.boxes;
     if (chain.points.empty()) return *why = chain.why, std::vector<GraphSample>{};
     std::vector<GraphSample> out = chain_samples(sys, chain, swap, margin, k);
@@ -663,6 +690,17 @@ struct ImplicitBand {
               "system's arc on the face v2 - v1 = 0 (contact/band_system.hpp, proofs 2d); placement sampled";
     *why = std::to_string(chain.runs) + " band box(es), " + std::to_string(chain.boxes) + " solver boxes";
     return out;
+  }
+  std::vector<ContactPoint> chain_trace(const ImplicitBandSystem& sys, const std::vector<Z>& pts) const {
+    bool swap = false;
+    return ordered(sys, pts, &swap);
+  }
+  /// As ParametricBand::chain, with the implicit band system.
+  BandChain chain(int k, const std::vector<ContactPoint>& trace, int best) const {
+    if (cache)
+      if (const BandChain* c = cache->find(k, best, trace)) return *c;
+    return certify_implicit_band_trace(builder, k, trace, best >= 0 ? &cc.contacts[static_cast<std::size_t>(best)] : nullptr,
+                                       Rational(options.diagonal_margin), band_box_options(options, seconds, t0));
   }
   /// The trace with the contact of smaller v first (*swap: the contacts were exchanged).
   static std::vector<ContactPoint> ordered(const ImplicitBandSystem& sys, const std::vector<Z>& pts, bool* swap) {
@@ -693,34 +731,120 @@ struct ImplicitBand {
   }
 };
 
+/// Margin vertex `id` continued into the band (trace_into_band) toward every other usable
+/// margin vertex on its obstacle, in both contact orders (`joined`, when given, leaves out those
+/// an earlier band edge ends at). Nullopt when the vertex is not usable.
+template <class Side>
+struct MarginTrace {
+  GraphSample start;
+  int k = 0;
+  const NurbsCurve* obstacle = nullptr;
+  decltype(std::declval<const Side&>().system(std::declval<const NurbsCurve&>())) sys;
+  Trace tr;
+  std::vector<int> target_vertex;  ///< the vertex of each target (tr.target)
+};
+template <class Side>
+std::optional<MarginTrace<Side>> trace_margin(const RigidGraph& g, const Side& side, const std::vector<int>& margins, int id,
+                                              const std::vector<char>* joined) {
+  const GraphSample& start = g.vertices[static_cast<std::size_t>(id)].at;
+  if (!Side::usable(start)) return std::nullopt;
+  const int k = start.contacts[0].obstacle;
+  const NurbsCurve& obstacle = side.obstacle(k);
+  MarginTrace<Side> m{start, k, &obstacle, side.system(obstacle), {}, {}};
+  std::vector<Z> targets;
+  for (int other : margins) {
+    const GraphSample& o = g.vertices[static_cast<std::size_t>(other)].at;
+    if (other == id || (joined && (*joined)[static_cast<std::size_t>(other)]) || !Side::usable(o) ||
+        o.contacts[0].obstacle != k)
+      continue;
+    for (std::size_t order = 0; order < 2; ++order) {
+      targets.push_back(Side::point(o, order));
+      m.target_vertex.push_back(other);
+    }
+  }
+  const double band = side.band(obstacle);
+  m.tr = trace_into_band(m.sys, Side::point(start, 0), band, 1e-3 * band, targets);
+  return m;
+}
+
+/// The band chains the join will ask for, certified ahead on worker threads
+/// (RigidGraphOptions::threads). Each margin vertex is traced toward every other one (the join
+/// leaves out those already joined, which changes a trace only where it would end at one of
+/// them: then it has no chain to use); a trace that reaches the diagonal gets its chain. A chain
+/// that throws is left out (the join computes it again and reports the error).
+template <class Side>
+ChainCache prefetch_chains(const RigidGraph& g, const Side& side, const std::vector<int>& margins,
+                           const RigidGraphOptions& options) {
+  ChainCache cache;
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned threads = std::min<unsigned>(options.threads > 0 ? options.threads : hw, static_cast<unsigned>(margins.size()));
+  if (threads < 2) return cache;
+  struct Slot {
+    bool used = false;
+    int k = 0, best = -1;
+    std::vector<ContactPoint> trace;
+    BandChain chain;
+  };
+  std::vector<Slot> slots(margins.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex progress_mutex;
+  auto worker = [&]() {
+    for (std::size_t i = next++; i < margins.size(); i = next++) {
+      if (options.progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        std::fprintf(stderr, "\r[graph] stage band: chains ahead, margin vertex %zu/%zu, %u threads, %.1f s   ", i + 1,
+                     margins.size(), threads, std::chrono::duration<double>(std::chrono::steady_clock::now() - side.t0).count());
+      }
+      try {
+        const auto m = trace_margin(g, side, margins, margins[i], nullptr);
+        if (!m || m->tr.end != Trace::End::Diagonal) continue;
+        std::string why;
+        Slot& s = slots[i];
+        s.k = m->k;
+        s.best = side.match(m->sys, m->tr.points.back(), m->k, *m->obstacle, &why);
+        s.trace = side.chain_trace(m->sys, m->tr.points);
+        s.chain = side.chain(m->k, s.trace, s.best);
+        s.used = true;
+      } catch (...) {
+        slots[i].used = false;
+      }
+    }
+  };
+  {
+    std::vector<std::jthread> pool;
+    for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+    worker();
+  }
+  if (options.progress) std::fprintf(stderr, "\n");
+  for (Slot& s : slots)
+    if (s.used) cache.chains.emplace(std::make_tuple(s.k, s.best, std::move(s.trace)), std::move(s.chain));
+  return cache;
+}
+
 /// The join itself, shared by both robot models (the file comment of diagonal_band.hpp).
 template <class Side>
-void join_margins(RigidGraph& g, const Side& side, const std::vector<int>& margins, std::size_t order4_count,
+void join_margins(RigidGraph& g, Side side, const std::vector<int>& margins, std::size_t order4_count,
                   const FreeTest& free, const CertifyCheck& certify, const RigidGraphOptions& options) {
+  const ChainCache cache = prefetch_chains(g, side, margins, options);
+  side.cache = &cache;
   std::vector<int> vertex_of(order4_count, -1);
   std::vector<GraphSample> knot_ends;  // where traces end at knots (band_chain.hpp), and their vertices
   std::deque<int> knot_vertex;         // (a deque: add_band_edge keeps a pointer into it)
   std::vector<char> joined(g.vertices.size(), 0);  // margin vertices an earlier band edge ends at
-  for (int id : margins) {
+  for (std::size_t mi = 0; mi < margins.size(); ++mi) {
+    const int id = margins[mi];
+    if (options.progress)
+      std::fprintf(stderr, "\r[graph] stage band: margin vertex %zu/%zu, band boxes %zu, %.1f s   ", mi + 1, margins.size(),
+                   *side.boxes, std::chrono::duration<double>(std::chrono::steady_clock::now() - side.t0).count());
     if (joined[static_cast<std::size_t>(id)]) continue;
-    const GraphSample start = g.vertices[static_cast<std::size_t>(id)].at;
-    if (!Side::usable(start)) continue;
-    const int k = start.contacts[0].obstacle;
-    const NurbsCurve& obstacle = side.obstacle(k);
-    const auto sys = side.system(obstacle);
-    const double band = side.band(obstacle);
-    // The other margin vertices on this obstacle, in both contact orders.
-    std::vector<Z> targets;
-    std::vector<int> target_vertex;
-    for (int other : margins) {
-      const GraphSample& o = g.vertices[static_cast<std::size_t>(other)].at;
-      if (other == id || joined[static_cast<std::size_t>(other)] || !Side::usable(o) || o.contacts[0].obstacle != k) continue;
-      for (std::size_t order = 0; order < 2; ++order) {
-        targets.push_back(Side::point(o, order));
-        target_vertex.push_back(other);
-      }
-    }
-    const Trace tr = trace_into_band(sys, Side::point(start, 0), band, 1e-3 * band, targets);
+    const auto m = trace_margin(g, side, margins, id, &joined);
+    if (!m) continue;
+    const GraphSample& start = m->start;
+    const int k = m->k;
+    const NurbsCurve& obstacle = *m->obstacle;
+    const auto& sys = m->sys;
+    const Trace& tr = m->tr;
+    const std::vector<int>& target_vertex = m->target_vertex;
     auto unjoined = [&](const std::string& why) {
       ++g.stats.margins_unjoined;
       g.vertices[static_cast<std::size_t>(id)].reason += "; continued into the band in double: " + why;
@@ -784,6 +908,7 @@ void join_margins(RigidGraph& g, const Side& side, const std::vector<int>& margi
     std::string why;
     if (!add_band_edge(g, id, std::move(samples), end, free, certify, options.certified_checks_per_edge, options.theta_weight, joined, &why)) unjoined(why);
   }
+  if (options.progress && !margins.empty()) std::fprintf(stderr, "\n");
 }
 
 }  // namespace
@@ -796,6 +921,9 @@ void join_diagonal_margins(RigidGraph& g, const RigidTwoContactBuilder& builder,
   CurvatureContactOptions co;
   co.time_limit_seconds = seconds;
   co.obstacles = margin_obstacles(g, margins);
+  if (options.progress)
+    std::fprintf(stderr, "[graph] stage band: order-4 contacts on %zu obstacle curve(s), %zu margin vertices\n", co.obstacles.size(),
+                 margins.size());
   const CurvatureContactResult cc = find_curvature_contacts(builder, co);
   note_order4_search(g, cc);
   const Rational cell = Rational(options.diagonal_margin) * builder.robot_period();
@@ -813,6 +941,9 @@ void join_implicit_diagonal_margins(RigidGraph& g, const ImplicitContactBuilder&
   CurvatureContactOptions co;
   co.time_limit_seconds = seconds;
   co.obstacles = margin_obstacles(g, margins);
+  if (options.progress)
+    std::fprintf(stderr, "[graph] stage band: order-4 contacts on %zu obstacle curve(s), %zu margin vertices\n", co.obstacles.size(),
+                 margins.size());
   const ImplicitCurvatureContactResult cc = find_implicit_curvature_contacts(builder, co);
   note_order4_search(g, cc);
   join_margins(g, ImplicitBand{builder, cc, band_fraction, options.t_star, options, &g.stats.band_boxes, seconds, t0}, margins,

@@ -203,7 +203,9 @@ struct RigidGraphStats {
   /// edges whose topology the band system certifies (contact/band_system.hpp).
   std::size_t curvature_contacts = 0, curvature_undecided = 0, band_edges = 0, margins_unjoined = 0;
   std::size_t band_edges_certified = 0;
-  std::size_t band_boxes = 0;  ///< the band systems' solver boxes (band edges' certification)
+  /// The band systems' solver boxes (band edges' certification): those of the chains the join
+  /// uses (a chain certified ahead on another thread and then not used is not counted).
+  std::size_t band_boxes = 0;
   double seconds_band = 0;
   double seconds_certify = 0;
   /// The free status along edges (parametric robots, graph/src/edge_certify.hpp): segments
