@@ -687,6 +687,35 @@ GraphSample on_the_curve(GraphSample three) {
   return three;
 }
 
+/// Runs job(i) for every i in [0, n) on the graph's threads (options.threads, else one per
+/// core), in any order; past the time limit no new job starts (the rest are left undone) unless
+/// not `bounded`. The first exception a job throws is rethrown here.
+template <class Job>
+void run_on_threads(std::size_t n, Job&& job, const RigidGraphOptions& options, Clock::time_point t_start, bool bounded = true) {
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr failed;
+  std::mutex failed_mutex;
+  auto work = [&]() {
+    try {
+      for (std::size_t i = next++; i < n; i = next++) {
+        if (bounded && options.time_limit_seconds > 0 && since(t_start) > options.time_limit_seconds) return;
+        job(i);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(failed_mutex);
+      if (!failed) failed = std::current_exception();
+    }
+  };
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned nt = std::max(1u, options.threads > 0 ? options.threads : hw);
+  {
+    std::vector<std::jthread> pool;
+    for (unsigned k = 1; k < nt; ++k) pool.emplace_back(work);
+    work();
+  }
+  if (failed) std::rethrow_exception(failed);
+}
+
 /// Solves the model's tuples, stitches, trims to the free parts (the graph's stats and notes
 /// from the enumeration are in g already).
 RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, const RigidGraphOptions& options,
@@ -1054,11 +1083,31 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
 
   // Free parts (sampled).
   const auto tf = Clock::now();
-  for (Chain& ch : chains) {
-    std::vector<char> ok(ch.samples.size());
-    std::vector<std::string> why(ch.samples.size());
-    std::vector<FreeHit> hits(ch.samples.size());
-    for (std::size_t i = 0; i < ch.samples.size(); ++i) ok[i] = m.free(ch.samples[i], &why[i], &hits[i]) ? 1 : 0;
+  // The sampled test of every sample, on the threads (the checkers are const); then each chain
+  // in turn. Not bounded by the time limit: every sample needs its answer.
+  std::vector<std::vector<char>> oks(chains.size());
+  std::vector<std::vector<std::string>> whys(chains.size());
+  std::vector<std::vector<FreeHit>> hitss(chains.size());
+  std::vector<std::pair<std::size_t, std::size_t>> jobs;
+  for (std::size_t c = 0; c < chains.size(); ++c) {
+    const std::size_t n = chains[c].samples.size();
+    oks[c].resize(n);
+    whys[c].resize(n);
+    hitss[c].resize(n);
+    for (std::size_t i = 0; i < n; ++i) jobs.push_back({c, i});
+  }
+  run_on_threads(
+      jobs.size(),
+      [&](std::size_t t) {
+        const auto [c, i] = jobs[t];
+        oks[c][i] = m.free(chains[c].samples[i], &whys[c][i], &hitss[c][i]) ? 1 : 0;
+      },
+      options, t_start, false);
+  for (std::size_t c = 0; c < chains.size(); ++c) {
+    Chain& ch = chains[c];
+    std::vector<char> ok = std::move(oks[c]);
+    std::vector<std::string> why = std::move(whys[c]);
+    std::vector<FreeHit> hits = std::move(hitss[c]);
     const bool all_free = std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
     // A closed chain that is not free everywhere starts again at a sample that is not free (and
     // ends at a copy of it), so that no free run is cut at the arbitrary loop point: each run then
@@ -1409,35 +1458,6 @@ std::vector<std::array<std::size_t, 2>> checked_free_parts(const std::vector<Pla
     j = k;
   }
   return out;
-}
-
-/// Runs job(i) for every i in [0, n) on the graph's threads (options.threads, else one per
-/// core), in any order; past the time limit no new job starts (the rest are left undone). The
-/// first exception a job throws is rethrown here.
-template <class Job>
-void run_on_threads(std::size_t n, Job&& job, const RigidGraphOptions& options, Clock::time_point t_start) {
-  std::atomic<std::size_t> next{0};
-  std::exception_ptr failed;
-  std::mutex failed_mutex;
-  auto work = [&]() {
-    try {
-      for (std::size_t i = next++; i < n; i = next++) {
-        if (options.time_limit_seconds > 0 && since(t_start) > options.time_limit_seconds) return;
-        job(i);
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(failed_mutex);
-      if (!failed) failed = std::current_exception();
-    }
-  };
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const unsigned nt = std::max(1u, options.threads > 0 ? options.threads : hw);
-  {
-    std::vector<std::jthread> pool;
-    for (unsigned k = 1; k < nt; ++k) pool.emplace_back(work);
-    work();
-  }
-  if (failed) std::rethrow_exception(failed);
 }
 
 /// Pair-signature pruning of a tuple list (both robot kinds): decide(i) (0: not shown, 1: proved
