@@ -443,8 +443,6 @@ std::string knot_note(const NurbsCurve& c, double t, double tol, const char* wha
   return knot;
 }
 
-/// The caps of each band box (band_chain.hpp): band_max_boxes, band_max_work, the tuples' time cap,
-/// and what is left of the slice's time limit (`seconds` from `t0`; 0: none).
 /// Band chains certified ahead of the join on worker threads (prefetch_chains), keyed by the
 /// obstacle curve, the order-4 contact (-1: a knot) and the trace. A chain is a function of its
 /// key (and of the time left), so the join uses it where its own trace is the same, and gets the
@@ -457,6 +455,8 @@ struct ChainCache {
   }
 };
 
+/// The caps of each band box (band_chain.hpp): band_max_boxes, band_max_work, the tuples' time cap,
+/// and what is left of the slice's time limit (`seconds` from `t0`; 0: none).
 CurveSolverOptions band_box_options(const RigidGraphOptions& options, double seconds, std::chrono::steady_clock::time_point t0) {
   CurveSolverOptions so = options.solver;
   so.max_boxes = options.band_max_boxes;
