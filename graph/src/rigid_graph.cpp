@@ -1103,11 +1103,11 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
         oks[c][i] = m.free(chains[c].samples[i], &whys[c][i], &hitss[c][i]) ? 1 : 0;
       },
       options, t_start, false);
-  for (std::size_t c = 0; c < chains.size(); ++c) {
-    Chain& ch = chains[c];
-    std::vector<char> ok = std::move(oks[c]);
-    std::vector<std::string> why = std::move(whys[c]);
-    std::vector<FreeHit> hits = std::move(hitss[c]);
+  for (std::size_t ci = 0; ci < chains.size(); ++ci) {
+    Chain& ch = chains[ci];
+    std::vector<char> ok = std::move(oks[ci]);
+    std::vector<std::string> why = std::move(whys[ci]);
+    std::vector<FreeHit> hits = std::move(hitss[ci]);
     const bool all_free = std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
     // A closed chain that is not free everywhere starts again at a sample that is not free (and
     // ends at a copy of it), so that no free run is cut at the arbitrary loop point: each run then
