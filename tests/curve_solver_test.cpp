@@ -1235,6 +1235,54 @@ TEST(CurveSolverConditions, TwoConditionsKeepAQuarterAndOneThatAlwaysHoldsChange
   EXPECT_NEAR(r.edges[0].length, std::numbers::pi, 2e-3);
 }
 
+TEST(CurveSolverConditions, ManyCrossingsInsideArcBoxesEachCutTheirArc) {
+  // T_12(2 x) > 0 (Chebyshev): 12 vertical lines |x| < 1/2 that each cross the circle twice, so
+  // 24 certified cuts and 12 arcs, most of the cuts found inside arc boxes (each registers a new
+  // boundary point while the arc's two ends are still in use). Every sample must satisfy the
+  // condition and follow on from the one before.
+  constexpr int m = 12;
+  auto sys = circle_with_conditions({});
+  const auto x = kc::test::var(sys, 0);
+  const auto two_x = x.scale(Rational(2));
+  auto t0 = kc::test::cst(Rational(1)), t1 = two_x;
+  for (int k = 1; k < m; ++k) {
+    auto t2 = (two_x * t1).scale(Rational(2)) - t0;
+    t0 = std::move(t1);
+    t1 = std::move(t2);
+  }
+  sys.conditions.push_back({t1, +1});
+  const kc::PolySystem<double> d = sys.cast<double>();
+  CurveSolverOptions opt;
+  const CurveSolveResult r = kc::solve_curve(sys.cast<kc::Interval>(), opt);
+  SCOPED_TRACE(describe(r));
+  ASSERT_EQ(r.status, CurveStatus::Complete);
+  EXPECT_EQ(r.edges.size(), static_cast<std::size_t>(m));
+  EXPECT_EQ(r.vertices.size(), static_cast<std::size_t>(2 * m));
+  for (const auto& v : r.vertices) {
+    EXPECT_EQ(v.kind, CurveVertexKind::ConditionBoundary);
+    EXPECT_TRUE(v.certified) << v.reason;
+  }
+  for (const auto& e : r.edges) {
+    EXPECT_TRUE(e.certified) << e.reason;
+    ASSERT_GE(e.samples.size(), 2u);
+    EXPECT_LT(point_distance(e.samples.front(), r.vertices[static_cast<std::size_t>(e.from)].point[0],
+                             r.vertices[static_cast<std::size_t>(e.from)].point[1]),
+              1e-12);
+    EXPECT_LT(point_distance(e.samples.back(), r.vertices[static_cast<std::size_t>(e.to)].point[0],
+                             r.vertices[static_cast<std::size_t>(e.to)].point[1]),
+              1e-12);
+    for (std::size_t i = 0; i < e.samples.size(); ++i) {
+      const auto& p = e.samples[i];
+      EXPECT_NEAR(std::hypot(p[0], p[1]), 0.5, 1e-12) << "sample " << i;
+      EXPECT_GE(d.conditions[0].poly.evaluate(p), -1e-9) << "sample " << i;
+      // Scaled by the domain width 2: at most a few sample spacings apart.
+      if (i > 0) {
+        EXPECT_LT(point_distance(p, e.samples[i - 1][0], e.samples[i - 1][1]), 3 * 2 * opt.sample_spacing) << "sample " << i;
+      }
+    }
+  }
+}
+
 TEST(CurveSolverConditions, AConditionThatNeverHoldsOnTheCurveLeavesNothing) {
   // x > 3/4: never on the circle of radius 1/2.
   auto sys = circle_with_conditions({});

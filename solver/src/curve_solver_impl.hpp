@@ -1300,8 +1300,9 @@ class CurveSolver {
         stops.push_back({0, static_cast<int>(crossings.size()) - 1, static_cast<int>(k)});
       }
     }
-    const auto& pa = result_.certificate.points[ia];
-    const auto& pb = result_.certificate.points[ib];
+    // Copies: add_point below appends to the points vector, which may move it.
+    const CurvePointCert pa = result_.certificate.points[ia];
+    const CurvePointCert pb = result_.certificate.points[ib];
     Interval la = level_of(pa.box, v), lb = level_of(pb.box, v);
     if (!(la.upper() < lb.lower() || lb.upper() < la.lower())) return false;
     const bool up = la.upper() < lb.lower();
