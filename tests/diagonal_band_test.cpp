@@ -334,6 +334,66 @@ TEST(DiagonalBand, ANearlyFlatContactNextToTheBandFitsTheTupleCapWithTheSmearSpl
   EXPECT_EQ(solve_curve(sys, widest).status, CurveStatus::Budget);
 }
 
+TEST(DiagonalBand, TwoNearlyOsculatingContactsFitTheGraphsTupleCaps) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "a 46,000-box solve, 13 s in Release: too slow under the sanitizers";
+#endif
+  // The deformable corridor at t = 0, robot pieces 1 and 2 on wall piece 12, chart 0, on the
+  // rotation range the graph solves it on: both contacts nearly osculate along the whole curve
+  // (kappa_robot + kappa_wall is 1 to 5% of kappa_robot at each), so the robot nearly slides
+  // along the wall on both contacts at once and J is ill-conditioned (singular values 2.1 to
+  // 4e-4 in the unknowns). With the singular combinations in the preconditioned exclusion and
+  // the polynomial no-loop test's pay accounts kept per band of the interval bound, it needs
+  // about 46,400 boxes; before, 54,479, which the graph's default cap of 50,000 stopped.
+  const Scene scene = read_scene(std::string(KCONTACT_SCENES) + "/deformable-corridor.json");
+  const NurbsCurve robot = robot_curve_at(scene.robot, 0.0);
+  const NurbsCurve& wall = scene.obstacles.at(0);
+  const RigidTwoContactBuilder builder(robot, scene.obstacles);
+  TwoContactTuple t;
+  t.robot_piece_1 = 1;
+  t.robot_piece_2 = 2;
+  t.obstacle_1 = t.obstacle_2 = {0, 12};
+  t.chart = 0;
+  t.u1_span = {Rational(46, 7), Rational(7)};
+  t.u2_span = {Rational(37, 5), Rational(11)};
+  PolySystem<Rational> exact = builder.build(t);
+  exact.box[kS] = {Rational(-1), Rational(-21, 32)};
+  restrict_to_own_box(exact);
+  exact.exact_equations.reset();
+  const RigidGraphOptions graph_defaults;
+  CurveSolverOptions so = RigidGraphOptions::default_solver_options();
+  so.max_boxes = graph_defaults.tuple_max_boxes;
+  so.max_work = graph_defaults.tuple_max_work;
+  so.keep_certificate = false;
+  const CurveSolveResult r = solve_curve(exact.cast<Interval>(), so);
+  ASSERT_EQ(r.status, CurveStatus::Complete) << r.stats.boxes << " boxes";
+  EXPECT_GT(r.stats.no_loop_polys_proved, 0u);
+  ASSERT_EQ(r.edges.size(), 1u);
+  const CurveEdge& e = r.edges[0];
+  EXPECT_TRUE(e.certified) << e.reason;
+  ASSERT_EQ(r.vertices.size(), 2u);
+  for (const CurveVertex& v : r.vertices) {
+    EXPECT_EQ(v.kind, CurveVertexKind::DomainBoundary);
+    EXPECT_TRUE(v.certified) << v.reason;
+  }
+  ASSERT_GE(e.samples.size(), 2u);
+  for (std::size_t i = 0; i < e.samples.size(); ++i) {
+    const std::vector<double>& x = e.samples[i];
+    const RigidConfiguration q = builder.configuration(t, x);
+    GraphSample s;
+    s.q = {q.x, q.y, q.theta, 0.0};
+    for (const GraphContact& c : {GraphContact{x[kU1], 0, x[kV1]}, GraphContact{x[kU2], 0, x[kV2]}}) {
+      const Touch tt = touch(robot, wall, s, c);
+      EXPECT_LT(tt.offset, 1e-10) << "sample " << i;
+      EXPECT_LT(std::abs(tt.sine), 1e-9) << "sample " << i;
+      EXPECT_LT(tt.cosine, 0) << "sample " << i;
+      const double kr = robot.curvature(c.u), kw = wall.curvature(c.v);
+      EXPECT_GT(kr + kw, 0) << "sample " << i;  // the robot bends more: it touches from inside
+      EXPECT_LT(kr + kw, 0.1 * kr) << "sample " << i;
+    }
+  }
+}
+
 TEST(DiagonalBand, ImplicitRobotCurvesEndAtOrderFourContacts) {
 #ifdef KCONTACT_SANITIZED
   GTEST_SKIP() << "a 15 s graph build in Release: too slow under the sanitizers";

@@ -488,16 +488,27 @@ class CurveSolver {
       // this solve (see that option).
       if (!opt_.polynomial_no_loop || !std::isfinite(norm)) return false;
       const bool high = !(norm < opt_.polynomial_no_loop_below);
+      HighBand* band = nullptr;
       if (high) {
-        const bool paying = high_tried_ < kHighProbe || 4 * high_proved_ >= high_tried_;
-        if (!paying && ++high_skipped_ % kHighReprobe != 0) return false;
-        ++high_tried_;
+        // Each band of the interval bound keeps its own account: the pass rate falls with the
+        // bound, and on an ill-conditioned tuple the band just above the threshold can pay
+        // while the rest do not.
+        double b = norm / opt_.polynomial_no_loop_below;
+        std::size_t k = 0;
+        while (k + 1 < kHighBands && b >= kHighBandRatio) {
+          b /= kHighBandRatio;
+          ++k;
+        }
+        band = &high_[k];
+        const bool paying = band->tried < kHighProbe || 4 * band->proved >= band->tried;
+        if (!paying && ++band->skipped % kHighReprobe != 0) return false;
+        ++band->tried;
       }
       ++result_.stats.no_loop_polys_tried;
       polys_work_ += result_.stats.work_per_box;
       if (!no_loop_polys(nd, vv, C)) return false;
       ++result_.stats.no_loop_polys_proved;
-      if (high) ++high_proved_;
+      if (band) ++band->proved;
     }
     v = vv;
     return true;
@@ -546,9 +557,14 @@ class CurveSolver {
     return true;
   }
 
-  /// Bernstein range of the combinations Y f, Y ~ the inverse of the n-1 columns of J(centre)
-  /// with the largest minor: every zero of f is a zero of Y f.
-  bool preconditioned_excluded(const Node& nd, const std::vector<std::vector<Interval>>& J) const {
+  /// Combinations of the equations for the preconditioned tests, as rows (one coefficient per
+  /// equation): the rows of Y ~ the inverse of the n-1 columns of J(centre) with the largest
+  /// minor, then (with two equations or more) the combinations M v_j, j < n-1: sigma_j times
+  /// the left singular vectors of the scaled J(centre). Where J is ill-conditioned every row of
+  /// Y is nearly the combination of the smallest singular value, so Y alone sees a box from one
+  /// direction; the singular combinations see it from n-1 orthogonal ones. Empty when the
+  /// columns cannot be inverted.
+  Eigen::MatrixXd combination_rows(const std::vector<std::vector<Interval>>& J) const {
     Eigen::MatrixXd M(n_ - 1, n_);
     for (int i = 0; i < n_ - 1; ++i)
       for (int j = 0; j < n_; ++j) M(i, j) = J[i][j].mid() * W_[j];
@@ -563,21 +579,43 @@ class CurveSolver {
       for (int j = 0, c = 0; j < n_; ++j)
         if (j != drop) S(i, c++) = J[i][j].mid();
     Eigen::MatrixXd Y;
-    if (!dense::full_lu_inverse(S, Y) || !Y.allFinite()) return false;
+    if (!dense::full_lu_inverse(S, Y) || !Y.allFinite()) return {};
+    if (n_ == 2) return Y;
+    Eigen::MatrixXd Z(2 * (n_ - 1), n_ - 1);
+    Z.topRows(n_ - 1) = Y;
+    for (int j = 0; j < n_ - 1; ++j)
+      for (int i = 0; i < n_ - 1; ++i) {
+        double z = 0;
+        for (int k = 0; k < n_; ++k) z += M(i, k) * V(k, j);
+        Z(n_ - 1 + j, i) = z;
+      }
+    return Z;
+  }
+
+  /// The coefficients of sum_i Z(r, i) E_i (E raised to common axes) in g.
+  void combine_row(const std::vector<BernsteinPoly<T>>& E, const Eigen::MatrixXd& Z, int r, std::vector<T>& g) const {
+    const std::size_t m = E[0].size();
+    g.assign(m, T(0));
+    for (int i = 0; i < n_ - 1; ++i) {
+      if (Z(r, i) == 0) continue;
+      const T y = from_double<T>(Z(r, i));
+      const auto& c = E[i].coefficients();
+      for (std::size_t k = 0; k < m; ++k) g[k] = g[k] + y * c[k];
+    }
+  }
+
+  /// Bernstein range of the combinations of combination_rows: every zero of f is a zero of
+  /// every combination of the equations.
+  bool preconditioned_excluded(const Node& nd, const std::vector<std::vector<Interval>>& J) const {
+    const Eigen::MatrixXd Z = combination_rows(J);
+    if (Z.size() == 0) return false;
     // Raise every equation once to the common axes and degrees; then each combination is a plain
     // weighted sum of coefficient vectors. (Two unknowns: always; more: up to 20,000 coefficients.)
     std::vector<BernsteinPoly<T>> E = nd.eqs;
     if (!solver_detail::raise_to_common_axes(E, nd.box, n_ < 3 ? INFINITY : 20000)) return false;
-    const std::size_t m = E[0].size();
-    std::vector<T> g(m);
-    for (int r = 0; r < n_ - 1; ++r) {
-      std::fill(g.begin(), g.end(), T(0));
-      for (int i = 0; i < n_ - 1; ++i) {
-        if (Y(r, i) == 0) continue;
-        const T y = from_double<T>(Y(r, i));
-        const auto& c = E[i].coefficients();
-        for (std::size_t k = 0; k < m; ++k) g[k] = g[k] + y * c[k];
-      }
+    std::vector<T> g;
+    for (int r = 0; r < Z.rows(); ++r) {
+      combine_row(E, Z, r, g);
       double lo = INFINITY, hi = -INFINITY;
       bool straddles = false;
       for (const T& c : g) {
@@ -1639,10 +1677,16 @@ class CurveSolver {
   CurveSolverOptions opt_;
   CurveSolveResult result_;
   std::size_t polys_work_ = 0;  ///< work of the polynomial no-loop tests (a box's worth each)
-  /// Polynomial no-loop tests above polynomial_no_loop_below: tried, passed, and skipped since
-  /// they stopped paying (the first kHighProbe are always tried, then while >= 1 in 4 passes,
-  /// else 1 in kHighReprobe).
-  std::size_t high_tried_ = 0, high_proved_ = 0, high_skipped_ = 0;
+  /// Polynomial no-loop tests above polynomial_no_loop_below, in bands of the interval bound
+  /// (each kHighBandRatio times the last; the last band open): tried, passed, and skipped since
+  /// they stopped paying (the first kHighProbe of a band are always tried, then while >= 1 in 4
+  /// passes, else 1 in kHighReprobe).
+  struct HighBand {
+    std::size_t tried = 0, proved = 0, skipped = 0;
+  };
+  static constexpr std::size_t kHighBands = 6;
+  static constexpr double kHighBandRatio = 1.25;
+  std::array<HighBand, kHighBands> high_{};
   static constexpr std::size_t kHighProbe = 8, kHighReprobe = 64;
   std::vector<std::vector<BernsteinPoly<T>>> jac_polys_;  ///< the last box's df_i / dx_j (interval_jacobian)
   int n_ = 0;

@@ -85,11 +85,13 @@ struct CurveSolverOptions {
   /// passes in far larger boxes where J is ill-conditioned. Counted as a box of work.
   bool polynomial_no_loop = true;
   /// ... always where the interval test's bound is below this. Above it, only while it pays in
-  /// this solve: the first 8 such boxes, then as long as at least 1 in 4 of them passed, else
-  /// 1 in 64. (On the shipped scenes it hardly ever passes above 2, where J's entries do not
-  /// cancel; on a system written with nearly dependent equations it passes in boxes hundreds of
-  /// times wider. A try costs about a box.) The order of the boxes is fixed, so the choice is
-  /// the same on every run.
+  /// this solve, counted apart in bands of the bound (below 1.25 times this, below 1.25^2 times,
+  /// ..., the sixth band open): in each band the first 8 such boxes, then as long as at least 1
+  /// in 4 of them passed, else 1 in 64. (On most tuples of the shipped scenes it hardly ever
+  /// passes above 2, where J's entries do not cancel; on the deformable corridor's
+  /// ill-conditioned tuples it passes in the band just above 2 and hardly above; on a system
+  /// written with nearly dependent equations it passes in boxes hundreds of times wider. A try
+  /// costs about a box.) The order of the boxes is fixed, so the choice is the same on every run.
   double polynomial_no_loop_below = 2;
   std::size_t face_max_boxes = 1000;  ///< budget of each zero-dimensional face / plane solve
   /// The face / plane solves narrow Krawczyk's I - Y J(X) to its entries' polynomial ranges where
