@@ -867,7 +867,7 @@ TEST(CurveSolver, BudgetStopKeepsTheCurveCovered) {
 }
 
 TEST(CurveSolver, WorkCapIsAFunctionOfTheComputation) {
-  // The work cap: (curve boxes + face-solve boxes + polynomial no-loop tests) x the system's
+  // The work cap: (curve boxes + face-solve boxes + polynomial no-loop tests + zero-hull rounds) x the system's
   // size. It stops the solve like a box cap (Budget vertices, the curve still covered), and two
   // runs stop at the same box.
   const CurveFixture fx = kc::test::circle_3d();
@@ -878,7 +878,9 @@ TEST(CurveSolver, WorkCapIsAFunctionOfTheComputation) {
   const CurveSolveResult full = kc::solve_curve(sys, CurveSolverOptions{});
   ASSERT_EQ(full.status, CurveStatus::Complete) << describe(full);
   EXPECT_EQ(full.stats.work_per_box, size);
-  EXPECT_EQ(full.stats.work, (full.stats.boxes + full.stats.face_boxes + full.stats.no_loop_polys_tried) * size);
+  EXPECT_EQ(full.stats.work, (full.stats.boxes + full.stats.face_boxes + full.stats.no_loop_polys_tried +
+                              full.stats.no_loop_hulls_tried) *
+                                 size);
   ASSERT_GT(full.stats.boxes, 8u);
 
   CurveSolverOptions opt;
@@ -1066,6 +1068,34 @@ TEST(CurveSolver, BothSplitRulesGiveTheSameCertifiedCurves) {
   const CurveFixture cusp = kc::test::cusp();
   const CheckedRun run = run_and_check<kc::Interval>(cusp, widest);
   EXPECT_TRUE(run.problems.empty()) << run.message(cusp, "interval, widest first");
+}
+
+TEST(CurveSolver, TheZeroHullGivesTheSameCertifiedCurves) {
+  // The zero hull (CurveSolverOptions::zero_hull) decides where the no-loop test is run, never
+  // what a proved box claims: with it every planted curve is found and certified with the same
+  // components and length (the harness checks the contract, the coverage of the planted branches
+  // and the topology), the singular ones are still reported, and no fixture needs more boxes.
+  CurveSolverOptions hull;
+  hull.zero_hull = true;
+  std::size_t with = 0, without = 0, proved = 0;
+  for (const CurveFixture& fx : kc::test::smooth_fixtures()) {
+    const CheckedRun a = expect_fixture<kc::Interval>(fx, hull);
+    const CheckedRun b = expect_fixture<kc::Interval>(fx);
+    EXPECT_EQ(count_topology(a.result, true).components, count_topology(b.result, true).components) << fx.name;
+    EXPECT_NEAR(a.result.stats.certified_length, b.result.stats.certified_length, 1e-3 * b.result.stats.certified_length)
+        << fx.name;
+    EXPECT_LE(a.result.stats.no_loop_hulls_proved, a.result.stats.no_loop_hulls_tried) << fx.name;
+    EXPECT_EQ(b.result.stats.no_loop_hulls_tried, 0u) << fx.name;
+    with += a.result.stats.boxes;
+    without += b.result.stats.boxes;
+    proved += a.result.stats.no_loop_hulls_proved;
+  }
+  EXPECT_GT(proved, 0u);
+  EXPECT_LT(with, without);
+  std::printf("planted fixtures: %zu boxes with the zero hull, %zu without\n", with, without);
+  const CurveFixture cusp = kc::test::cusp();
+  const CheckedRun run = run_and_check<kc::Interval>(cusp, hull);
+  EXPECT_TRUE(run.problems.empty()) << run.message(cusp, "interval, zero hull");
 }
 
 TEST(CurveSolver, KernelsAgreeOnTheCircle) {

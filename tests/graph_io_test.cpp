@@ -64,6 +64,8 @@ kc::RigidGraph small_graph() {
   g.stats.boxes_excluded_region = 91;
   g.stats.no_loop_polys_tried = 93;
   g.stats.no_loop_polys_proved = 92;
+  g.stats.no_loop_hulls_tried = 97;
+  g.stats.no_loop_hulls_proved = 96;
   g.stats.krawczyk_polys_tried = 95;
   g.stats.krawczyk_polys_decided = 94;
   g.stats.solver_edges = 3;
@@ -190,6 +192,7 @@ TEST(GraphIo, StatsJson) {
   EXPECT_EQ(j["work"], 5678);
   EXPECT_EQ(j["boxes_excluded_region"], 91);
   EXPECT_EQ(j["no_loop_polynomial"], json({{"tried", 93}, {"proved", 92}}));
+  EXPECT_EQ(j["no_loop_hull"], json({{"tried", 97}, {"proved", 96}}));
   EXPECT_EQ(j["krawczyk_polynomial"], json({{"tried", 95}, {"decided", 94}}));
   EXPECT_EQ(j["tuples"], json({{"total", 40}, {"pruned", 30}, {"solved", 10}, {"proved_empty", 0}, {"pruned_certified", 3}, {"degenerate", 1}}));
   EXPECT_EQ(j["vertices"], 3);

@@ -151,6 +151,8 @@ kc::CurveSolveResult hand_built(bool certified_kernel) {
   s.no_loop_empty = 5;
   s.no_loop_polys_tried = 18;
   s.no_loop_polys_proved = 17;
+  s.no_loop_hulls_tried = 22;
+  s.no_loop_hulls_proved = 21;
   s.arcs = 6;
   s.singular_leaves = 7;
   s.degenerate_leaves = 8;
@@ -179,6 +181,7 @@ kc::CurveSolveResult hand_built(bool certified_kernel) {
   left.parent = 0;
   left.leaf = kc::CurveLeaf::NoLoopArc;
   left.direction = {0.0, 1.0};
+  left.no_loop_box = {{kc::Rational(-1), kc::Rational(1, 4)}, {kc::Rational(-1, 2), kc::Rational(1)}};
   left.points = {0, 1};
   kc::CurveCertNode right;
   right.box = {{kc::Rational(1, 3), kc::Rational(1)}, {kc::Rational(-1), kc::Rational(1)}};
@@ -270,10 +273,11 @@ TEST(SystemIo, CurvesJsonFollowsTheContract) {
       {"splits", 9},        {"rejected_planes", 10}, {"face_solves", 12},     {"face_boxes", 13},
       {"samples", 7},       {"max_depth", 14},     {"seconds", 0.25},         {"certified_length", 2.8284271247461903},
       {"work", 360},        {"work_per_box", 15},     {"excluded_region", 16},   {"no_loop_polys_tried", 18},
-      {"no_loop_polys_proved", 17}, {"krawczyk_polys_tried", 20}, {"krawczyk_polys_decided", 19}};
+      {"no_loop_polys_proved", 17}, {"krawczyk_polys_tried", 20}, {"krawczyk_polys_decided", 19},
+      {"no_loop_hulls_tried", 22},  {"no_loop_hulls_proved", 21}};
   for (const auto& [key, value] : stats) EXPECT_EQ(s[key].get<double>(), value) << key;
   EXPECT_EQ(s["length"].get<double>(), 2.8284271247461903 + 1.2502499750049990);
-  EXPECT_EQ(s.size(), 24u);  // every CurveSolveStats field, nothing else
+  EXPECT_EQ(s.size(), 26u);  // every CurveSolveStats field, nothing else
 
   // Keys in the contract's order, format first.
   const std::string text = kc::curves_to_json(circle_system(), hand_built(true), "interval", false);
@@ -396,6 +400,9 @@ TEST(SystemIo, CertificateJson) {
   EXPECT_TRUE(left["split_at"].is_null());
   EXPECT_EQ(left["leaf"], kc::to_string(kc::CurveLeaf::NoLoopArc));
   EXPECT_EQ(left["direction"], nlohmann::json({0.0, 1.0}));
+  // The zero hull the no-loop test passed on, only where there is one.
+  EXPECT_EQ(left["no_loop_box"], nlohmann::json::parse(R"([["-1", "1/4"], ["-1/2", "1"]])"));
+  EXPECT_FALSE(root.contains("no_loop_box"));
   EXPECT_EQ(left["points"], nlohmann::json({0, 1}));
   EXPECT_EQ(c["nodes"][2]["leaf"], kc::to_string(kc::CurveLeaf::ExcludedRange));
   EXPECT_EQ(c["nodes"][2]["detail"], 0);

@@ -107,6 +107,7 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
   out["work"] = s.work;
   out["boxes_excluded_region"] = s.boxes_excluded_region;
   out["no_loop_polynomial"] = {{"tried", s.no_loop_polys_tried}, {"proved", s.no_loop_polys_proved}};
+  out["no_loop_hull"] = {{"tried", s.no_loop_hulls_tried}, {"proved", s.no_loop_hulls_proved}};
   out["krawczyk_polynomial"] = {{"tried", s.krawczyk_polys_tried}, {"decided", s.krawczyk_polys_decided}};
   out["tuples"] = {{"total", s.tuples_total},
                    {"pruned", s.tuples_pruned},

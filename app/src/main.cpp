@@ -165,6 +165,9 @@ void configure_solve(CLI::App& cmd, CliArgs& a) {
   cmd.add_flag("!--no-polynomial-no-loop", s.curve.polynomial_no_loop,
                "curve systems: run only the interval no-loop test, not also the polynomial one where it fails (more "
                "boxes where the Jacobian is ill-conditioned; for comparison)");
+  cmd.add_flag("--zero-hull", s.curve.zero_hull,
+               "curve systems: where the no-loop test fails, retry it on the zero hull (the smaller box that holds every "
+               "solution in the box): far fewer boxes along ill-conditioned curves, sparser samples");
   cmd.add_flag_function(
       "--no-polynomial-krawczyk",
       [&s](std::int64_t) { s.solver.polynomial_krawczyk = s.curve.polynomial_krawczyk = false; },
@@ -241,6 +244,11 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
       "--no-polynomial-no-loop", [&g] { g.graph.solver.polynomial_no_loop = false; },
       "curve solves: run only the interval no-loop test, not also the polynomial one where it fails (more boxes "
       "where the Jacobian is ill-conditioned, so more tuples stop at their caps; for comparison)");
+  cmd.add_flag_callback(
+      "--zero-hull", [&g] { g.graph.solver.zero_hull = true; },
+      "curve solves: where the no-loop test fails, retry it on the zero hull (the smaller box that holds every "
+      "solution in the box): far fewer boxes along ill-conditioned curves, but sparser samples, and the edge proofs "
+      "between them can take far longer");
   cmd.add_flag_callback(
       "--no-polynomial-krawczyk", [&g] { g.graph.solver.polynomial_krawczyk = false; },
       "curve solves: their face and plane solves run only the interval Krawczyk test, not also the one with "

@@ -312,6 +312,8 @@ std::string curves_to_json(const PolySystem<Rational>& sys, const CurveSolveResu
                   {"no_loop_empty", s.no_loop_empty},
                   {"no_loop_polys_tried", s.no_loop_polys_tried},
                   {"no_loop_polys_proved", s.no_loop_polys_proved},
+                  {"no_loop_hulls_tried", s.no_loop_hulls_tried},
+                  {"no_loop_hulls_proved", s.no_loop_hulls_proved},
                   {"arcs", s.arcs},
                   {"singular_leaves", s.singular_leaves},
                   {"degenerate_leaves", s.degenerate_leaves},
@@ -423,7 +425,8 @@ std::string curves_to_text(const PolySystem<Rational>& sys, const CurveSolveResu
      << ", rejected planes " << s.rejected_planes << "; face solves " << s.face_solves << " (" << s.face_boxes
      << " boxes, polynomial Krawczyk tests " << s.krawczyk_polys_decided << " of " << s.krawczyk_polys_tried
      << " decided); polynomial no-loop tests " << s.no_loop_polys_proved << " of " << s.no_loop_polys_tried
-     << " passed; max depth " << s.max_depth << "; ";
+     << " passed; zero-hull rounds " << s.no_loop_hulls_tried << " (" << s.no_loop_hulls_proved
+     << " boxes proved); max depth " << s.max_depth << "; ";
   os.precision(3);
   os << s.seconds << " s\n";
   return os.str();
@@ -450,6 +453,7 @@ std::string certificate_to_json(const PolySystem<Rational>& sys, const CurveSolv
               {"detail", n.detail},
               {"direction", n.direction},
               {"points", n.points}};
+    if (!n.no_loop_box.empty()) j["no_loop_box"] = exact_box_json(n.no_loop_box);
     nodes.push_back(std::move(j));
   }
   out["nodes"] = std::move(nodes);

@@ -851,6 +851,8 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
     st.boxes_excluded_region += r.stats.excluded_region;
     st.no_loop_polys_tried += r.stats.no_loop_polys_tried;
     st.no_loop_polys_proved += r.stats.no_loop_polys_proved;
+    st.no_loop_hulls_tried += r.stats.no_loop_hulls_tried;
+    st.no_loop_hulls_proved += r.stats.no_loop_hulls_proved;
     st.krawczyk_polys_tried += r.stats.krawczyk_polys_tried;
     st.krawczyk_polys_decided += r.stats.krawczyk_polys_decided;
     st.solver_edges += r.edges.size();

@@ -636,6 +636,119 @@ class CurveSolver {
     return false;
   }
 
+  /// A box inside nd.box that holds every zero of the equations in it (the projected
+  /// polyhedron bound): for each combination g of combination_rows and each unknown x_k, the
+  /// points (i / d_k, coefficients of g with index i along x_k) have a convex hull that holds
+  /// the graph of g over the box, so every zero of g has its local x_k where that hull meets
+  /// c = 0. None when nothing is gained or the bound is not finite; `empty` when a combination
+  /// certainly has no zero on the box.
+  std::optional<RBox> zero_hull(const Node& nd, const std::vector<std::vector<Interval>>& J, bool& empty) const {
+    empty = false;
+    const Eigen::MatrixXd Z = combination_rows(J);
+    if (Z.size() == 0) return std::nullopt;
+    std::vector<BernsteinPoly<T>> E = nd.eqs;
+    if (!solver_detail::raise_to_common_axes(E, nd.box, n_ < 3 ? INFINITY : 20000)) return std::nullopt;
+    const auto& axes = E[0].axes();
+    std::vector<double> tlo(n_, 0.0), thi(n_, 1.0);
+    std::vector<T> g;
+    std::vector<double> cmin, cmax;
+    for (int r = 0; r < Z.rows(); ++r) {
+      combine_row(E, Z, r, g);
+      std::size_t stride = g.size();
+      for (const auto& ax : axes) {
+        const std::size_t d = static_cast<std::size_t>(ax.degree);
+        stride /= d + 1;
+        if (d == 0) continue;
+        cmin.assign(d + 1, INFINITY);
+        cmax.assign(d + 1, -INFINITY);
+        for (std::size_t q = 0; q < g.size(); ++q) {
+          const std::size_t i = (q / stride) % (d + 1);
+          const double lo = lower_of(g[q]), hi = upper_of(g[q]);
+          if (!(lo <= hi) || !std::isfinite(lo) || !std::isfinite(hi)) return std::nullopt;
+          cmin[i] = std::min(cmin[i], lo);
+          cmax[i] = std::max(cmax[i], hi);
+        }
+        // Where the hull of the points (i / d, cmin_i), (i / d, cmax_i) meets c = 0: the
+        // crossings of the segments between points of opposite signs, and the columns that
+        // hold 0 (outward: each crossing is an interval).
+        double a = INFINITY, b = -INFINITY;
+        const Interval dd(static_cast<double>(d));
+        for (std::size_t i = 0; i <= d; ++i) {
+          if (cmin[i] <= 0 && cmax[i] >= 0) {
+            const Interval ti = Interval(static_cast<double>(i)) / dd;
+            a = std::min(a, ti.lower());
+            b = std::max(b, ti.upper());
+          }
+          for (std::size_t j = i + 1; j <= d; ++j)
+            for (double ci : {cmin[i], cmax[i]})
+              for (double cj : {cmin[j], cmax[j]}) {
+                if (!((ci < 0 && cj > 0) || (ci > 0 && cj < 0))) continue;
+                const Interval ti = Interval(static_cast<double>(i)) / dd, tj = Interval(static_cast<double>(j)) / dd;
+                const Interval x = ti + (tj - ti) * (Interval(-ci) / (Interval(cj) - Interval(ci)));
+                a = std::min(a, x.lower());
+                b = std::max(b, x.upper());
+              }
+        }
+        if (!(a <= b)) {  // the hull misses c = 0: g, so f, has no zero on the box
+          empty = a == INFINITY && b == -INFINITY;
+          return std::nullopt;
+        }
+        tlo[ax.var] = std::max(tlo[ax.var], a);
+        thi[ax.var] = std::min(thi[ax.var], b);
+      }
+    }
+    RBox out = nd.box;
+    bool gained = false;
+    for (int k = 0; k < n_; ++k) {
+      if (!(tlo[k] <= thi[k])) return std::nullopt;
+      const Rational w = nd.box[k].second - nd.box[k].first;
+      if (tlo[k] > 0) out[k].first = nd.box[k].first + Rational(tlo[k]) * w;
+      if (thi[k] < 1) out[k].second = nd.box[k].first + Rational(thi[k]) * w;
+      if (!(out[k].first < out[k].second)) return std::nullopt;
+      gained = gained || (thi[k] - tlo[k] < 0.9);
+    }
+    if (!gained) return std::nullopt;
+    return out;
+  }
+
+  enum class HullNoLoop { Failed, Proved, Empty };
+
+  /// The no-loop test on the zero hull: every zero of the equations in nd.box lies in
+  /// zero_hull's box X', so the no-loop argument needs [J(x); v^T] regular on X' only
+  /// (proofs/curve_solver.md section 2). The hull is taken again on X' (the equations
+  /// restricted to it, a new J and new combinations) while it shrinks, up to kHullRounds times;
+  /// each round counts as a box of work. Proved: v is set, and the box the test passed on is
+  /// kept in the node's certificate. Empty: a combination has no zero on X' (nor on nd.box).
+  HullNoLoop no_loop_on_zero_hull(const Node& nd, const std::vector<std::vector<Interval>>& J, std::vector<double>& v) {
+    const Node* cur = &nd;
+    const std::vector<std::vector<Interval>>* cur_j = &J;
+    Node sub;
+    std::vector<std::vector<Interval>> sub_j;
+    for (int round = 0; round < kHullRounds; ++round) {
+      bool empty = false;
+      std::optional<RBox> h = zero_hull(*cur, *cur_j, empty);
+      ++result_.stats.no_loop_hulls_tried;
+      polys_work_ += result_.stats.work_per_box;
+      if (empty) return HullNoLoop::Empty;
+      if (!h) return HullNoLoop::Failed;
+      Node next;
+      next.box = std::move(*h);
+      next.eqs.reserve(cur->eqs.size());
+      for (const auto& e : cur->eqs) next.eqs.push_back(e.restrict_to_box(next.box));
+      sub = std::move(next);
+      cur = &sub;
+      if (!interval_jacobian(sub, sub_j)) return HullNoLoop::Failed;
+      cur_j = &sub_j;
+      if (no_loop(sub, sub_j, v)) {
+        ++result_.stats.no_loop_hulls_proved;
+        result_.certificate.nodes[nd.cert].no_loop_box = sub.box;
+        return HullNoLoop::Proved;
+      }
+    }
+    return HullNoLoop::Failed;
+  }
+  static constexpr int kHullRounds = 8;
+
   static constexpr int kRefreshDepth = 8;
 
   /// The system's equations re-expressed on a box (one restriction: tight coefficients).
@@ -1011,7 +1124,13 @@ class CurveSolver {
     std::vector<std::vector<Interval>> J;
     std::vector<double> v;
     const bool have_j = interval_jacobian(nd, J);
-    const bool noloop = have_j && no_loop(nd, J, v);
+    bool noloop = have_j && no_loop(nd, J, v);
+    bool hull_empty = false;
+    if (!noloop && have_j && opt_.zero_hull) {
+      const HullNoLoop h = no_loop_on_zero_hull(nd, J, v);
+      noloop = h == HullNoLoop::Proved;
+      hull_empty = h == HullNoLoop::Empty;
+    }
     std::string why;
     if (noloop) {
       result_.certificate.nodes[nd.cert].direction = v;
@@ -1037,7 +1156,7 @@ class CurveSolver {
       }
     } else {
       why = "no-loop test fails (possible singular point)";
-      if (have_j && nd.points.empty() && opt_.precondition && preconditioned_excluded(nd, J)) {
+      if (have_j && nd.points.empty() && (hull_empty || (opt_.precondition && preconditioned_excluded(nd, J)))) {
         ++result_.stats.excluded_preconditioned;
         close_leaf(nd, CurveLeaf::ExcludedPreconditioned, "");
         return;

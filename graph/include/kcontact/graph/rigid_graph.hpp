@@ -187,6 +187,9 @@ struct RigidGraphStats {
   /// Boxes where the interval no-loop test failed and the polynomial one ran, and those it
   /// proved (CurveSolverOptions::polynomial_no_loop).
   std::size_t no_loop_polys_tried = 0, no_loop_polys_proved = 0;
+  /// Zero-hull rounds where the no-loop test failed, and the boxes it then proved on the hull
+  /// (CurveSolverOptions::zero_hull).
+  std::size_t no_loop_hulls_tried = 0, no_loop_hulls_proved = 0;
   /// The curve solves' face and plane solves: Krawczyk tests narrowed by the polynomial ranges of
   /// I - Y J, and those that then decided (CurveSolverOptions::polynomial_krawczyk).
   std::size_t krawczyk_polys_tried = 0, krawczyk_polys_decided = 0;

@@ -25,7 +25,8 @@
 //   ||I - C [J(X); v^T]||_inf < 1 with C ~ inverse of its midpoint. Its determinant is v . t(x)
 //   for the generalised cross product t of the gradients, so in X the curve is smooth and v . x
 //   is strictly monotone along it: no closed loop, no singular point, each component an arc with
-//   both ends on the boundary of X;
+//   both ends on the boundary of X. Where it fails, the same test on a box X' inside X that
+//   holds every solution in X (the zero hull, projected-polyhedron bounds) proves the same;
 // - boundary points: the curve's points on the 2n faces, found by the zero-dimensional solver on
 //   each face and proved unique and transversal; a split plane is accepted only when all of its
 //   points are proved and lie strictly inside the plane's face (else the plane is shifted), so a
@@ -60,7 +61,7 @@ struct CurveSolverOptions {
   std::size_t max_boxes = 200'000;  ///< curve boxes examined before a Budget stop
   double time_limit_seconds = 0;    ///< 0: none
   /// Work units before a Budget stop (0: none). Work = (curve boxes + boxes of the face and
-  /// plane solves + polynomial no-loop tests) x the system's size, the sum over its
+  /// plane solves + polynomial no-loop tests + zero-hull rounds) x the system's size, the sum over its
   /// equations, side-conditions and exclusion regions' polynomials of (Bernstein coefficients x
   /// unknowns the polynomial depends on). The time per unit varies far
   /// less than the time per box across systems (0.014 to 0.04 microseconds on most tuples of the
@@ -93,6 +94,16 @@ struct CurveSolverOptions {
   /// written with nearly dependent equations it passes in boxes hundreds of times wider. A try
   /// costs about a box.) The order of the boxes is fixed, so the choice is the same on every run.
   double polynomial_no_loop_below = 2;
+  /// Where the no-loop test fails, retry it on the zero hull: a box inside X holding every zero
+  /// of the equations in X (the projected-polyhedron bound of the preconditioned combinations'
+  /// Bernstein coefficients, proofs/curve_solver.md section 2), taken again on that box while
+  /// it shrinks, up to 8 times. Along an ill-conditioned curve the no-loop test then passes in
+  /// boxes several times larger. Each round counts as a box of work; a combination with no
+  /// zero on the hull excludes a box without boundary points. Off by default: the boxes, and
+  /// so the curves' samples, get much sparser (a tuple of the golden ellipse scene is proved in
+  /// its first box), and the graph's edge proofs, which work between consecutive samples, then
+  /// take far longer (on implicit-ellipse-wall 1 s became over 5 minutes).
+  bool zero_hull = false;
   std::size_t face_max_boxes = 1000;  ///< budget of each zero-dimensional face / plane solve
   /// The face / plane solves narrow Krawczyk's I - Y J(X) to its entries' polynomial ranges where
   /// the interval test leaves a box open (SolverOptions::polynomial_krawczyk).
@@ -162,6 +173,9 @@ struct CurveCertNode {
   CurveLeaf leaf = CurveLeaf::Inner;
   int detail = -1;                 ///< equation / condition index for exclusions
   std::vector<double> direction;   ///< v of the no-loop test
+  /// The box the no-loop test passed on when it is the zero hull inside `box` (it holds every
+  /// solution in `box`); empty: `box` itself.
+  std::vector<std::pair<Rational, Rational>> no_loop_box;
   std::vector<int> points;         ///< boundary point ids (CurveCertificate::points)
 };
 
@@ -190,6 +204,8 @@ struct CurveSolveStats {
   std::size_t no_loop_empty = 0;
   std::size_t no_loop_polys_tried = 0;   ///< boxes where the polynomial no-loop test ran
   std::size_t no_loop_polys_proved = 0;  ///< ... and passed (the interval one had failed)
+  std::size_t no_loop_hulls_tried = 0;   ///< zero-hull rounds (CurveSolverOptions::zero_hull)
+  std::size_t no_loop_hulls_proved = 0;  ///< boxes whose no-loop test passed on their zero hull
   std::size_t arcs = 0;               ///< certified single-arc boxes
   std::size_t singular_leaves = 0;
   std::size_t degenerate_leaves = 0;
@@ -199,7 +215,7 @@ struct CurveSolveStats {
   std::size_t face_boxes = 0;         ///< boxes examined by the face / plane solves
   std::size_t krawczyk_polys_tried = 0;    ///< their Krawczyk tests narrowed by polynomial ranges
   std::size_t krawczyk_polys_decided = 0;  ///< ... which then proved a unique root or none
-  std::size_t work = 0;               ///< (boxes + face_boxes + no_loop_polys_tried) x work_per_box (max_work)
+  std::size_t work = 0;  ///< (boxes + face_boxes + no_loop_polys_tried + no_loop_hulls_tried) x work_per_box (max_work)
   std::size_t work_per_box = 0;       ///< the system's size: sum of coefficients x unknowns per polynomial
   std::size_t samples = 0;
   double length = 0;                  ///< total polyline length of the edges
