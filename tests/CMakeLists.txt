@@ -108,8 +108,12 @@ if(TARGET kcontact)
   # Three unknowns: one loop; the text report says so.
   add_test(NAME cli.solve_curve_sphere_plane COMMAND sh -c
     "$<TARGET_FILE:kcontact> solve ${sys}/sphere_plane.json > sphere_plane.txt && cat sphere_plane.txt && grep -q 'status: complete' sphere_plane.txt && grep -q '1 certified, 0 uncertified; 1 closed loop' sphere_plane.txt")
+  # --zero-hull: the same certified loop, some boxes proved on their zero hull, which the
+  # certificate keeps as the node's no_loop_box.
+  add_test(NAME cli.solve_curve_zero_hull COMMAND sh -c
+    "rm -f zero_hull_cert.json; $<TARGET_FILE:kcontact> solve --json --zero-hull --certificate zero_hull_cert.json ${sys}/sphere_plane.json > zero_hull.json && grep -q '\"status\": \"complete\"' zero_hull.json && grep -q '\"closed\": true' zero_hull.json && grep -q '\"certified\": true' zero_hull.json && grep -q '\"no_loop_hulls_proved\": [1-9]' zero_hull.json && grep -q '\"no_loop_box\"' zero_hull_cert.json && $<TARGET_FILE:kcontact> solve --json ${sys}/sphere_plane.json > no_zero_hull.json && grep -q '\"no_loop_hulls_tried\": 0,' no_zero_hull.json")
   set_tests_properties(cli.solve_curve_json cli.solve_curve_float_no_claims cli.solve_curve_certificate
-    cli.solve_curve_certificate_unwritable cli.solve_curve_parabola cli.solve_curve_sphere_plane PROPERTIES
+    cli.solve_curve_certificate_unwritable cli.solve_curve_parabola cli.solve_curve_sphere_plane cli.solve_curve_zero_hull PROPERTIES
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} LABELS "${KCONTACT_TEST_LABEL};cli")
 endif()
 
