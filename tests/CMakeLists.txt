@@ -112,8 +112,13 @@ if(TARGET kcontact)
   # certificate keeps as the node's no_loop_box.
   add_test(NAME cli.solve_curve_zero_hull COMMAND sh -c
     "rm -f zero_hull_cert.json; $<TARGET_FILE:kcontact> solve --json --zero-hull --certificate zero_hull_cert.json ${sys}/sphere_plane.json > zero_hull.json && grep -q '\"status\": \"complete\"' zero_hull.json && grep -q '\"closed\": true' zero_hull.json && grep -q '\"certified\": true' zero_hull.json && grep -q '\"no_loop_hulls_proved\": [1-9]' zero_hull.json && grep -q '\"no_loop_box\"' zero_hull_cert.json && $<TARGET_FILE:kcontact> solve --json ${sys}/sphere_plane.json > no_zero_hull.json && grep -q '\"no_loop_hulls_tried\": 0,' no_zero_hull.json")
+  # A singular curve (a sphere touching a cylinder along a circle): reported degenerate, with a
+  # singular-curve region and a singular vertex, none certified; without the probe, no region.
+  add_test(NAME cli.solve_curve_singular_curve COMMAND sh -c
+    "$<TARGET_FILE:kcontact> solve --json ${sys}/sphere_in_cylinder.json > sphere_in_cylinder.json && grep -q '\"status\": \"degenerate\"' sphere_in_cylinder.json && grep -q '\"singular_curve_leaves\": [1-9]' sphere_in_cylinder.json && grep -q '\"kind\": \"singular\"' sphere_in_cylinder.json && ! grep -q '\"certified\": true' sphere_in_cylinder.json && ! grep -qF '\"singular_curve_regions\": []' sphere_in_cylinder.json && $<TARGET_FILE:kcontact> solve --json --no-singular-curve-probe ${sys}/sphere_in_cylinder.json > sphere_in_cylinder_off.json && grep -qF '\"singular_curve_regions\": []' sphere_in_cylinder_off.json && grep -q '\"singular_curve_probes\": 0,' sphere_in_cylinder_off.json")
   set_tests_properties(cli.solve_curve_json cli.solve_curve_float_no_claims cli.solve_curve_certificate
-    cli.solve_curve_certificate_unwritable cli.solve_curve_parabola cli.solve_curve_sphere_plane cli.solve_curve_zero_hull PROPERTIES
+    cli.solve_curve_certificate_unwritable cli.solve_curve_parabola cli.solve_curve_sphere_plane cli.solve_curve_zero_hull
+    cli.solve_curve_singular_curve PROPERTIES
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} LABELS "${KCONTACT_TEST_LABEL};cli")
 endif()
 

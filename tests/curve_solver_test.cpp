@@ -36,6 +36,7 @@ using kc::CurveSolveResult;
 using kc::CurveSolverOptions;
 using kc::CurveStatus;
 using kc::CurveVertexKind;
+using kc::PolySystem;
 using kc::Rational;
 using kc::test::check_property;
 using kc::test::CurveFixture;
@@ -59,7 +60,8 @@ std::string describe(const CurveSolveResult& r) {
     if (!ed.reason.empty()) os << " '" << ed.reason << "'";
     os << ';';
   }
-  os << " ], degenerate regions " << r.degenerate_regions.size() << ", boxes " << r.stats.boxes << ", arcs "
+  os << " ], degenerate regions " << r.degenerate_regions.size() << ", singular-curve regions "
+     << r.singular_curve_regions.size() << ", boxes " << r.stats.boxes << ", arcs "
      << r.stats.arcs << ", singular leaves " << r.stats.singular_leaves << ", rejected planes " << r.stats.rejected_planes
      << ", length " << r.stats.length << " (certified " << r.stats.certified_length << "), " << r.stats.seconds << " s";
   for (const auto& v : r.vertices)
@@ -798,6 +800,7 @@ TEST(CurveSolver, ParallelLinesAreReportedDegenerate) {
     }
     EXPECT_EQ(r.status, CurveStatus::Degenerate) << describe(r);
     EXPECT_FALSE(r.degenerate_regions.empty()) << describe(r);
+    EXPECT_TRUE(r.singular_curve_regions.empty()) << "a 2-dimensional sheet is not a singular curve: " << describe(r);
     EXPECT_LE(r.stats.boxes, opt.max_boxes);
     EXPECT_GT(r.stats.degenerate_leaves, 0u);
     int misses = 0;
@@ -1096,6 +1099,141 @@ TEST(CurveSolver, TheZeroHullGivesTheSameCertifiedCurves) {
   const CurveFixture cusp = kc::test::cusp();
   const CheckedRun run = run_and_check<kc::Interval>(cusp, hull);
   EXPECT_TRUE(run.problems.empty()) << run.message(cusp, "interval, zero hull");
+}
+
+// ------------------------------------------------------------------------------------------
+// Singular curves: the equations meet tangentially all along a curve (the rank of J drops on
+// the whole curve), which no subdivision test can certify. The solver reports them (status
+// Degenerate, singular_curve_regions) instead of splitting along them down to the tolerance.
+
+/// The unit sphere and the cylinder x^2 + y^2 = 1 (tests/data/systems/sphere_in_cylinder.json):
+/// they touch along the circle z = 0, where their gradients are parallel.
+PolySystem<Rational> sphere_in_cylinder() {
+  PolySystem<Rational> s = kc::test::empty_system(
+      {{Rational(-2), Rational(9, 4)}, {Rational(-7, 4), Rational(2)}, {Rational(-2), Rational(2)}});
+  using kc::test::sq;
+  const auto x = kc::test::var(s, 0), y = kc::test::var(s, 1), z = kc::test::var(s, 2);
+  s.equations = {sq(x) + sq(y) + sq(z) - kc::test::cst(Rational(1)), sq(x) + sq(y) - kc::test::cst(Rational(1))};
+  return s;
+}
+
+bool dbox_holds(const std::vector<std::array<double, 2>>& b, const std::vector<double>& p, double slack) {
+  for (std::size_t j = 0; j < b.size(); ++j)
+    if (p[j] < b[j][0] - slack || p[j] > b[j][1] + slack) return false;
+  return true;
+}
+
+TEST(CurveSolverSingularCurve, ASphereTouchingACylinderAlongACircleIsReported) {
+  const auto sys = sphere_in_cylinder();
+  for (int pass = 0; pass < 2; ++pass) {
+    SCOPED_TRACE(pass == 0 ? "interval" : "float");
+    const CurveSolveResult r = pass == 0 ? kc::solve_curve(sys.cast<kc::Interval>()) : kc::solve_curve(sys.cast<double>());
+    EXPECT_EQ(r.status, CurveStatus::Degenerate) << describe(r);
+    EXPECT_TRUE(r.degenerate_regions.empty()) << "a curve is not a 2-dimensional region: " << describe(r);
+    ASSERT_FALSE(r.singular_curve_regions.empty()) << describe(r);
+    EXPECT_GT(r.stats.singular_curve_leaves, 0u);
+    EXPECT_LE(r.stats.singular_curve_leaves, r.stats.singular_leaves);
+    for (const auto& e : r.edges) EXPECT_FALSE(e.certified) << "a certified edge on a singular curve";
+    for (const auto& v : r.vertices) EXPECT_FALSE(v.certified) << "a certified point on a singular curve";
+    // Every point of the circle lies in a singular-curve region and in a Singular vertex's box
+    // (nothing of it is lost), and every region meets the circle.
+    int lost = 0;
+    for (int k = 0; k < 720; ++k) {
+      const double a = 2 * std::numbers::pi * k / 720;
+      const std::vector<double> p{std::cos(a), std::sin(a), 0.0};
+      bool in_region = false, in_vertex = false;
+      for (const auto& g : r.singular_curve_regions) in_region = in_region || dbox_holds(g, p, 1e-12);
+      for (const auto& v : r.vertices)
+        in_vertex = in_vertex || (v.kind == CurveVertexKind::Singular && dbox_holds(v.box, p, 1e-12));
+      if (!(in_region && in_vertex) && ++lost <= 3) ADD_FAILURE() << "circle point at angle " << a << " not reported";
+    }
+    EXPECT_EQ(lost, 0);
+    // A singular vertex is reported at the probe's point of the circle (deflated Newton).
+    for (const auto& v : r.vertices)
+      if (v.kind == CurveVertexKind::Singular && v.reason.find("singular curve") != std::string::npos) {
+        ASSERT_EQ(v.point.size(), 3u);
+        EXPECT_NEAR(std::hypot(v.point[0], v.point[1]), 1.0, 1e-9);
+        EXPECT_NEAR(v.point[2], 0.0, 1e-6);
+        EXPECT_TRUE(dbox_holds(v.box, v.point, 0));
+      }
+    for (const auto& g : r.singular_curve_regions) {
+      bool meets = false;
+      for (int k = 0; k < 7200 && !meets; ++k) {
+        const double a = 2 * std::numbers::pi * k / 7200;
+        meets = dbox_holds(g, {std::cos(a), std::sin(a), 0.0}, 1e-3);
+      }
+      EXPECT_TRUE(meets) << "a singular-curve region off the circle";
+    }
+  }
+  // Without the probe the circle is split down to the tolerance and reported as one unresolved
+  // lump (once as an "isolated" vertex): no singular-curve region, more boxes.
+  CurveSolverOptions off;
+  off.detect_singular_curve = false;
+  const CurveSolveResult w = kc::solve_curve(sys.cast<kc::Interval>(), off);
+  EXPECT_TRUE(w.singular_curve_regions.empty());
+  EXPECT_EQ(w.stats.singular_curve_probes, 0u);
+  EXPECT_NE(w.status, CurveStatus::Degenerate) << describe(w);
+}
+
+TEST(CurveSolverSingularCurve, StopOnDegenerateProbesTheWholeBoxFirst) {
+  // The motion graph's use: the first probe, on the whole domain before its faces are solved,
+  // finds the circle; the solve ends there.
+  CurveSolverOptions opt;
+  opt.stop_on_degenerate = true;
+  const CurveSolveResult r = kc::solve_curve(sphere_in_cylinder().cast<kc::Interval>(), opt);
+  EXPECT_EQ(r.status, CurveStatus::Degenerate) << describe(r);
+  EXPECT_EQ(r.singular_curve_regions.size(), 1u) << describe(r);
+  EXPECT_EQ(r.stats.boxes, 1u) << describe(r);
+  EXPECT_EQ(r.stats.face_solves, 0u);
+  EXPECT_EQ(r.stats.singular_curve_probes, 1u);
+}
+
+TEST(CurveSolverSingularCurve, ASquaredCircleInThePlane) {
+  // (x^2 + y^2 - 1/4)^2 = 0: one equation whose gradient vanishes on its whole zero set.
+  PolySystem<Rational> s = kc::test::empty_system({{Rational(-3, 5), Rational(2, 3)}, {Rational(-5, 7), Rational(4, 7)}});
+  using kc::test::sq;
+  s.equations = {sq(sq(kc::test::var(s, 0)) + sq(kc::test::var(s, 1)) - kc::test::cst(Rational(1, 4)))};
+  const CurveSolveResult r = kc::solve_curve(s.cast<kc::Interval>());
+  EXPECT_EQ(r.status, CurveStatus::Degenerate) << describe(r);
+  EXPECT_FALSE(r.singular_curve_regions.empty()) << describe(r);
+  for (const auto& e : r.edges) EXPECT_FALSE(e.certified);
+  for (int k = 0; k < 360; ++k) {
+    const double a = 2 * std::numbers::pi * k / 360;
+    const std::vector<double> p{0.5 * std::cos(a), 0.5 * std::sin(a)};
+    bool in = false;
+    for (const auto& g : r.singular_curve_regions) in = in || dbox_holds(g, p, 1e-12);
+    EXPECT_TRUE(in) << "circle point at angle " << a << " outside every singular-curve region";
+  }
+}
+
+TEST(CurveSolverSingularCurve, IsolatedSingularPointsAndIllConditionedCurvesAreNotSingularCurves) {
+  // Where the rank of J drops only at points (a crossing, a cusp, an isolated point, two
+  // cylinders crossing in two ellipses) or nowhere (an ill-conditioned circle), the probe
+  // finds no singular curve, and the results stay what the other tests check.
+  std::vector<std::pair<std::string, PolySystem<Rational>>> systems;
+  systems.emplace_back("figure eight", kc::test::figure_eight().system);
+  systems.emplace_back("cusp", kc::test::cusp().system);
+  systems.emplace_back("isolated point", kc::test::isolated_point_system());
+  {
+    PolySystem<Rational> s = kc::test::empty_system(
+        {{Rational(-7, 5), Rational(6, 5)}, {Rational(-6, 5), Rational(4, 3)}, {Rational(-5, 4), Rational(7, 5)}});
+    using kc::test::sq;
+    const auto x = kc::test::var(s, 0), y = kc::test::var(s, 1), z = kc::test::var(s, 2);
+    s.equations = {sq(x) + sq(y) - kc::test::cst(Rational(1)), sq(x) + sq(z) - kc::test::cst(Rational(1))};
+    systems.emplace_back("Steinmetz crossing", s);
+  }
+  systems.emplace_back("ill-conditioned circle",
+                       ill_conditioned_circle({Rational(0), Rational(0), Rational(0)}, Rational(1),
+                                              {Rational(1), Rational(2), Rational(2)}, Rational(1),
+                                              kc::test::cube(3, Rational(-6, 5), Rational(5, 4)), Rational(1, 1024))
+                           .system);
+  for (const auto& [name, sys] : systems) {
+    SCOPED_TRACE(name);
+    const CurveSolveResult r = kc::solve_curve(sys.cast<kc::Interval>());
+    EXPECT_NE(r.status, CurveStatus::Degenerate) << describe(r);
+    EXPECT_TRUE(r.singular_curve_regions.empty()) << describe(r);
+    EXPECT_EQ(r.stats.singular_curve_leaves, 0u);
+  }
 }
 
 TEST(CurveSolver, KernelsAgreeOnTheCircle) {

@@ -473,6 +473,63 @@ TEST(RigidTwoContact, PrunedConvexWallTuplesHaveNoSolution) {
 }
 #endif
 
+TEST(RigidTwoContact, AnEllipseInACircleOfItsMajorDiameterIsASingularCurve) {
+  // The ellipse (2, 1) inside the circle of radius 2: it fits only centred, touching at both
+  // ends of its major axis, at every angle. That loop of 2-contacts is singular all along (the
+  // two contact conditions meet tangentially: the free space has no interior). The graph's
+  // solves of the tuples that hold it (robot pieces 0 and 2 begin at the two ends) stop at once
+  // and report it, instead of subdividing along it to their caps.
+  const RigidTwoContactBuilder b(ellipse(q(2), q(1)), {ellipse(q(2), q(2), q(0), q(0), false)});
+  CurveSolverOptions o = RigidGraphOptions::default_solver_options();
+  o.stop_on_degenerate = true;  // as the graph solves a tuple
+  o.max_boxes = 3000;  // the tuples without the loop may stop here; those with it end within 2000 boxes
+  int singular = 0;
+  for (int o1 = 0; o1 < 4; ++o1)
+    for (int chart = 0; chart < 2; ++chart) {
+      const TwoContactTuple t{0, {0, o1}, 2, {0, (o1 + 2) % 4}, chart, {}, {}};
+      const CurveSolveResult r = solve_curve(b.build(t).cast<Interval>(), o);
+      SCOPED_TRACE(to_string(t));
+      for (const auto& e : r.edges) EXPECT_FALSE(e.certified && r.status == CurveStatus::Degenerate);
+      if (r.singular_curve_regions.empty()) continue;
+      ++singular;
+      EXPECT_EQ(r.status, CurveStatus::Degenerate);
+      EXPECT_LE(r.stats.boxes, 2000u);  // without the probe: thousands of boxes and minutes, or the cap
+      // Each region holds loop points: u1 = 0 and u2 = 7/5 (the two ends of the major axis).
+      for (const auto& g : r.singular_curve_regions) {
+        ASSERT_EQ(g.size(), 5u);
+        EXPECT_LE(g[0][0], 1e-9);
+        EXPECT_GE(g[2][1], 1.4 - 1e-9);
+        EXPECT_LE(g[2][0], 1.4 + 1e-9);
+      }
+    }
+  // The loop meets every pair of opposite circle pieces at some angle in some chart.
+  EXPECT_GE(singular, 4);
+}
+
+TEST(RigidGraph, TuplesHoldingTheSingularLoopAreNamedDegenerate) {
+  SKIP_WHOLE_GRAPHS_UNDER_SANITIZERS();
+  // The same scene as a graph. Its near-diagonal cells are real work (tens of thousands of boxes
+  // in all): a small tuple cap keeps the test short, so the slice ends at "budget"; the tuples
+  // holding the loop end in their first boxes all the same, each with its note.
+  RigidGraphOptions o;
+  o.tuple_max_boxes = 40;
+  o.solver.face_max_boxes = 40;
+  const RigidGraph g = build_rigid_graph(ellipse(q(2), q(1)), {ellipse(q(2), q(2), q(0), q(0), false)}, o);
+  std::size_t noted = 0;
+  for (const auto& n : g.notes) noted += n.find("a singular 2-contact curve") != std::string::npos ? 1 : 0;
+  EXPECT_GE(g.stats.tuples_degenerate, 8u);
+  EXPECT_EQ(noted, g.stats.tuples_degenerate);
+  EXPECT_TRUE(g.edges.empty()) << "the loop is singular: nothing of it may be in the graph as a curve";
+  // Its singular vertices sit on the loop: the ellipse centred (x = y = 0).
+  std::size_t on_loop = 0;
+  for (const auto& v : g.vertices)
+    if (v.kind == GraphVertexKind::Singular) {
+      EXPECT_FALSE(v.certified);
+      on_loop += std::hypot(v.at.q[0], v.at.q[1]) < 1e-6 ? 1 : 0;
+    }
+  EXPECT_GT(on_loop, 0u);
+}
+
 TEST(RigidGraph, EllipseBetweenParallelLinesMatchesTheClosedForm) {
   // a = 2, b = 1, gap d = 3: 4 (a^2 sin^2 theta + b^2 cos^2 theta) = d^2 gives sin^2 theta = 5/12;
   // the centre stays on y = 0 and x is free until a contact reaches a segment end.

@@ -142,6 +142,7 @@ kc::CurveSolveResult hand_built(bool certified_kernel) {
   e1.reason = "ends at an uncertified vertex";
   r.edges = {e0, e1};
   r.degenerate_regions = {{{0.75, 0.875}, {-0.125, 0.0}}};
+  r.singular_curve_regions = {{{-0.5, 0.25}, {0.125, 0.375}}, {{0.5, 0.625}, {-1.0, -0.75}}};
   kc::CurveSolveStats& s = r.stats;
   s.boxes = 11;
   s.excluded_range = 2;
@@ -156,6 +157,8 @@ kc::CurveSolveResult hand_built(bool certified_kernel) {
   s.arcs = 6;
   s.singular_leaves = 7;
   s.degenerate_leaves = 8;
+  s.singular_curve_probes = 24;
+  s.singular_curve_leaves = 23;
   s.splits = 9;
   s.rejected_planes = 10;
   s.face_solves = 12;
@@ -265,6 +268,9 @@ TEST(SystemIo, CurvesJsonFollowsTheContract) {
 
   ASSERT_EQ(j["degenerate_regions"].size(), 1u);
   EXPECT_EQ(j["degenerate_regions"][0], nlohmann::json::parse("[[0.75, 0.875], [-0.125, 0.0]]"));
+  ASSERT_EQ(j["singular_curve_regions"].size(), 2u);
+  EXPECT_EQ(j["singular_curve_regions"][0], nlohmann::json::parse("[[-0.5, 0.25], [0.125, 0.375]]"));
+  EXPECT_EQ(j["singular_curve_regions"][1], nlohmann::json::parse("[[0.5, 0.625], [-1.0, -0.75]]"));
 
   const auto& s = j["stats"];
   const std::vector<std::pair<const char*, double>> stats = {
@@ -274,10 +280,11 @@ TEST(SystemIo, CurvesJsonFollowsTheContract) {
       {"samples", 7},       {"max_depth", 14},     {"seconds", 0.25},         {"certified_length", 2.8284271247461903},
       {"work", 360},        {"work_per_box", 15},     {"excluded_region", 16},   {"no_loop_polys_tried", 18},
       {"no_loop_polys_proved", 17}, {"krawczyk_polys_tried", 20}, {"krawczyk_polys_decided", 19},
-      {"no_loop_hulls_tried", 22},  {"no_loop_hulls_proved", 21}};
+      {"no_loop_hulls_tried", 22},  {"no_loop_hulls_proved", 21}, {"singular_curve_probes", 24},
+      {"singular_curve_leaves", 23}};
   for (const auto& [key, value] : stats) EXPECT_EQ(s[key].get<double>(), value) << key;
   EXPECT_EQ(s["length"].get<double>(), 2.8284271247461903 + 1.2502499750049990);
-  EXPECT_EQ(s.size(), 26u);  // every CurveSolveStats field, nothing else
+  EXPECT_EQ(s.size(), 28u);  // every CurveSolveStats field, nothing else
 
   // Keys in the contract's order, format first.
   const std::string text = kc::curves_to_json(circle_system(), hand_built(true), "interval", false);
@@ -296,6 +303,9 @@ TEST(SystemIo, CurvesJsonAlwaysListsDegenerateRegions) {
   ASSERT_TRUE(j.contains("degenerate_regions"));
   EXPECT_TRUE(j["degenerate_regions"].is_array());
   EXPECT_TRUE(j["degenerate_regions"].empty());
+  ASSERT_TRUE(j.contains("singular_curve_regions"));
+  EXPECT_TRUE(j["singular_curve_regions"].is_array());
+  EXPECT_TRUE(j["singular_curve_regions"].empty());
   EXPECT_TRUE(j["vertices"].is_array());
   EXPECT_TRUE(j["edges"].is_array());
   EXPECT_EQ(j["limit_reached"], false);

@@ -165,6 +165,9 @@ void configure_solve(CLI::App& cmd, CliArgs& a) {
   cmd.add_flag("!--no-polynomial-no-loop", s.curve.polynomial_no_loop,
                "curve systems: run only the interval no-loop test, not also the polynomial one where it fails (more "
                "boxes where the Jacobian is ill-conditioned; for comparison)");
+  cmd.add_flag("!--no-singular-curve-probe", s.curve.detect_singular_curve,
+               "curve systems: do not look for singular curves (where the equations meet tangentially all along a "
+               "curve: then the boxes along it are split down to the tolerance; for comparison)");
   cmd.add_flag("--zero-hull", s.curve.zero_hull,
                "curve systems: where the no-loop test fails, retry it on the zero hull (the smaller box that holds every "
                "solution in the box): far fewer boxes along ill-conditioned curves, sparser samples");
@@ -244,6 +247,11 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
       "--no-polynomial-no-loop", [&g] { g.graph.solver.polynomial_no_loop = false; },
       "curve solves: run only the interval no-loop test, not also the polynomial one where it fails (more boxes "
       "where the Jacobian is ill-conditioned, so more tuples stop at their caps; for comparison)");
+  cmd.add_flag_callback(
+      "--no-singular-curve-probe", [&g] { g.graph.solver.detect_singular_curve = false; },
+      "curve solves: do not look for singular 2-contact curves (an ellipse in a circle of its major diameter: such "
+      "a tuple is then subdivided down to its caps or the tolerance instead of being reported degenerate; for "
+      "comparison)");
   cmd.add_flag_callback(
       "--zero-hull", [&g] { g.graph.solver.zero_hull = true; },
       "curve solves: where the no-loop test fails, retry it on the zero hull (the smaller box that holds every "

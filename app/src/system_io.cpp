@@ -302,6 +302,9 @@ std::string curves_to_json(const PolySystem<Rational>& sys, const CurveSolveResu
   ojson regions = ojson::array();
   for (const auto& b : r.degenerate_regions) regions.push_back(box_json(b));
   out["degenerate_regions"] = std::move(regions);
+  ojson singular = ojson::array();
+  for (const auto& b : r.singular_curve_regions) singular.push_back(box_json(b));
+  out["singular_curve_regions"] = std::move(singular);
   out["limit_reached"] = r.limit_reached;
   const CurveSolveStats& s = r.stats;
   out["stats"] = {{"boxes", s.boxes},
@@ -317,6 +320,8 @@ std::string curves_to_json(const PolySystem<Rational>& sys, const CurveSolveResu
                   {"arcs", s.arcs},
                   {"singular_leaves", s.singular_leaves},
                   {"degenerate_leaves", s.degenerate_leaves},
+                  {"singular_curve_probes", s.singular_curve_probes},
+                  {"singular_curve_leaves", s.singular_curve_leaves},
                   {"splits", s.splits},
                   {"rejected_planes", s.rejected_planes},
                   {"face_solves", s.face_solves},
@@ -418,6 +423,17 @@ std::string curves_to_text(const PolySystem<Rational>& sys, const CurveSolveResu
     os << "\n";
   }
   if (r.degenerate_regions.size() > kListed) os << "  ... and " << r.degenerate_regions.size() - kListed << " more\n";
+  if (!r.singular_curve_regions.empty()) {
+    os << r.singular_curve_regions.size()
+       << " singular-curve region(s) (the equations meet tangentially along a curve; numerical probe, not certified)\n";
+    for (std::size_t i = 0; i < r.singular_curve_regions.size() && i < kListed; ++i) {
+      os << " ";
+      put_box(r.singular_curve_regions[i]);
+      os << "\n";
+    }
+    if (r.singular_curve_regions.size() > kListed)
+      os << "  ... and " << r.singular_curve_regions.size() - kListed << " more\n";
+  }
   const CurveSolveStats& s = r.stats;
   os << "boxes " << s.boxes << " (" << s.arcs << " arc, " << s.no_loop_empty << " empty, excluded: range "
      << s.excluded_range << ", condition " << s.excluded_condition << ", preconditioned " << s.excluded_preconditioned

@@ -858,11 +858,18 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
     st.solver_edges += r.edges.size();
     st.total_length += r.stats.length;
     st.certified_length += r.stats.certified_length;
-    if (r.status == CurveStatus::Degenerate) {
+    if (r.status == CurveStatus::Degenerate && !r.degenerate_regions.empty()) {
       ++degenerate;
       g.notes.push_back("tuple " + m.name(ti) + ": the solution set is 2-dimensional in " +
                         std::to_string(r.degenerate_regions.size()) +
                         " region(s) (a rotationally symmetric contact, the paper's Fig. 3): not a curve");
+    } else if (r.status == CurveStatus::Degenerate) {
+      ++degenerate;
+      g.notes.push_back("tuple " + m.name(ti) +
+                        ": a singular 2-contact curve (the two contacts' conditions meet tangentially all along it, "
+                        "as when the robot fits only along one curve of configurations: an ellipse in a circle of "
+                        "its major diameter; numerical probe): its topology cannot be certified by subdivision, the "
+                        "tuple is reported degenerate and its curve is not in the graph");
     } else if (r.status == CurveStatus::Budget) {
       ++budget_tuples;
       g.notes.push_back("tuple " + m.name(ti) + ": stopped by " + solved[ti].stopped_by +

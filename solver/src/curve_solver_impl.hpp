@@ -162,11 +162,19 @@ class CurveSolver {
     for (const auto& c : sys_.conditions) root.conds.push_back(c.poly);
     for (const auto& x : sys_.exclusions) root.excl.push_back(x.positive);
     root.cert = new_cert_node(root.box, -1);
-    domain_faces(root);
     std::vector<Node> stack;
-    stack.push_back(std::move(root));
+    // A caller that gives a degenerate system up as a whole: look for a singular curve before
+    // the domain's faces are solved (where one lies in a face, as when a contact sits at a
+    // piece's end, those solves take seconds, and the rest of the solve would not be used).
+    if (opt_.stop_on_degenerate && close_if_singular_curve(root)) {
+      ++result_.stats.boxes;
+    } else {
+      domain_faces(root);
+      stack.push_back(std::move(root));
+    }
     while (!stack.empty()) {
-      if (budget_exhausted() || (opt_.stop_on_degenerate && result_.stats.degenerate_leaves > 0)) {
+      if (budget_exhausted() || (opt_.stop_on_degenerate && (result_.stats.degenerate_leaves > 0 ||
+                                                             result_.stats.singular_curve_leaves > 0))) {
         result_.limit_reached = true;
         for (auto& nd : stack) close_leaf(nd, CurveLeaf::Budget, "budget: not examined");
         break;
@@ -214,6 +222,8 @@ class CurveSolver {
     int cert;
     CurveLeaf kind;
     std::string reason;
+    bool singular_curve = false;  ///< a singular curve crosses it (the singular-curve probe)
+    std::vector<double> on_curve;  ///< ... through this point of it in the box (deflated Newton)
   };
 
   // ---- bookkeeping ------------------------------------------------------------------------
@@ -258,7 +268,7 @@ class CurveSolver {
     c.points = nd.points;
     if (kind == CurveLeaf::Singular || kind == CurveLeaf::Unresolved || kind == CurveLeaf::Degenerate ||
         kind == CurveLeaf::Budget)
-      lumps_.push_back({nd.cert, kind, reason});
+      lumps_.push_back({nd.cert, kind, reason, false, {}});
     if (kind == CurveLeaf::Singular) ++result_.stats.singular_leaves;
     if (kind == CurveLeaf::Degenerate) ++result_.stats.degenerate_leaves;
   }
@@ -282,6 +292,10 @@ class CurveSolver {
     for (const auto& c : sys_.conditions) dcond_.push_back({c.poly.template cast<double>(), c.sign});
     W_.resize(n_);
     for (int j = 0; j < n_; ++j) W_[j] = (sys_.box[j].second - sys_.box[j].first).to_double();
+    for (int i = 0; i < n_ - 1; ++i)
+      for (int j = 0; j < n_; ++j)
+        for (double c : djac_[i][j].coefficients()) jref_ = std::max(jref_, std::abs(c) * W_[j] / scale_[i]);
+    if (!(jref_ > 0)) jref_ = 1;
   }
 
   Eigen::VectorXd f_at(const std::vector<double>& x) const {
@@ -295,6 +309,14 @@ class CurveSolver {
       for (int j = 0; j < n_; ++j) J(i, j) = deq_[i].depends_on(j) ? djac_[i][j].evaluate(x) : 0.0;
     return J;
   }
+  /// J at x with rows divided by the equations' scales and columns times the domain widths.
+  Eigen::MatrixXd scaled_jac(const std::vector<double>& x) const {
+    Eigen::MatrixXd J = jac_at(x);
+    for (int i = 0; i < n_ - 1; ++i)
+      for (int j = 0; j < n_; ++j) J(i, j) *= W_[j] / scale_[i];
+    return J;
+  }
+
   double rel_residual(const std::vector<double>& x) const {
     double r = 0;
     for (int i = 0; i < n_ - 1; ++i) r = std::max(r, std::abs(deq_[i].evaluate(x)) / scale_[i]);
@@ -346,9 +368,7 @@ class CurveSolver {
     double mu = 1e-6;
     for (int it = 0; it < 80; ++it) {
       if (rel_residual(x) <= 1e-13) return true;
-      Eigen::MatrixXd J = jac_at(x);
-      for (int i = 0; i < n_ - 1; ++i)
-        for (int j = 0; j < n_; ++j) J(i, j) *= W_[j] / scale_[i];
+      const Eigen::MatrixXd J = scaled_jac(x);
       const Eigen::MatrixXd JtJ = dense::gram(J);
       const Eigen::VectorXd g = dense::transpose_times(J, f);
       bool improved = false;
@@ -380,9 +400,7 @@ class CurveSolver {
   /// Numerical rank test: the n-1 gradients (scaled by each equation's coefficient size and the
   /// domain widths) span at most n-2 dimensions at x.
   bool rank_deficient(const std::vector<double>& x, Eigen::MatrixXd* null2 = nullptr) const {
-    Eigen::MatrixXd J = jac_at(x);
-    for (int i = 0; i < n_ - 1; ++i)
-      for (int j = 0; j < n_; ++j) J(i, j) *= W_[j] / scale_[i];
+    const Eigen::MatrixXd J = scaled_jac(x);
     Eigen::MatrixXd V;
     const Eigen::VectorXd s = dense::singular_values(J, &V);
     const double smax = s(0), smin = s(s.size() - 1);
@@ -860,6 +878,234 @@ class CurveSolver {
   }
   static constexpr std::size_t kMaxWitnesses = 400;
 
+  // ---- the singular-curve probe (numerical: it decides where to give up, never a claim) ----
+
+  /// The deflated system at (x, lambda), in scaled unknowns: f / scale (n-1 rows), Js^T lambda
+  /// (n rows: lambda is a left null vector of the scaled Jacobian), |lambda|^2 - 1 (one row).
+  /// Its Jacobian A (2n x (2n-1)); the derivative of Js^T lambda by central differences.
+  void deflated_at(const std::vector<double>& x, const Eigen::VectorXd& lambda, Eigen::VectorXd& G,
+                   Eigen::MatrixXd* A) const {
+    const int m = n_ - 1;
+    const Eigen::MatrixXd Js = scaled_jac(x);
+    G.resize(2 * n_);
+    const Eigen::VectorXd f = f_at(x);
+    for (int i = 0; i < m; ++i) G(i) = f(i) / scale_[i];
+    G.segment(m, n_) = dense::transpose_times(Js, lambda);
+    G(2 * n_ - 1) = lambda.squaredNorm() - 1;
+    if (!A) return;
+    A->setZero(2 * n_, n_ + m);
+    A->block(0, 0, m, n_) = Js;
+    constexpr double eps = 1e-6;
+    for (int k = 0; k < n_; ++k) {
+      std::vector<double> xp = x, xm = x;
+      xp[k] += eps * W_[k];
+      xm[k] -= eps * W_[k];
+      const Eigen::VectorXd d = (dense::transpose_times(scaled_jac(xp), lambda) -
+                                 dense::transpose_times(scaled_jac(xm), lambda)) / (2 * eps);
+      A->block(m, k, n_, 1) = d;
+    }
+    A->block(m, n_, n_, m) = Js.transpose();
+    A->block(2 * n_ - 1, n_, 1, m) = 2 * lambda.transpose();
+  }
+
+  /// The size against which the probe measures J's rank deficiency at a point: J's largest
+  /// entry there, or with one equation (whose gradient vanishes on a singular curve) jref_.
+  double jac_size(const Eigen::MatrixXd& Js) const {
+    return n_ == 2 ? jref_ : std::max(1e-300, Js.cwiseAbs().maxCoeff());
+  }
+
+  /// Levenberg-Marquardt on the deflated system from (x, lambda). True when it reaches a point
+  /// with f's relative residual <= 1e-12 and |Js^T lambda| <= 1e-10 jac_size (a point of the
+  /// solution set where the gradients span at most n-2 dimensions). Where the solution set is a
+  /// regular curve, the second bound cannot be met unless J's smallest singular value there is
+  /// below about 1e-10 of its size (on the deformable corridor's most ill-conditioned tuple J's
+  /// singular values run from 2.1 down to 4e-4).
+  bool deflate(std::vector<double>& x, Eigen::VectorXd& lambda) const {
+    const int m = n_ - 1;
+    Eigen::VectorXd G;
+    Eigen::MatrixXd A;
+    deflated_at(x, lambda, G, &A);
+    double res = G.norm(), mu = 1e-6;
+    auto converged = [&](const Eigen::VectorXd& g) {
+      return rel_residual(x) <= 1e-12 && g.segment(m, n_).cwiseAbs().maxCoeff() <= 1e-10 * jac_size(A.block(0, 0, m, n_));
+    };
+    for (int it = 0; it < 60; ++it) {
+      if (converged(G)) return true;
+      const Eigen::MatrixXd AtA = dense::gram(A);
+      const Eigen::VectorXd g = dense::transpose_times(A, G);
+      bool improved = false;
+      for (int tries = 0; tries < 12 && !improved; ++tries) {
+        Eigen::MatrixXd B = AtA;
+        B.diagonal().array() += mu * (1.0 + AtA.diagonal().maxCoeff());
+        const Eigen::VectorXd dz = dense::ldlt_solve(B, g);
+        if (!dz.allFinite()) return false;
+        std::vector<double> y = x;
+        for (int j = 0; j < n_; ++j) y[j] -= dz(j) * W_[j];
+        const Eigen::VectorXd ly = lambda - dz.segment(n_, m);
+        Eigen::VectorXd Gy;
+        deflated_at(y, ly, Gy, nullptr);
+        if (Gy.allFinite() && Gy.norm() < res) {
+          x = y;
+          lambda = ly;
+          res = Gy.norm();
+          deflated_at(x, lambda, G, &A);
+          mu = std::max(1e-12, mu * 0.1);
+          improved = true;
+        } else {
+          mu *= 10;
+        }
+      }
+      if (!improved) break;
+    }
+    return converged(G);
+  }
+
+  /// The unit tangent (scaled unknowns, then lambda) of the deflated system's solution set at a
+  /// converged point, or false where that set is not a curve there: A has full rank (an
+  /// isolated singular point, a crossing or a cusp), or its two smallest singular values are
+  /// both near 0 (a 2-dimensional part, left to the 2-dimensional probe, or a worse singularity).
+  bool deflated_tangent(const std::vector<double>& x, const Eigen::VectorXd& lambda, Eigen::VectorXd& t) const {
+    Eigen::VectorXd G;
+    Eigen::MatrixXd A, V;
+    deflated_at(x, lambda, G, &A);
+    const Eigen::VectorXd sv = dense::singular_values(A, &V);
+    const int k = static_cast<int>(sv.size());
+    if (k < 2 || !(sv(k - 1) <= 1e-6 * sv(0)) || !(sv(k - 2) > 1e-6 * sv(0))) return false;
+    t = V.col(k - 1);
+    const double ty = t.head(n_).norm();
+    if (!(ty > 1e-3)) return false;  // lambda turns while x stays: not a curve of x
+    t /= ty;
+    return true;
+  }
+
+  /// Whether a curve of singular points of the solution set (every point: f = 0 and the
+  /// gradients span n-2 dimensions, both to rounding) runs across the box: from a projected
+  /// point where J is nearly rank-deficient, deflated Newton reaches such a point, and a walk
+  /// along the deflated system's tangent, corrected at each step, leaves the box (or meets a
+  /// side-condition's boundary) in both directions, or closes. Numerical, in double.
+  bool singular_curve_through(const Node& nd, std::vector<double>& on_curve) const {
+    const DBox db = to_dbox(nd.box);
+    auto inside = [&](const std::vector<double>& x, double grow) {
+      for (int j = 0; j < n_; ++j) {
+        const double w = db[j][1] - db[j][0];
+        if (x[j] < db[j][0] - grow * w || x[j] > db[j][1] + grow * w) return false;
+      }
+      return true;
+    };
+    double wmin = 1, wmax = 0;
+    for (int j = 0; j < n_; ++j) {
+      const double w = (db[j][1] - db[j][0]) / W_[j];
+      wmin = std::min(wmin, w);
+      wmax = std::max(wmax, w);
+    }
+    // The step, in scaled unknowns; at least 1e-3 of the domain, so that a tiny box around a
+    // singular point (a cusp: deflation there converges only slowly and to a tolerance) does not
+    // look like a curve across it: every step must move that far along the singular points.
+    const double H = std::max({0.1 * wmin, wmax / 48, 1e-3});
+    // Starts: the box's centre and one more point of it, then its boundary points (on the
+    // solution set already: near a singular curve the projection of an inner point may slide
+    // far along the flat directions and out of the box), at most four in all.
+    std::vector<std::vector<double>> starts;
+    for (int start = 0; start < 2; ++start) {
+      std::vector<double> p(n_);
+      for (int j = 0; j < n_; ++j) {
+        double f = 0.5;
+        if (start > 0) f = 0.1 + 0.8 * std::fmod(start * (0.6180339887498949 + 0.1 * j) + 0.3 * j, 1.0);
+        p[j] = db[j][0] + f * (db[j][1] - db[j][0]);
+      }
+      starts.push_back(std::move(p));
+    }
+    for (std::size_t k = 0; k < nd.points.size() && starts.size() < 4; ++k)
+      starts.push_back(result_.certificate.points[static_cast<std::size_t>(nd.points[k])].point);
+    int regular = 0;
+    for (auto& p : starts) {
+      if (static_cast<int>(p.size()) != n_ || !project(p) || !inside(p, 0.05) || !conditions_hold(p)) continue;
+      Eigen::MatrixXd U;
+      const Eigen::MatrixXd Jp = scaled_jac(p);
+      const Eigen::VectorXd s = dense::singular_values(Jp.transpose(), &U);
+      // Far from rank-deficient (on a singular curve a projected point, relative residual
+      // 1e-13, has s_min near 1e-6 of J's size): no deflation; after two such points, none.
+      // Where the gate passes on a regular curve, deflation fails: the gate only saves its cost.
+      if (!(s(s.size() - 1) <= 1e-4 * (n_ == 2 ? jref_ : s(0)))) {
+        if (++regular == 2) break;
+        continue;
+      }
+      Eigen::VectorXd lambda = U.col(U.cols() - 1);
+      if (!deflate(p, lambda) || !inside(p, 0.05)) continue;
+      std::vector<double> in_box;  // a point of the singular curve inside the box, for the report
+      if (inside(p, 1e-9)) in_box = p;
+      Eigen::VectorXd t0;
+      if (!deflated_tangent(p, lambda, t0)) continue;
+      int ends = 0;
+      bool closed = false;
+      for (double dir : {1.0, -1.0}) {
+        std::vector<double> x = p;
+        Eigen::VectorXd lam = lambda, t = dir * t0;
+        bool ended = false;
+        for (int step = 0; step < 64 && !ended; ++step) {
+          std::vector<double> y = x;
+          for (int j = 0; j < n_; ++j) y[j] += H * t(j) * W_[j];
+          Eigen::VectorXd ly = lam + H * t.tail(n_ - 1);
+          ly.normalize();
+          // Singular points end here (the polynomials extend beyond the box and the
+          // side-conditions' boundaries, so deflation must converge there too), or no
+          // progress along a curve: not a singular curve.
+          if (!deflate(y, ly) || norm_dist(x, y) < 0.5 * H) break;
+          if (!inside(y, 1e-6) || !conditions_hold(y)) {
+            ended = true;
+            break;
+          }
+          if (in_box.empty() && inside(y, 1e-9)) in_box = y;
+          if (step > 2 && norm_dist(y, p) < 0.5 * H) {
+            closed = true;
+            ended = true;
+            break;
+          }
+          Eigen::VectorXd tn;
+          if (!deflated_tangent(y, ly, tn)) break;
+          if (tn.dot(t) < 0) tn = -tn;
+          x = std::move(y);
+          lam = std::move(ly);
+          t = std::move(tn);
+        }
+        if (!ended) break;
+        ++ends;
+        if (closed) break;
+      }
+      // The curve must meet the box itself, not only pass within 5% of it.
+      if ((closed || ends == 2) && !in_box.empty()) {
+        on_curve = std::move(in_box);
+        return true;
+      }
+    }
+    return false;
+  }
+
+  /// Closes the node as a Singular leaf when the singular-curve probe finds a singular curve
+  /// across it (see CurveSolverOptions::detect_singular_curve: every candidate until the probe
+  /// fails, then about one in (failures / 2)). With stop_on_degenerate the solve stops at the
+  /// first one anyway, so the probe runs in boxes of any size.
+  bool close_if_singular_curve(const Node& nd) {
+    if (!opt_.detect_singular_curve) return false;
+    if (!opt_.stop_on_degenerate && max_rel_width(nd.box) > opt_.degenerate_probe_width) return false;
+    if (sc_candidates_++ < sc_next_) return false;
+    ++result_.stats.singular_curve_probes;
+    std::vector<double> on_curve;
+    if (!singular_curve_through(nd, on_curve)) {
+      ++sc_failed_;
+      sc_next_ = sc_candidates_ + sc_failed_ / 2;
+      return false;
+    }
+    sc_next_ = sc_candidates_;
+    ++result_.stats.singular_curve_leaves;
+    close_leaf(nd, CurveLeaf::Singular,
+               "a singular curve crosses the box: the equations meet tangentially all along a curve "
+               "(numerical probe); subdivision cannot certify it");
+    lumps_.back().singular_curve = true;
+    lumps_.back().on_curve = std::move(on_curve);
+    return true;
+  }
+
   /// Every side-condition holds at x with its sign, with a margin (double: for the probe only).
   /// A 2-dimensional part that lies where a side-condition fails is not part of the solution set
   /// (the diagonal family of a 2-contact system lies inside the margin condition's strip).
@@ -1161,6 +1407,7 @@ class CurveSolver {
         close_leaf(nd, CurveLeaf::ExcludedPreconditioned, "");
         return;
       }
+      if (close_if_singular_curve(nd)) return;
       // Where an ancestor found a 2-dimensional part, check it again here (cheap: from its
       // points). Elsewhere the probe runs only when no split plane is admissible (split()).
       if (opt_.detect_degenerate && !nd.witnesses.empty() && probe_2d(nd)) {
@@ -1300,7 +1547,7 @@ class CurveSolver {
     if (max_rel_width(nd.box) <= opt_.degenerate_probe_width) {
       if (surface) {
         close_leaf(nd, CurveLeaf::Degenerate, "the solution set is 2-dimensional here (numerical rank test)");
-      } else {
+      } else if (!close_if_singular_curve(nd)) {
         close_leaf(nd, CurveLeaf::Unresolved, "no admissible split plane: the solution set may not be a curve here");
       }
       return;
@@ -1621,14 +1868,14 @@ class CurveSolver {
         cv.box[j][0] = std::min(cv.box[j][0], lbox[i][j][0]);
         cv.box[j][1] = std::max(cv.box[j][1], lbox[i][j][1]);
       }
-      // Kind by priority: degenerate > budget > singular > unresolved.
-      int rank = lumps_[i].kind == CurveLeaf::Degenerate ? 4 : lumps_[i].kind == CurveLeaf::Budget ? 3
-                 : lumps_[i].kind == CurveLeaf::Singular ? 2 : 1;
+      // Kind by priority: degenerate > singular curve > budget > singular > unresolved.
+      int rank = lumps_[i].kind == CurveLeaf::Degenerate ? 5 : lumps_[i].singular_curve ? kSingularCurveRank
+                 : lumps_[i].kind == CurveLeaf::Budget ? 3 : lumps_[i].kind == CurveLeaf::Singular ? 2 : 1;
       int& cur = kind_rank_[it->second];
       if (rank > cur) {
         cur = rank;
-        cv.kind = rank == 4 ? CurveVertexKind::Degenerate : rank == 3 ? CurveVertexKind::Budget
-                  : rank == 2 ? CurveVertexKind::Singular : CurveVertexKind::Unresolved;
+        cv.kind = rank == 5 ? CurveVertexKind::Degenerate : rank == 3 ? CurveVertexKind::Budget
+                  : rank >= 2 ? CurveVertexKind::Singular : CurveVertexKind::Unresolved;
         cv.reason = lumps_[i].reason;
       }
       for (int id : nodes[lumps_[i].cert].points) point_vertex[id] = it->second;
@@ -1649,6 +1896,18 @@ class CurveSolver {
       }
     }
     for (auto& [v, b] : degenerate) result_.degenerate_regions.push_back(b);
+    // Singular curves: the hull of each cluster's leaves that one crosses.
+    std::map<int, DBox> singular_curves;
+    for (std::size_t i = 0; i < L; ++i) {
+      if (!lumps_[i].singular_curve) continue;
+      auto [it, fresh] = singular_curves.emplace(cluster_vertex[find(static_cast<int>(i))], lbox[i]);
+      if (!fresh)
+        for (int j = 0; j < n_; ++j) {
+          it->second[j][0] = std::min(it->second[j][0], lbox[i][j][0]);
+          it->second[j][1] = std::max(it->second[j][1], lbox[i][j][1]);
+        }
+    }
+    for (auto& [v, b] : singular_curves) result_.singular_curve_regions.push_back(b);
     for (std::size_t vi = 0; vi < verts.size(); ++vi) {
       CurveVertex& cv = verts[vi];
       cv.point.resize(n_);
@@ -1657,7 +1916,17 @@ class CurveSolver {
       // region): an unresolved or unexamined box is reported at a solution point, not at its
       // centre, which may lie well off the curve in a long box.
       std::vector<double> q = cv.point;
-      if (cv.kind != CurveVertexKind::Degenerate && project(q)) {
+      if (vi < kind_rank_.size() && kind_rank_[vi] == kSingularCurveRank) {
+        // A singular curve's cluster: at the probe's point on that curve (a projection of the
+        // centre of a large box may land on another part of the solution set), which lies in
+        // the box to a millionth of its widths.
+        for (std::size_t i = 0; i < L; ++i)
+          if (lumps_[i].singular_curve && cluster_vertex[find(static_cast<int>(i))] == static_cast<int>(vi)) {
+            for (int j = 0; j < n_; ++j)
+              cv.point[j] = std::clamp(lumps_[i].on_curve[j], cv.box[j][0], cv.box[j][1]);
+            break;
+          }
+      } else if (cv.kind != CurveVertexKind::Degenerate && project(q)) {
         bool in = true;
         for (int j = 0; j < n_; ++j) in = in && q[j] >= cv.box[j][0] && q[j] <= cv.box[j][1];
         if (in) cv.point = q;
@@ -1777,7 +2046,7 @@ class CurveSolver {
       if (e.certified) result_.stats.certified_length += e.length;
       result_.stats.samples += e.samples.size();
     }
-    if (!result_.degenerate_regions.empty()) {
+    if (!result_.degenerate_regions.empty() || !result_.singular_curve_regions.empty()) {
       result_.status = CurveStatus::Degenerate;
     } else if (result_.limit_reached) {
       result_.status = CurveStatus::Budget;
@@ -1785,7 +2054,8 @@ class CurveSolver {
     // A cluster that no arc reaches: an isolated point or a loop smaller than the tolerance.
     for (std::size_t vi = 0; vi < cluster_vertex.size() && vi < verts.size(); ++vi) {
       CurveVertex& cv = verts[vi];
-      if (cv.edges.empty() && (cv.kind == CurveVertexKind::Singular || cv.kind == CurveVertexKind::Unresolved)) {
+      if (cv.edges.empty() && kind_rank_[vi] != kSingularCurveRank &&
+          (cv.kind == CurveVertexKind::Singular || cv.kind == CurveVertexKind::Unresolved)) {
         cv.kind = CurveVertexKind::Isolated;
         cv.certified = false;
       }
@@ -1819,8 +2089,13 @@ class CurveSolver {
   std::vector<PointInfo> info_;
   std::vector<Arc> arcs_;
   std::vector<Lump> lumps_;
+  /// The largest Bernstein coefficient of the scaled Jacobian's entries (J's size on the domain;
+  /// the singular-curve probe's measure of rank deficiency).
+  double jref_ = 0;
+  std::size_t sc_candidates_ = 0, sc_next_ = 0, sc_failed_ = 0;  ///< the singular-curve probe's pay account
   std::vector<CurveVertex> isolated_;
   std::vector<int> kind_rank_;
+  static constexpr int kSingularCurveRank = 4;  ///< a cluster holding a singular-curve leaf
 };
 
 }  // namespace

@@ -80,6 +80,18 @@ struct CurveSolverOptions {
   /// examined become Budget vertices). For callers that only need to know that the system is
   /// degenerate (the motion graph reports such a tuple as a whole).
   bool stop_on_degenerate = false;
+  /// Look for a singular curve (the equations meet tangentially all along a curve: an ellipse
+  /// in a circle of its major diameter, a disc in an ellipse of its width) in boxes narrower
+  /// than degenerate_probe_width (any box with stop_on_degenerate) where the no-loop test fails
+  /// or no split plane is admissible.
+  /// The probe is numerical (a deflated Newton walk, never a claim): where it finds such a
+  /// curve across the box, the box is closed as a Singular leaf, its cluster is reported in
+  /// singular_curve_regions and the status is Degenerate (stop_on_degenerate stops there too).
+  /// Subdivision cannot certify such a curve: without the probe these boxes are split down to
+  /// the tolerance. The probe is tried on every such box until it fails, then ever more rarely
+  /// (after k failures in this solve, on one box in about k/2), so it costs little where it
+  /// never succeeds.
+  bool detect_singular_curve = true;
   bool precondition = true;       ///< Bernstein range of Y f (Y ~ the inverse of n-1 columns of J(c))
   /// Where the no-loop test on the interval Jacobian fails, retry it on the polynomials
   /// C J(x) (each entry one polynomial's Bernstein range, proofs/curve_solver.md section 2): it
@@ -112,6 +124,8 @@ struct CurveSolverOptions {
   bool progress = false;          ///< progress line on stderr
 };
 
+/// Degenerate: part of the solution set is not a regular curve (a 2-dimensional region, or a
+/// singular curve: see degenerate_regions and singular_curve_regions).
 enum class CurveStatus { Complete, Budget, Degenerate };
 const char* to_string(CurveStatus s);
 
@@ -209,6 +223,8 @@ struct CurveSolveStats {
   std::size_t arcs = 0;               ///< certified single-arc boxes
   std::size_t singular_leaves = 0;
   std::size_t degenerate_leaves = 0;
+  std::size_t singular_curve_probes = 0;  ///< singular-curve probes run (detect_singular_curve)
+  std::size_t singular_curve_leaves = 0;  ///< boxes a singular curve was found across (Singular leaves)
   std::size_t splits = 0;
   std::size_t rejected_planes = 0;    ///< split planes shifted because a point was unproved / near an edge
   std::size_t face_solves = 0;
@@ -231,6 +247,9 @@ struct CurveSolveResult {
   std::vector<CurveVertex> vertices;
   std::vector<CurveEdge> edges;
   std::vector<std::vector<std::array<double, 2>>> degenerate_regions;
+  /// The hull of each cluster of leaves a singular curve crosses (numerical probe, not proved:
+  /// where the equations meet tangentially along a curve, which subdivision cannot certify).
+  std::vector<std::vector<std::array<double, 2>>> singular_curve_regions;
   CurveSolveStats stats;
   CurveCertificate certificate;
 };
