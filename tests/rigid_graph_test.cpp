@@ -474,6 +474,9 @@ TEST(RigidTwoContact, PrunedConvexWallTuplesHaveNoSolution) {
 #endif
 
 TEST(RigidTwoContact, AnEllipseInACircleOfItsMajorDiameterIsASingularCurve) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "Release-only: 48 s under ASan/UBSan (the probe runs there in CurveSolverSingularCurve.*)";
+#endif
   // The ellipse (2, 1) inside the circle of radius 2: it fits only centred, touching at both
   // ends of its major axis, at every angle. That loop of 2-contacts is singular all along (the
   // two contact conditions meet tangentially: the free space has no interior). The graph's
