@@ -292,9 +292,10 @@ class CurveSolver {
     for (const auto& c : sys_.conditions) dcond_.push_back({c.poly.template cast<double>(), c.sign});
     W_.resize(n_);
     for (int j = 0; j < n_; ++j) W_[j] = (sys_.box[j].second - sys_.box[j].first).to_double();
-    for (int i = 0; i < n_ - 1; ++i)
+    // The singular-curve gate's scale with one equation (with more, it is J's largest singular value).
+    if (n_ == 2)
       for (int j = 0; j < n_; ++j)
-        for (double c : djac_[i][j].coefficients()) jref_ = std::max(jref_, std::abs(c) * W_[j] / scale_[i]);
+        for (double c : djac_[0][j].coefficients()) jref_ = std::max(jref_, std::abs(c) * W_[j] / scale_[0]);
     if (!(jref_ > 0)) jref_ = 1;
   }
 
@@ -1880,34 +1881,24 @@ class CurveSolver {
       }
       for (int id : nodes[lumps_[i].cert].points) point_vertex[id] = it->second;
     }
-    // Degenerate regions: the hull of each cluster's degenerate leaves.
-    std::map<int, DBox> degenerate;
-    for (std::size_t i = 0; i < L; ++i) {
-      if (lumps_[i].kind != CurveLeaf::Degenerate) continue;
-      int v = cluster_vertex[find(static_cast<int>(i))];
-      auto it = degenerate.find(v);
-      if (it == degenerate.end()) {
-        degenerate.emplace(v, lbox[i]);
-      } else {
-        for (int j = 0; j < n_; ++j) {
-          it->second[j][0] = std::min(it->second[j][0], lbox[i][j][0]);
-          it->second[j][1] = std::max(it->second[j][1], lbox[i][j][1]);
-        }
+    // The hull of each cluster's leaves that satisfy `pick`, one box per cluster.
+    auto cluster_hulls = [&](auto pick, std::vector<DBox>& out) {
+      std::map<int, DBox> hull;
+      for (std::size_t i = 0; i < L; ++i) {
+        if (!pick(lumps_[i])) continue;
+        auto [it, fresh] = hull.emplace(cluster_vertex[find(static_cast<int>(i))], lbox[i]);
+        if (!fresh)
+          for (int j = 0; j < n_; ++j) {
+            it->second[j][0] = std::min(it->second[j][0], lbox[i][j][0]);
+            it->second[j][1] = std::max(it->second[j][1], lbox[i][j][1]);
+          }
       }
-    }
-    for (auto& [v, b] : degenerate) result_.degenerate_regions.push_back(b);
+      for (auto& [v, b] : hull) out.push_back(b);
+    };
+    // Degenerate regions: the hull of each cluster's degenerate leaves.
+    cluster_hulls([](const auto& lump) { return lump.kind == CurveLeaf::Degenerate; }, result_.degenerate_regions);
     // Singular curves: the hull of each cluster's leaves that one crosses.
-    std::map<int, DBox> singular_curves;
-    for (std::size_t i = 0; i < L; ++i) {
-      if (!lumps_[i].singular_curve) continue;
-      auto [it, fresh] = singular_curves.emplace(cluster_vertex[find(static_cast<int>(i))], lbox[i]);
-      if (!fresh)
-        for (int j = 0; j < n_; ++j) {
-          it->second[j][0] = std::min(it->second[j][0], lbox[i][j][0]);
-          it->second[j][1] = std::max(it->second[j][1], lbox[i][j][1]);
-        }
-    }
-    for (auto& [v, b] : singular_curves) result_.singular_curve_regions.push_back(b);
+    cluster_hulls([](const auto& lump) { return lump.singular_curve; }, result_.singular_curve_regions);
     for (std::size_t vi = 0; vi < verts.size(); ++vi) {
       CurveVertex& cv = verts[vi];
       cv.point.resize(n_);
