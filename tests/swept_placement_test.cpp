@@ -23,6 +23,7 @@ using test_curves::ellipse;
 using test_curves::q;
 using test_curves::extreme_u;
 using test_curves::lines;
+using test_curves::parameter_at_angle;
 using test_curves::segment;
 
 
@@ -156,6 +157,109 @@ TEST(SweptPlacement, CurvatureIsComparedOnlyWhereTheTangentsAreAntiParallel) {
               std::string::npos) << res.reason;
     EXPECT_TRUE(res.narrower_may_help);
   }
+}
+
+/// The graph y = sum_j a[j] x^j over [x0, x1], traversed towards +x (solid above), as an exact
+/// polynomial Bezier curve of degree a.size() - 1 on [0, 1] (x = x0 + (x1 - x0) v).
+NurbsCurve graph_curve(const std::vector<Rational>& a, const Rational& x0, const Rational& x1) {
+  const int n = static_cast<int>(a.size()) - 1;
+  auto binom = [](int m, int k) {
+    Rational r(1);
+    for (int i = 1; i <= k; ++i) r = r * Rational(m - k + i) / Rational(i);
+    return r;
+  };
+  auto power = [](const Rational& b, int e) {
+    Rational r(1);
+    for (int i = 0; i < e; ++i) r = r * b;
+    return r;
+  };
+  const Rational len = x1 - x0;
+  std::vector<Rational> c(a.size(), Rational(0));  // coefficients in v
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= j; ++i) c[i] = c[i] + a[j] * binom(j, i) * power(x0, j - i) * power(len, i);
+  std::vector<RPoint> pts;
+  std::vector<Rational> knots;
+  for (int i = 0; i <= n; ++i) {
+    Rational b(0);
+    for (int j = 0; j <= i; ++j) b = b + binom(i, j) / binom(n, j) * c[j];
+    pts.push_back({x0 + len * Rational(i) / Rational(n), b});
+  }
+  for (int i = 0; i <= n; ++i) knots.push_back(q(0));
+  for (int i = 0; i <= n; ++i) knots.push_back(q(1));
+  return NurbsCurve(n, knots, pts, {}, false);
+}
+
+/// Two contacts merging (condition 2' of swept_placement.hpp): the unit circle under walls
+/// y = g(x) that touch it twice close together, or once to order 4. The height h = g - f of the
+/// wall over the circle's top f = sqrt(1 - x^2) has f'''' = -3 (1 + 4 x^2) / (1 - x^2)^3.5, so
+/// h'''' > 0 for a parabola wall and for g = 1 - x^2 / 2 + x^4, and h'''' < 0 for
+/// g = 1 - x^2 / 2 - x^4 (h = -7 x^4 / 8 + ...: the wall dips into the robot).
+TEST(SweptPlacement, APairNeighbourhoodHoldsTwoMergingContacts) {
+  const NurbsCurve robot = ellipse(q(1), q(1));
+  // The top (0, 1) lies inside piece 0 (polar angles 0 to 106.26 degrees, u in [0, 4/5]).
+  const double u75 = parameter_at_angle(robot, {0, 0}, 75, 0.8).to_double();
+  const double u105 = parameter_at_angle(robot, {0, 0}, 105, 0.8).to_double();
+  const SweptConfiguration still = slide(0, 0, 0);
+  auto nb = [&](bool pair) { return std::vector<SweptNeighbourhood>{{0, u75, u105, 0.25, 0.75, pair}}; };
+  // Order 4 at the top, on the free side: the pair test proves it, the one-contact test cannot
+  // (kappa_robot + kappa_obstacle = 0 at the contact).
+  const std::vector<NurbsCurve> osculating = {graph_curve({q(1), q(0), q(-1, 2), q(0), q(1)}, q(-1, 2), q(1, 2))};
+  const SweptPlacement so(robot, osculating);
+  const SweptResult order4 = so.check(still, nb(true));
+  EXPECT_TRUE(order4.proved) << order4.reason;
+  const SweptResult single = so.check(still, nb(false));
+  EXPECT_FALSE(single.proved);
+  EXPECT_NE(single.reason.find("kappa_robot + kappa_obstacle > 0 is not proved"), std::string::npos) << single.reason;
+  // A small turn about the contact: every rotation of the set passes.
+  const SweptResult turned = so.check(turn(0, 0, -1e-3, 1e-3), nb(true));
+  EXPECT_TRUE(turned.proved) << turned.reason;
+  // The wall dipping into the robot: refused, by the fourth derivative.
+  const std::vector<NurbsCurve> dipping = {graph_curve({q(1), q(0), q(-1, 2), q(0), q(-1)}, q(-1, 2), q(1, 2))};
+  const SweptResult dip = SweptPlacement(robot, dipping).check(still, nb(true));
+  EXPECT_FALSE(dip.proved);
+  EXPECT_NE(dip.reason.find("fourth derivative"), std::string::npos) << dip.reason;
+  EXPECT_TRUE(dip.narrower_may_help);
+  // The threshold: g = 1 - x^2 / 2 + e x^4 has h = (e + 1/8) x^4 + x^6 / 16 + ..., free for
+  // e > -1/8, and h'''' = 24 e - f'''' >= 24 e + 3: at e = -1/8 + 1/100 at least 0.24 everywhere, at
+  // e = -1/8 - 1/100 negative at the contact.
+  for (const auto& [e, free] : {std::pair{q(-21, 200), true}, std::pair{q(-29, 200), false}}) {
+    const std::vector<NurbsCurve> wall = {graph_curve({q(1), q(0), q(-1, 2), q(0), e}, q(-1, 2), q(1, 2))};
+    const SweptResult r = SweptPlacement(robot, wall).check(still, nb(true));
+    EXPECT_EQ(r.proved, free) << "e = " << e.to_double() << ": " << r.reason;
+  }
+  // A knot inside the robot range (u = 4/5, polar angle 106.26 degrees): refused, named.
+  const double u110 = 0.8 + (0.8 - u105) * 3;  // past the knot
+  const SweptResult knot = so.check(still, {{0, u75, u110, 0.25, 0.75, true}});
+  EXPECT_FALSE(knot.proved);
+  EXPECT_NE(knot.reason.find("a knot lies inside it"), std::string::npos) << knot.reason;
+}
+
+TEST(SweptPlacement, APairNeighbourhoodProvesTwoCloseContactsOfAParabola) {
+  // The parabola y = c - k x^2 with k = 41/80, c = 3281/3280 rests on the unit circle at
+  // x = +-9/41 (where sqrt(1 - x^2) = 40/41 = 1 / (2 k)); between the contacts it lies above the
+  // circle by up to c - 1 = 1/3280. The robot is turned by theta = atan(3/4) (cos 4/5, sin 3/5)
+  // so that the contacts (polar angles 40.5 and 65.8 degrees before the turn) lie well inside
+  // piece 0; the neighbourhood is the robot's top from 60 to 120 degrees after the turn.
+  const NurbsCurve robot = ellipse(q(1), q(1));
+  const std::vector<NurbsCurve> wall = {graph_curve({q(3281, 3280), q(0), q(-41, 80)}, q(-1, 2), q(1, 2))};
+  const Interval c(q(4, 5)), s(q(3, 5));
+  const SweptConfiguration turned{{Interval(0.0), Interval(0.0)}, {Interval(0.0), Interval(0.0)}, {c, c}, {s, s}};
+  const double lo = parameter_at_angle(robot, {0, 0}, 60 - 36.87, 0.8).to_double();
+  const double hi = parameter_at_angle(robot, {0, 0}, 120 - 36.87, 0.8).to_double();
+  const SweptPlacement sp(robot, wall);
+  const SweptResult pair = sp.check(turned, {{0, lo, hi, 0, 1, true}});
+  EXPECT_TRUE(pair.proved) << pair.reason;
+  // The same wall 1/1000 lower crosses the circle inside the neighbourhood (the premise of two
+  // contacts fails; h'''' > 0 still holds there, so only the check's premise protects it) and
+  // the exclusion outside the neighbourhood still passes: the proof is conditional on the
+  // contacts, as the one-contact test's is. With the neighbourhood shrunk to the middle, the
+  // crossings (at x = +-0.364) fall outside it and the exclusion refuses.
+  const std::vector<NurbsCurve> lower = {graph_curve({q(3281, 3280) - q(1, 1000), q(0), q(-41, 80)}, q(-1, 2), q(1, 2))};
+  const double mlo = parameter_at_angle(robot, {0, 0}, 80 - 36.87, 0.8).to_double();
+  const double mhi = parameter_at_angle(robot, {0, 0}, 100 - 36.87, 0.8).to_double();
+  const SweptResult crossing = SweptPlacement(robot, lower).check(turned, {{0, mlo, mhi, 0.3, 0.7, true}});
+  EXPECT_FALSE(crossing.proved);
+  EXPECT_NE(crossing.reason.find("outside the neighbourhoods"), std::string::npos) << crossing.reason;
 }
 
 TEST(SweptPlacement, ASeamKinkOfOneUlpIsRefusedAndNamed) {

@@ -243,33 +243,26 @@ double turn_of(const SubArc& a) {
   return (a.t.x.upper() - a.t.x.lower() + a.t.y.upper() - a.t.y.lower()) / m;
 }
 
-/// Item 2's curvature condition: kappa_robot(u) + kappa_obstacle(v) > 0 is needed only at the pairs (u, v) whose tangents are
-/// anti-parallel under some rotation of the set (proofs/rigid_two_contact.md, item 5). Pairs of
-/// sub-arcs are accepted when their curvature sum is positive or when cross(R S'(u), D'(v))
-/// avoids 0 for all of them (no such pair there); others are halved (de Casteljau at 1/2),
-/// the sub-arc with the larger tangent turn first, within `budget` pairs and `max_depth` halvings
-/// of a sub-arc. On failure, `bad_r` and `bad_o` are the curvature ranges of the pair left over.
-bool curvature_at_parallel_pairs(const std::vector<SubArc>& rs, const std::vector<SubArc>& os, const Interval& cr, const Interval& sr,
-                                 std::size_t budget, int max_depth, Interval& bad_r, Interval& bad_o) {
-  std::vector<std::pair<SubArc, SubArc>> stack;
-  for (const auto& a : rs)
-    for (const auto& b : os) stack.emplace_back(a, b);
+/// The pair search of conditions 2 and 2': pairs (robot sub-arc, obstacle sub-arc) on `stack`
+/// are accepted by `accept`, or one of the two is halved by `halve(arc, robot_side)` (the robot's
+/// when `robot_first` says so and both may still be halved), within `budget` pairs and
+/// `max_depth` halvings of one sub-arc. On failure `left` is the pair left over. Any order of
+/// halving is sound: the halves of a sub-arc cover it.
+template <class Arc, class Accept, class RobotFirst, class Halve>
+bool accept_pairs(std::vector<std::pair<Arc, Arc>> stack, std::size_t budget, int max_depth, Accept accept,
+                  RobotFirst robot_first, Halve halve, std::pair<Arc, Arc>& left) {
   std::size_t pairs = 0;
   while (!stack.empty()) {
     auto [a, b] = std::move(stack.back());
     stack.pop_back();
-    const Interval sum = a.kappa + b.kappa;
-    if (sum.is_valid() && sum.lower() > 0) continue;
-    const Interval rx = cr * a.t.x - sr * a.t.y, ry = sr * a.t.x + cr * a.t.y;
-    const Interval cross = rx * b.t.y - ry * b.t.x;
-    if (cross.is_valid() && !cross.contains_zero()) continue;
+    if (accept(a, b)) continue;
     const bool split_a = a.depth < max_depth, split_b = b.depth < max_depth;
     if (++pairs > budget || (!split_a && !split_b)) {
-      bad_r = a.kappa, bad_o = b.kappa;
+      left = {std::move(a), std::move(b)};
       return false;
     }
-    const bool first = split_a && (!split_b || turn_of(a) >= turn_of(b));
-    auto [l, h] = halves(first ? a : b);
+    const bool first = split_a && (!split_b || robot_first(a, b));
+    auto [l, h] = halve(first ? a : b, first);
     if (first) {
       stack.emplace_back(std::move(l), b);
       stack.emplace_back(std::move(h), std::move(b));
@@ -281,6 +274,154 @@ bool curvature_at_parallel_pairs(const std::vector<SubArc>& rs, const std::vecto
   return true;
 }
 
+/// Item 2's curvature condition: kappa_robot(u) + kappa_obstacle(v) > 0 is needed only at the pairs (u, v) whose tangents are
+/// anti-parallel under some rotation of the set (proofs/rigid_two_contact.md, item 5). Pairs of
+/// sub-arcs are accepted when their curvature sum is positive or when cross(R S'(u), D'(v))
+/// avoids 0 for all of them (no such pair there); others are halved (de Casteljau at 1/2),
+/// the sub-arc with the larger tangent turn first, within `budget` pairs and `max_depth` halvings
+/// of a sub-arc. On failure, `bad_r` and `bad_o` are the curvature ranges of the pair left over.
+bool curvature_at_parallel_pairs(const std::vector<SubArc>& rs, const std::vector<SubArc>& os, const Interval& cr, const Interval& sr,
+                                 std::size_t budget, int max_depth, Interval& bad_r, Interval& bad_o) {
+  std::vector<std::pair<SubArc, SubArc>> stack;
+  for (const auto& a : rs)
+    for (const auto& b : os) stack.emplace_back(a, b);
+  auto accept = [&](const SubArc& a, const SubArc& b) {
+    const Interval sum = a.kappa + b.kappa;
+    if (sum.is_valid() && sum.lower() > 0) return true;
+    const Interval rx = cr * a.t.x - sr * a.t.y, ry = sr * a.t.x + cr * a.t.y;
+    const Interval cross = rx * b.t.y - ry * b.t.x;
+    return cross.is_valid() && !cross.contains_zero();
+  };
+  std::pair<SubArc, SubArc> left;
+  if (accept_pairs(std::move(stack), budget, max_depth, accept,
+                   [](const SubArc& a, const SubArc& b) { return turn_of(a) >= turn_of(b); },
+                   [](const SubArc& a, bool) { return halves(a); }, left))
+    return true;
+  bad_r = left.first.kappa, bad_o = left.second.kappa;
+  return false;
+}
+
+/// Derivatives 0..4 along a curve's parameter, each enclosed over one sub-arc (an interval jet).
+using Jet = std::array<Interval, 5>;
+
+/// Binomial coefficients C(k, j), k <= 4.
+constexpr double kBinomial[5][5] = {{1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
+
+/// The jet of a / b to order m (Leibniz on a = q b: q_k = (a_k - sum_{j<k} C(k, j) q_j b_{k-j}) / b_0,
+/// a pointwise identity, so interval entries give enclosures). Entries above m, and every entry
+/// when b_0 may vanish, are invalid.
+Jet jet_quotient(const Jet& a, const Jet& b, int m) {
+  Jet q;
+  q.fill(Interval::invalid());
+  for (int k = 0; k <= m; ++k) {
+    Interval t = a[static_cast<std::size_t>(k)];
+    for (int j = 0; j < k; ++j)
+      t = t - Interval(kBinomial[k][j]) * q[static_cast<std::size_t>(j)] * b[static_cast<std::size_t>(k - j)];
+    q[static_cast<std::size_t>(k)] = t / b[0];
+  }
+  return q;
+}
+
+/// The jet of the derivative (one order less).
+Jet jet_derivative(const Jet& a) { return {a[1], a[2], a[3], a[4], Interval::invalid()}; }
+
+/// A piece's homogeneous X, Y, W (the Cartesian x, y and 1 for a polynomial piece) and their
+/// derivatives to order 4 in the piece's parameter: [coordinate][order], exact, then as intervals.
+using PieceJets = std::array<std::array<BernsteinPoly<Interval>, 5>, 3>;
+
+PieceJets piece_jets(const detail::PiecePolys& pp) {
+  PieceJets j;
+  const detail::RPoly* c[3] = {&pp.x, &pp.y, &pp.w};
+  for (std::size_t i = 0; i < 3; ++i) {
+    detail::RPoly d = *c[i];
+    for (std::size_t k = 0; k < 5; ++k) {
+      j[i][k] = d.cast<Interval>();
+      if (k < 4) d = d.derivative(0);
+    }
+  }
+  return j;
+}
+
+/// A sub-arc for condition 2': the coefficients of PieceJets on it, and after `frame_graph` the
+/// range of the frame abscissa x and an enclosure of the graph's d^4 y / dx^4.
+struct JetArc {
+  std::array<std::array<IV, 5>, 3> c;
+  int depth = 0;
+  Interval x, y4;
+};
+
+JetArc jet_arc(const PieceJets& pj, const Rational& lo, const Rational& hi) {
+  JetArc a;
+  for (std::size_t i = 0; i < 3; ++i)
+    for (std::size_t k = 0; k < 5; ++k) a.c[i][k] = coefficients_on(pj[i][k], lo, hi);
+  return a;
+}
+
+std::pair<JetArc, JetArc> halves(const JetArc& a) {
+  std::pair<JetArc, JetArc> r;
+  r.first.depth = r.second.depth = a.depth + 1;
+  for (std::size_t i = 0; i < 3; ++i)
+    for (std::size_t k = 0; k < 5; ++k) halve(a.c[i][k], r.first.c[i][k], r.second.c[i][k]);
+  return r;
+}
+
+/// The frame of condition 2': abscissa along d, ordinate along n = (-d_y, d_x); the rotation and
+/// translation of the set (hulls; identity and zero for the obstacle).
+struct GraphFrame {
+  Interval dx, dy, c, s, tx, ty;
+};
+
+/// Fills a.x and a.y4 for the arc moved by the frame's rotation and translation: x = d . P,
+/// y = n . P, and d^4 y / dx^4 from the jets of x(t) and y(t) by d/dx = (1 / x') d/dt (invalid
+/// where x' may vanish).
+void frame_graph(JetArc& a, const GraphFrame& f) {
+  Jet ax, ay, w;
+  for (std::size_t k = 0; k < 5; ++k) {
+    const Interval X = hull_of(a.c[0][k]), Y = hull_of(a.c[1][k]);
+    const Interval rx = f.c * X - f.s * Y, ry = f.s * X + f.c * Y;
+    ax[k] = f.dx * rx + f.dy * ry;
+    ay[k] = f.dx * ry - f.dy * rx;
+    w[k] = hull_of(a.c[2][k]);
+  }
+  const Jet x = jet_quotient(ax, w, 4), y = jet_quotient(ay, w, 4);
+  a.x = x[0] + f.dx * f.tx + f.dy * f.ty;
+  const Jet dxdt = jet_derivative(x);
+  const Jet y1 = jet_quotient(jet_derivative(y), dxdt, 3);
+  const Jet y2 = jet_quotient(jet_derivative(y1), dxdt, 2);
+  const Jet y3 = jet_quotient(jet_derivative(y2), dxdt, 1);
+  a.y4 = y3[1] / dxdt[0];
+}
+
+/// Condition 2''s fourth-derivative test: for every pair of a robot sub-arc a and an obstacle
+/// sub-arc b whose x-ranges meet, b.y4 - a.y4 > 0. Pairs that fail are halved (the sub-arc with
+/// the wider y4 first) within `budget` pairs and `max_depth` halvings; on failure `bad` is the
+/// difference left over.
+bool fourth_derivative_condition(const JetArc& robot, const JetArc& obstacle, const GraphFrame& rf, const GraphFrame& of,
+                                 std::size_t budget, int max_depth, Interval& bad) {
+  std::vector<std::pair<JetArc, JetArc>> stack;
+  stack.emplace_back(robot, obstacle);
+  frame_graph(stack.back().first, rf);
+  frame_graph(stack.back().second, of);
+  auto accept = [](const JetArc& a, const JetArc& b) {
+    if (a.x.is_valid() && b.x.is_valid() && (a.x.upper() < b.x.lower() || b.x.upper() < a.x.lower())) return true;
+    const Interval diff = b.y4 - a.y4;
+    return diff.is_valid() && diff.lower() > 0;
+  };
+  auto width = [](const Interval& i) { return i.is_valid() ? i.upper() - i.lower() : INFINITY; };
+  auto halve = [&](const JetArc& a, bool robot_side) {
+    auto r = halves(a);
+    frame_graph(r.first, robot_side ? rf : of);
+    frame_graph(r.second, robot_side ? rf : of);
+    return r;
+  };
+  std::pair<JetArc, JetArc> left;
+  if (accept_pairs(std::move(stack), budget, max_depth, accept,
+                   [&](const JetArc& a, const JetArc& b) { return width(a.y4) >= width(b.y4); }, halve, left))
+    return true;
+  bad = left.second.y4 - left.first.y4;
+  return false;
+}
+
 /// A curve's pieces with what the check needs of them.
 struct CurveData {
   bool closed = false;
@@ -289,6 +430,7 @@ struct CurveData {
   std::vector<RationalBezierPiece> pieces;
   std::vector<detail::PiecePolys> polys;
   std::vector<PieceRanges> ranges;
+  std::vector<PieceJets> jets;
   std::vector<Arc> arcs;
   std::vector<Interval> u0, len;
 };
@@ -302,6 +444,7 @@ CurveData curve_data(const NurbsCurve& c) {
   for (const auto& p : d.pieces) {
     d.polys.push_back(detail::piece_polys(p, 0));
     d.ranges.push_back(piece_ranges(d.polys.back()));
+    d.jets.push_back(piece_jets(d.polys.back()));
     d.arcs.push_back(arc_of(p));
     d.u0.emplace_back(p.u0);
     d.len.push_back(Interval(p.u1) - Interval(p.u0));
@@ -355,6 +498,42 @@ struct SweptPlacement::Data {
           return what + ": its tangent turns by pi/2 or more in the neighbourhood";
         }
       }
+    return {};
+  }
+
+  /// Condition 2' on a pair neighbourhood whose arcs passed arc_conditions (tr, to); empty: proved.
+  std::string pair_condition(const SweptNeighbourhood& nb, const Obstacle& ob, const std::vector<SubArc>& tr,
+                             const std::vector<SubArc>& to, const Interval& cr, const Interval& sr, const Interval& tx,
+                             const Interval& ty) const {
+    if (tr.size() != 1 || to.size() != 1) return "a knot lies inside it (the fourth derivatives are taken on one piece of each curve)";
+    const std::vector<Span> rs = spans_in(robot.pieces, true, robot.period, Rational(nb.u_lo), Rational(nb.u_hi));
+    const std::vector<Span> os = spans_in(ob.pieces, ob.closed, ob.period, Rational(nb.v_lo), Rational(nb.v_hi));
+    if (rs.size() != 1 || os.size() != 1) return "a knot lies inside it (the fourth derivatives are taken on one piece of each curve)";
+    // The frame: d along the obstacle's tangent at the middle of its range (any fixed direction
+    // would do; this one makes both arcs graphs over the longest range).
+    const detail::PiecePolys& op = ob.polys[static_cast<std::size_t>(os[0].piece)];
+    const Rational mid = (os[0].lo + os[0].hi) / Rational(2);
+    double dx = detail::value_at(op.dx, mid).to_double(), dy = detail::value_at(op.dy, mid).to_double();
+    const double len = std::hypot(dx, dy);
+    if (!(len > 0) || !std::isfinite(len)) return "the obstacle's tangent vanishes at the middle of its range";
+    dx /= len, dy /= len;
+    const GraphFrame of{Interval(dx), Interval(dy), Interval(1.0), Interval(0.0), Interval(0.0), Interval(0.0)};
+    const GraphFrame rf{Interval(dx), Interval(dy), cr, sr, tx, ty};
+    const Interval od = of.dx * to[0].t.x + of.dy * to[0].t.y;
+    const Interval rd = of.dx * (cr * tr[0].t.x - sr * tr[0].t.y) + of.dy * (sr * tr[0].t.x + cr * tr[0].t.y);
+    if (!(od.is_valid() && od.lower() > 0 && rd.is_valid() && rd.upper() < 0))
+      return "the arcs are not proved graphs over the obstacle's middle tangent";
+    Interval bad = Interval::invalid();
+    if (!fourth_derivative_condition(jet_arc(robot.jets[static_cast<std::size_t>(rs[0].piece)], rs[0].lo, rs[0].hi),
+                                     jet_arc(ob.jets[static_cast<std::size_t>(os[0].piece)], os[0].lo, os[0].hi), rf, of,
+                                     options.max_curvature_pairs, kSubArcHalvings, bad)) {
+      char range[96];
+      if (bad.is_valid())
+        std::snprintf(range, sizeof range, " (left over: [%.3g, %.3g])", bad.lower(), bad.upper());
+      else
+        std::snprintf(range, sizeof range, " (left over: not enclosed)");
+      return std::string("the height of the obstacle over the robot is not proved to have a positive fourth derivative") + range;
+    }
     return {};
   }
 
@@ -422,6 +601,14 @@ SweptResult SweptPlacement::check(const SweptConfiguration& set, const std::vect
       why = d.arc_conditions(ob.pieces, ob.polys, ob.ranges, ob.closed, ob.period, nb.v_lo, nb.v_hi, what + ", obstacle arc", to, ko,
                              res.narrower_may_help);
     if (!why.empty()) return fail(why);
+    if (nb.pair) {
+      why = d.pair_condition(nb, ob, tr, to, cr, sr, hull(set.x[0], set.x[1]), hull(set.y[0], set.y[1]));
+      if (!why.empty()) {
+        res.narrower_may_help = true;
+        return fail(what + ", a pair neighbourhood: " + why);
+      }
+      continue;
+    }
     // The pairs of the neighbourhood's own spans come first (a positive sum of the hulls passes
     // there without a halving); kr and ko only name the hulls in the refusal.
     Interval bad_r = kr, bad_o = ko;

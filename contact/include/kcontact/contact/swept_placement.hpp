@@ -17,10 +17,21 @@
 //    dot(R S'(u), D'(v)) < 0, for every rotation of the set, and kappa_robot(u) +
 //    kappa_obstacle(v) > 0 wherever R S'(u) and D'(v) are parallel for a rotation of the set
 //    (pairs of sub-arcs are halved until each has a positive sum or provably no parallel pair).
+// 2'. In a pair neighbourhood (two contacts close together): each range lies in one piece (no
+//    knot inside), the tangent and anti-parallel conditions of 2. hold, and in the frame of a
+//    fixed direction d (the obstacle's tangent at the middle of its range) with normal n both
+//    arcs are graphs over x = d . P (d . D' > 0, d . R S' < 0) and the height of the obstacle over
+//    the robot, h(x) = g(x) - f(x), has h'''' = g'''' - f'''' > 0 wherever the two arcs' x-ranges
+//    meet, for every rotation of the set. The fourth derivatives are enclosed on sub-arcs by
+//    interval jets (derivatives 0..4 of X, Y, W from their exact Bernstein derivatives; the
+//    graph's derivatives by the quotient rule, d/dx = (1 / x') d/du); pairs of sub-arcs are
+//    halved until each has disjoint x-ranges or a positive difference.
 // Interval arithmetic throughout (outward rounded, from the exact rational control points).
 // What the graph concludes from a proved result (a neighbourhood holding a contact of every
 // configuration of the set: only that touching point in it; a neighbourhood approached by a
-// third contact: no lens before the 3-contact) is argued in the proofs file.
+// third contact: no lens before the 3-contact; a pair neighbourhood holding two contacts, or
+// one order-4 contact, of every configuration: h >= 0 there with zeros only at those contacts,
+// by the Hermite remainder) is argued in the proofs file.
 #include <array>
 #include <cstddef>
 #include <memory>
@@ -43,9 +54,13 @@ struct SweptConfiguration {
 /// A contact neighbourhood with obstacle `obstacle`: robot parameters [u_lo, u_hi] x obstacle
 /// parameters [v_lo, v_hi], in the curves' own parameters. A closed curve's range may run past
 /// its seam (by less than a period); an open obstacle's range is clipped to its domain.
+/// `pair`: the neighbourhood is meant to hold two contacts of each configuration (two contacts
+/// about to merge, or one order-4 contact), and condition 2's curvature test is replaced by 2'
+/// (the file comment).
 struct SweptNeighbourhood {
   int obstacle = 0;
   double u_lo = 0, u_hi = 0, v_lo = 0, v_hi = 0;
+  bool pair = false;
 };
 
 struct SweptOptions {
