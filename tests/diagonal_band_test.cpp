@@ -220,7 +220,7 @@ TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJ
   // The corridor's robot in the corner of its wall: two curves enter the band and end where
   // both contacts merge at the wall's knot v = 5 (a uniform cubic: C^2 there, its third
   // derivative jumps), with no order-4 contact near; two more end at order-4 contacts inside
-  // the span, near v = 5.43. Checked in double with NurbsCurve's own
+  // the span, near v = 5.43, and their free status is proved. Checked in double with NurbsCurve's own
   // curvature: the robot's curvature matches the wall's there, and its arc-length derivative
   // lies strictly between the wall's from the two sides (else no 2-contact curve could leave
   // the knot: proofs/rigid_two_contact.md 2b).
@@ -257,9 +257,17 @@ TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJ
       EXPECT_LT(t.offset, 1e-10);
       EXPECT_LT(std::abs(t.sine), 1e-9);
       EXPECT_LT(t.cosine, 0);
+      // Its free status is proved up to the merge: tubes of the band system, and one
+      // neighbourhood holding both contacts where they are close (swept_placement.hpp, 2').
+      EXPECT_TRUE(e.certified) << e.reason;
+      EXPECT_EQ(e.free_status, "certified");
+      EXPECT_NE(e.reason.find("one neighbourhood holding both contacts"), std::string::npos) << e.reason;
+      EXPECT_EQ(e.reason.find("free status sampled"), std::string::npos) << e.reason;
       ++at_order4;
       continue;
     }
+    // The contacts straddle the wall's knot on the way: the band tubes are not built across it.
+    EXPECT_FALSE(e.certified) << e.reason;
     EXPECT_NE(e.reason.find("merge at a knot"), std::string::npos) << e.reason;
     const GraphContact& c = v.at.contacts.at(0);
     EXPECT_NEAR(c.v, 5.0, 1e-12);
@@ -289,6 +297,7 @@ TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJ
     ++at_knot;
   }
   EXPECT_GE(at_knot, 2u);
+  EXPECT_GE(at_order4, 2u);
   EXPECT_EQ(at_knot + at_order4, g.stats.band_edges);
 }
 

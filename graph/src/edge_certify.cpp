@@ -19,6 +19,7 @@
 
 #include "graph_util.hpp"
 #include "kcontact/bezier/rotation.hpp"
+#include "kcontact/contact/band_system.hpp"
 #include "kcontact/contact/placement.hpp"
 #include "kcontact/kernel/error.hpp"
 #include "kcontact/kernel/interval.hpp"
@@ -41,10 +42,12 @@ bool open_end(GraphVertexKind k) {
          k == GraphVertexKind::Degenerate;
 }
 
-/// The tuple of one segment: pieces and chart.
+/// The tuple of one segment: pieces and chart. band >= 0: the band system (blow-up 0) of one
+/// robot piece rp1 = rp2 and one obstacle piece, unknowns u1 v1 a lambda s (band_system.hpp).
 struct Key {
-  int rp1 = 0, ok1 = 0, op1 = 0, rp2 = 0, ok2 = 0, op2 = 0, chart = 0;
-  auto tie() const { return std::tie(rp1, ok1, op1, rp2, ok2, op2, chart); }
+  int rp1 = 0, ok1 = 0, op1 = 0, rp2 = 0, ok2 = 0, op2 = 0, chart = 0, band = -1;
+  long ratio = 0;  ///< a band system's bound on |lambda|
+  auto tie() const { return std::tie(rp1, ok1, op1, rp2, ok2, op2, chart, band, ratio); }
   bool operator<(const Key& o) const { return tie() < o.tie(); }
 };
 
@@ -205,8 +208,8 @@ class Certifier {
       // At every other kind the edge ends at one of its own samples, and the proof covers the
       // arc up to that sample and no further (no padding past it): at budget, unresolved,
       // singular and degenerate boxes that sample is a proved boundary point of the box the
-      // solver left unresolved, a regular point of the arc. (Curvature contacts end only band
-      // edges, whose topology is not certified: they are not tried.)
+      // solver left unresolved, a regular point of the arc. A curvature contact ends a band edge
+      // at the sample where its contacts merge, a regular point of the band system's curve.
       if (k == GraphVertexKind::ThreeContact) {
         if (!ends[s]->certified) return "a 3-contact end is not certified";
         three[s] = true;
@@ -228,6 +231,20 @@ class Certifier {
         std::swap(s[i + 1].contacts[0], s[i + 1].contacts[1]);
         if (s[i + 1].robot_points.size() == 2) std::swap(s[i + 1].robot_points[0], s[i + 1].robot_points[1]);
       }
+    // A band edge (two contacts on one robot piece and one obstacle piece, merging or close):
+    // its tubes follow the band system, which stays regular where the contacts merge.
+    band_ = !implicit() && e.reason.rfind("inside the diagonal band", 0) == 0;
+    if (band_) {
+      if (three[0] || three[1]) return "a band edge ending at a 3-contact vertex is not supported";
+      // Contact 2 ahead of contact 1 along the robot (a = u2 - u1 > 0) at the margin end.
+      const std::size_t far = distance_apart(s.front()) >= distance_apart(s.back()) ? 0 : s.size() - 1;
+      if (near_copy(s[far].contacts[1].u, s[far].contacts[0].u, true, robot_period_) < s[far].contacts[0].u)
+        for (auto& x : s) std::swap(x.contacts[0], x.contacts[1]);
+      double lmax = 0;
+      for (const auto& x : s) lmax = std::max(lmax, std::abs(band_ratio(x)));
+      if (!(lmax < 1e3)) return "a band edge whose obstacle step is not bounded by the robot's (blow-up 1) is not supported";
+      band_ratio_bound_ = static_cast<long>(std::ceil(2 * lmax + 1));
+    }
     // Consecutive samples in different piece tuples or charts: points of the arc on the faces
     // between them are added, so that every segment lies in one tuple and chart.
     for (std::size_t i = 0; i + 1 < s.size(); ++i) {
@@ -314,8 +331,32 @@ class Certifier {
   std::vector<Interval> obstacle_period_i_;
   std::vector<std::vector<std::array<double, 2>>> obstacle_spans_;
   std::map<Key, SegSystem> systems_;
+  bool band_ = false;                   ///< the edge being proved is a band edge
+  long band_ratio_bound_ = 1;           ///< its band systems' bound on |lambda|
 
   bool implicit() const { return implicit_builder_ != nullptr; }
+
+  /// How far apart a sample's two contacts are along the robot (wrapped).
+  double distance_apart(const GraphSample& x) const {
+    return std::abs(near_copy(x.contacts[1].u, x.contacts[0].u, true, robot_period_) - x.contacts[0].u);
+  }
+
+  /// The band ratio lambda = (v2 - v1) / (u2 - u1) of a sample; where the contacts (nearly)
+  /// coincide, its limit -|S'(u1)| / |D'(v1)| (the chord R (S(u2) - S(u1)) = D(v2) - D(v1) with
+  /// anti-parallel tangents). Only a starting value for the tubes. NaN outside the pieces.
+  double band_ratio(const GraphSample& x) const {
+    const GraphContact &c1 = x.contacts[0], &c2 = x.contacts[1];
+    const auto ok = static_cast<std::size_t>(c1.obstacle);
+    const double a = near_copy(c2.u, c1.u, true, robot_period_) - c1.u;
+    const double b = near_copy(c2.v, c1.v, obstacle_closed_[ok], obstacle_period_[ok]) - c1.v;
+    if (std::abs(a) > 1e-7 * robot_period_) return b / a;
+    const int rp = piece_in(robot_spans_, wrap_to(c1.u, robot_lo_, robot_period_));
+    const double v = obstacle_closed_[ok] ? wrap_to(c1.v, obstacle_lo_[ok], obstacle_period_[ok]) : c1.v;
+    const int op = piece_in(obstacle_spans_[ok], v);
+    if (rp < 0 || op < 0) return NAN;
+    return -local(builder_->robot_piece(rp), wrap_to(c1.u, robot_lo_, robot_period_)).speed /
+           local(builder_->obstacle_piece({c1.obstacle, op}), v).speed;
+  }
 
   void set_obstacles(const std::vector<NurbsCurve>& obstacles) {
     for (const NurbsCurve& c : obstacles) {
@@ -368,8 +409,8 @@ class Certifier {
     return p;
   }
 
-  std::optional<Located> locate(const GraphSample& a, const GraphSample& b) const {
-    Located l;
+  /// One rotation chart holding both samples: l's chart and s coordinates; false when none does.
+  static bool chart_of(const GraphSample& a, const GraphSample& b, Located& l) {
     ChartPoint ca = theta_to_chart(a.q[2]), cb = theta_to_chart(b.q[2]);
     auto other = [](double s) { return s == 0 ? INFINITY : -1 / s; };
     int chart = ca.chart;
@@ -378,10 +419,17 @@ class Certifier {
       chart = cb.chart;
       sb = cb.s;
       sa = ca.chart == chart ? ca.s : other(ca.s);
-      if (std::abs(sa) > 1 + 1e-9) return std::nullopt;
+      if (std::abs(sa) > 1 + 1e-9) return false;
     }
     l.key.chart = chart;
     l.za[4] = sa, l.zb[4] = sb;
+    return true;
+  }
+
+  std::optional<Located> locate(const GraphSample& a, const GraphSample& b) const {
+    if (band_) return locate_band(a, b);
+    Located l;
+    if (!chart_of(a, b, l)) return std::nullopt;
     if (implicit()) {  // the robot point of contact 0: X1 Y1
       if (a.robot_points.size() != 2 || b.robot_points.size() != 2) return std::nullopt;
       for (std::size_t j = 0; j < 2; ++j) l.za[1 + j] = a.robot_points[0][j], l.zb[1 + j] = b.robot_points[0][j];
@@ -401,6 +449,47 @@ class Certifier {
       if (u_index(c) >= 0) l.za[static_cast<std::size_t>(u_index(c))] = ua, l.zb[static_cast<std::size_t>(u_index(c))] = ub;
       l.za[static_cast<std::size_t>(v_index(c))] = va, l.zb[static_cast<std::size_t>(v_index(c))] = vb;
     }
+    return l;
+  }
+
+  /// A band edge's two samples in one band tuple and chart: both contacts of both samples on one
+  /// robot piece and one obstacle piece (contacts that straddle a knot are not supported),
+  /// z = (u1, v1, a = u2 - u1, lambda, s).
+  std::optional<Located> locate_band(const GraphSample& a, const GraphSample& b) const {
+    Located l;
+    if (!chart_of(a, b, l)) return std::nullopt;
+    const int ob = a.contacts[0].obstacle;
+    for (const GraphSample* x : {&a, &b})
+      for (const auto& c : x->contacts)
+        if (c.obstacle != ob) return std::nullopt;
+    const auto ok = static_cast<std::size_t>(ob);
+    double ua = a.contacts[0].u, ub = b.contacts[0].u, va = a.contacts[0].v, vb = b.contacts[0].v;
+    const int rp = place(ua, ub, true, robot_lo_, robot_period_, robot_spans_);
+    const int op = place(va, vb, obstacle_closed_[ok], obstacle_lo_[ok], obstacle_period_[ok], obstacle_spans_[ok]);
+    if (rp < 0 || op < 0) return std::nullopt;
+    const auto& rs = robot_spans_[static_cast<std::size_t>(rp)];
+    const auto& os = obstacle_spans_[ok][static_cast<std::size_t>(op)];
+    auto inside = [](double t, const std::array<double, 2>& sp) {
+      const double tol = 1e-10 * (sp[1] - sp[0]);
+      return sp[0] - tol <= t && t <= sp[1] + tol;
+    };
+    const std::array<double, 2> u1{ua, ub}, v1{va, vb};
+    const std::array<const GraphSample*, 2> xs{&a, &b};
+    for (std::size_t i = 0; i < 2; ++i) {
+      const GraphContact& c2 = xs[i]->contacts[1];
+      const double u2 = near_copy(c2.u, u1[i], true, robot_period_);
+      const double v2 = near_copy(c2.v, v1[i], obstacle_closed_[ok], obstacle_period_[ok]);
+      if (!inside(u2, rs) || !inside(v2, os)) return std::nullopt;
+      const double lambda = band_ratio(*xs[i]);
+      if (!std::isfinite(lambda)) return std::nullopt;
+      auto& z = i == 0 ? l.za : l.zb;
+      z[0] = u1[i], z[1] = v1[i], z[2] = std::max(0.0, u2 - u1[i]), z[3] = lambda;
+    }
+    l.key.rp1 = l.key.rp2 = rp;
+    l.key.ok1 = l.key.ok2 = ob;
+    l.key.op1 = l.key.op2 = op;
+    l.key.band = 0;
+    l.key.ratio = band_ratio_bound_;
     return l;
   }
 
@@ -432,6 +521,7 @@ class Certifier {
   /// that the arc passes through it (item 1 of proofs/rigid_two_contact.md). Empty when the line
   /// does not leave a's tuple, or Newton does not converge on the face.
   std::optional<GraphSample> face_sample(const GraphSample& a, const GraphSample& b) {
+    if (band_) return std::nullopt;  // a band edge stays in one band tuple and chart
     const auto la = locate(a, a);
     if (!la || a.contacts.size() != 2 || b.contacts.size() != 2) return std::nullopt;
     const SegSystem& sys = system(la->key);
@@ -541,6 +631,16 @@ class Certifier {
           t.v_spans.push_back({pc.u0, pc.u1});
         }
       sys = implicit_builder_->build(t);
+    } else if (k.band >= 0) {
+      BandTuple bt;
+      bt.robot_piece = k.rp1;
+      bt.obstacle = {k.ok1, k.op1};
+      bt.chart = k.chart;
+      bt.blow_up = k.band;
+      const auto& rp = builder_->robot_piece(k.rp1);
+      bt.width = rp.u1 - rp.u0;
+      bt.ratio = Rational(k.ratio);
+      sys = build_band_system(*builder_, bt);
     } else {
       sys = builder_->build_rigid({{k.rp1, {k.ok1, k.op1}}, {k.rp2, {k.ok2, k.op2}}}, k.chart);
     }
@@ -914,6 +1014,55 @@ class Certifier {
     return out;
   }
 
+  /// The neighbourhoods to try on a band segment (z = u1 v1 a lambda s; contact 2 at u1 + a,
+  /// v1 + lambda a): the two contacts' own, sized as in neighbourhoods(), while they are apart;
+  /// then one pair neighbourhood holding both (swept_placement.hpp, 2'), widened by
+  /// d = factor max(motion / 10, (8 R)^(1/4)): past two contacts of a height of about
+  /// h (x - x1)^2 (x - x2)^2 / 24 with h of order 3 (a unit circle under a line), the
+  /// curves separate by more than the blur R. Each range is clipped to its piece (the pair test
+  /// takes its fourth derivatives on one piece). Sizes are only a choice: any passing set is sound.
+  std::vector<std::vector<SweptNeighbourhood>> band_neighbourhoods(const Located& l, const Tube& t, const SweptConfiguration& m,
+                                                                   double factor) const {
+    const auto& rp = builder_->robot_piece(l.key.rp1);
+    const auto& op = builder_->obstacle_piece({l.key.ok1, l.key.op1});
+    const std::array<Interval, 2> U{t.z[0], t.z[0] + t.z[2]}, V{t.z[1], t.z[1] + t.z[3] * t.z[2]};
+    double motion = 0, kappa = INFINITY;
+    std::array<Local, 2> lr{}, lo{};
+    for (std::size_t c = 0; c < 2; ++c) {
+      if (!U[c].is_valid() || !V[c].is_valid()) return {};
+      lr[c] = local(rp, U[c].mid());
+      lo[c] = local(op, V[c].mid());
+      motion = std::max({motion, lr[c].speed * U[c].width(), lo[c].speed * V[c].width()});
+      kappa = std::min(kappa, lr[c].kappa + lo[c].kappa);
+    }
+    const double blur_r = blur(m);
+    const auto& rs = robot_spans_[static_cast<std::size_t>(l.key.rp1)];
+    const auto& os = obstacle_spans_[static_cast<std::size_t>(l.key.ok1)][static_cast<std::size_t>(l.key.op1)];
+    // Inside the piece: the doubles next to its ends, inwards (Rational(double) of a clipped bound
+    // is then strictly inside the exact span).
+    auto clip = [](double& a, double& b, const std::array<double, 2>& sp) {
+      a = std::max(a, std::nextafter(sp[0], INFINITY));
+      b = std::min(b, std::nextafter(sp[1], -INFINITY));
+      return a < b;
+    };
+    std::vector<std::vector<SweptNeighbourhood>> out;
+    const double d = factor * std::max(0.1 * motion, kappa > 0 ? std::sqrt(2 * blur_r / kappa) : 0.0);
+    std::vector<SweptNeighbourhood> apart;
+    for (std::size_t c = 0; c < 2; ++c) {
+      const double du = d / lr[c].speed, dv = d / lo[c].speed;
+      apart.push_back({l.key.ok1, U[c].lower() - du, U[c].upper() + du, V[c].lower() - dv, V[c].upper() + dv});
+    }
+    // (Overlapping ones could not pass: item 5 would then exclude the other contact.)
+    if (kappa > 0 && apart[0].u_hi < apart[1].u_lo) out.push_back(std::move(apart));
+    const double dp = factor * std::max(0.1 * motion, std::pow(8 * blur_r, 0.25));
+    SweptNeighbourhood pair{l.key.ok1, std::min(U[0].lower(), U[1].lower()) - dp / std::min(lr[0].speed, lr[1].speed),
+                            std::max(U[0].upper(), U[1].upper()) + dp / std::min(lr[0].speed, lr[1].speed),
+                            std::min(V[0].lower(), V[1].lower()) - dp / std::min(lo[0].speed, lo[1].speed),
+                            std::max(V[0].upper(), V[1].upper()) + dp / std::min(lo[0].speed, lo[1].speed), true};
+    if (clip(pair.u_lo, pair.u_hi, rs) && clip(pair.v_lo, pair.v_hi, os)) out.push_back({pair});
+    return out;
+  }
+
   /// The model's spatial blur: how far a robot point moves over the set beyond its linear motion.
   double blur(const SweptConfiguration& m) const {
     double b = 0;
@@ -1163,7 +1312,18 @@ class Certifier {
         narrower = r.narrower_may_help;
       }
     } else if (t) {
-      if (m) {
+      if (m && l.key.band >= 0) {
+        for (double factor : {2.0, 6.0})
+          for (const auto& nbs : band_neighbourhoods(l, *t, *m, factor)) {
+            const SweptResult r = swept_->check(*m, nbs);
+            if (r.proved) {
+              out.push_back({*t, *m});
+              return true;
+            }
+            tw = r.reason;
+            narrower = r.narrower_may_help;
+          }
+      } else if (m) {
         for (double factor : {2.0, 6.0}) {
           const auto nbs = neighbourhoods(l, *t, *m, factor, three);
           if (three && nbs.size() != 3) {
@@ -1237,7 +1397,9 @@ class Certifier {
     const Interval* p1 = &obstacle_period_i_[static_cast<std::size_t>(lf.key.ok1)];
     const Interval* p2 = &obstacle_period_i_[static_cast<std::size_t>(lf.key.ok2)];
     const std::array<const Interval*, 4> period =
-        implicit() ? std::array<const Interval*, 4>{p1, nullptr, nullptr, p2} : std::array<const Interval*, 4>{&robot_period_i_, p1, &robot_period_i_, p2};
+        implicit()          ? std::array<const Interval*, 4>{p1, nullptr, nullptr, p2}
+        : lf.key.band >= 0 ? std::array<const Interval*, 4>{&robot_period_i_, p1, nullptr, nullptr}  // a, lambda: none
+                            : std::array<const Interval*, 4>{&robot_period_i_, p1, &robot_period_i_, p2};
     for (std::size_t j = 0; j < 4; ++j) {
       if (!period[j]) continue;
       // The same sample in the other segment's window: shifted by whole (exact) periods.
@@ -1364,7 +1526,14 @@ void certify_all(RigidGraph& g, const MakeCertifier& make_certifier, const Rigid
         if (why.empty()) {
           e.certified = true;
           e.free_status = "certified";
-          e.reason = band + "topology certified; free status proved along the whole edge (Krawczyk tubes and swept placement checks)";
+          if (band.empty()) {
+            e.reason = "topology certified; free status proved along the whole edge (Krawczyk tubes and swept placement checks)";
+          } else {
+            std::string b = band;  // its "free status sampled" no longer holds
+            if (const auto at = b.find("free status sampled; "); at != std::string::npos) b.erase(at, 21);
+            e.reason = b + "topology certified; free status proved along the whole edge (Krawczyk tubes of the band system "
+                           "and swept placement checks, one neighbourhood holding both contacts where they are close)";
+          }
           for (const int end : {e.from, e.to}) {
             const GraphVertexKind k = g.vertices[static_cast<std::size_t>(end)].kind;
             if (!e.closed && open_end(k) && (end == e.from || e.to != e.from))

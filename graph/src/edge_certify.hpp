@@ -24,6 +24,14 @@
 // approach is proved: on the last segment, the third contact's
 // neighbourhood is added, the 3-contact system (7 x 7) has exactly one root in the tube times
 // that neighbourhood (certified solve), and the segment before is proved without it.
+//
+// A band edge (diagonal_band.hpp: two contacts on one robot piece and one obstacle piece, ending
+// where they merge) has its tubes in the band system's coordinates (u1, v1, a, lambda, s;
+// band_system.hpp, blow-up 0), which stay regular where the contacts merge, and each segment is
+// tried with the two contacts' own neighbourhoods, then with one pair neighbourhood holding both
+// (swept_placement.hpp, 2': the height of the obstacle over the robot has a positive fourth
+// derivative there). Band edges whose contacts straddle a knot, need blow-up 1 or end at a
+// 3-contact vertex are not proved (their free status stays sampled, with the reason).
 #include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "kcontact/contact/swept_implicit_placement.hpp"
