@@ -266,8 +266,12 @@ TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJ
       ++at_order4;
       continue;
     }
-    // The contacts straddle the wall's knot on the way: the band tubes are not built across it.
+    // The contacts straddle the wall's knot: the straddling band system's tubes reach the last
+    // segments, where the height's fourth derivative changes sign next to the merge (proofs 5c):
+    // not proved, and the reason says so.
     EXPECT_FALSE(e.certified) << e.reason;
+    EXPECT_EQ(e.free_status, "sampled");
+    EXPECT_NE(e.reason.find("positive fourth derivative"), std::string::npos) << e.reason;
     EXPECT_NE(e.reason.find("merge at a knot"), std::string::npos) << e.reason;
     const GraphContact& c = v.at.contacts.at(0);
     EXPECT_NEAR(c.v, 5.0, 1e-12);

@@ -159,9 +159,9 @@ TEST(SweptPlacement, CurvatureIsComparedOnlyWhereTheTangentsAreAntiParallel) {
   }
 }
 
-/// The graph y = sum_j a[j] x^j over [x0, x1], traversed towards +x (solid above), as an exact
-/// polynomial Bezier curve of degree a.size() - 1 on [0, 1] (x = x0 + (x1 - x0) v).
-NurbsCurve graph_curve(const std::vector<Rational>& a, const Rational& x0, const Rational& x1) {
+/// The Bezier control points of the graph y = sum_j a[j] x^j over [x0, x1] (degree a.size() - 1,
+/// x = x0 + (x1 - x0) v for v in [0, 1]), exact.
+std::vector<RPoint> graph_points(const std::vector<Rational>& a, const Rational& x0, const Rational& x1) {
   const int n = static_cast<int>(a.size()) - 1;
   auto binom = [](int m, int k) {
     Rational r(1);
@@ -178,15 +178,28 @@ NurbsCurve graph_curve(const std::vector<Rational>& a, const Rational& x0, const
   for (int j = 0; j <= n; ++j)
     for (int i = 0; i <= j; ++i) c[i] = c[i] + a[j] * binom(j, i) * power(x0, j - i) * power(len, i);
   std::vector<RPoint> pts;
-  std::vector<Rational> knots;
   for (int i = 0; i <= n; ++i) {
     Rational b(0);
     for (int j = 0; j <= i; ++j) b = b + binom(i, j) / binom(n, j) * c[j];
     pts.push_back({x0 + len * Rational(i) / Rational(n), b});
   }
-  for (int i = 0; i <= n; ++i) knots.push_back(q(0));
-  for (int i = 0; i <= n; ++i) knots.push_back(q(1));
-  return NurbsCurve(n, knots, pts, {}, false);
+  return pts;
+}
+
+/// That graph as an exact polynomial Bezier curve on [0, 1], traversed towards +x (solid above).
+NurbsCurve graph_curve(const std::vector<Rational>& a, const Rational& x0, const Rational& x1) {
+  const int n = static_cast<int>(a.size()) - 1;
+  std::vector<Rational> knots(static_cast<std::size_t>(n + 1), q(0));
+  knots.resize(static_cast<std::size_t>(2 * n + 2), q(1));
+  return NurbsCurve(n, knots, graph_points(a, x0, x1), {}, false);
+}
+
+/// Two cubic graphs joined at x = 0: a for x in [-1/2, 0], b for x in [0, 1/2] (knot at v = 1).
+NurbsCurve joined_graph(const std::vector<Rational>& a, const std::vector<Rational>& b) {
+  std::vector<RPoint> pts = graph_points(a, q(-1, 2), q(0));
+  const std::vector<RPoint> right = graph_points(b, q(0), q(1, 2));
+  pts.insert(pts.end(), right.begin() + 1, right.end());
+  return NurbsCurve(3, {q(0), q(0), q(0), q(0), q(1), q(1), q(1), q(2), q(2), q(2), q(2)}, pts, {}, false);
 }
 
 /// Two contacts merging (condition 2' of swept_placement.hpp): the unit circle under walls
@@ -227,11 +240,39 @@ TEST(SweptPlacement, APairNeighbourhoodHoldsTwoMergingContacts) {
     const SweptResult r = SweptPlacement(robot, wall).check(still, nb(true));
     EXPECT_EQ(r.proved, free) << "e = " << e.to_double() << ": " << r.reason;
   }
-  // A knot inside the robot range (u = 4/5, polar angle 106.26 degrees): refused, named.
-  const double u110 = 0.8 + (0.8 - u105) * 3;  // past the knot
-  const SweptResult knot = so.check(still, {{0, u75, u110, 0.25, 0.75, true}});
-  EXPECT_FALSE(knot.proved);
-  EXPECT_NE(knot.reason.find("a knot lies inside it"), std::string::npos) << knot.reason;
+  // The circle's knot (u = 4/5, polar angle 106.26 degrees) inside the robot range: a G^3 join
+  // (a circle), so h''' is continuous there and the range may cross it.
+  const double u110 = parameter_at_angle(robot, {0, 0}, 110, 1.4).to_double();
+  const SweptResult across = so.check(still, {{0, u75, u110, 0.25, 0.75, true}});
+  EXPECT_TRUE(across.proved) << across.reason;
+}
+
+TEST(SweptPlacement, APairNeighbourhoodAcrossAG2KnotNeedsTheThirdDerivativeNotToDrop) {
+  // Two contacts merging at a wall's knot: g = 1 - x^2 / 2 + c x^3, c = cl left of x = 0 and cr
+  // right of it (G^2 there, g''' jumps by 6 (cr - cl)). Over the unit circle's top,
+  // h = c x^3 + x^4 / 8 + ...: free (h >= 0) for cl <= 0 <= cr, the jump of h''' then >= 0;
+  // for cl = 1/10, cr = -1/10 the wall dips into the robot on both sides.
+  const NurbsCurve robot = ellipse(q(1), q(1));
+  const double u80 = parameter_at_angle(robot, {0, 0}, 80, 0.8).to_double();
+  const double u100 = parameter_at_angle(robot, {0, 0}, 100, 0.8).to_double();
+  const SweptConfiguration still = slide(0, 0, 0);
+  const std::vector<SweptNeighbourhood> nb = {{0, u80, u100, 0.6, 1.4, true}};
+  auto wall = [](const Rational& cl, const Rational& cr) {
+    return std::vector<NurbsCurve>{joined_graph({q(1), q(0), q(-1, 2), cl}, {q(1), q(0), q(-1, 2), cr})};
+  };
+  const SweptResult up = SweptPlacement(robot, wall(q(-1, 10), q(1, 10))).check(still, nb);
+  EXPECT_TRUE(up.proved) << up.reason;
+  const SweptResult smooth = SweptPlacement(robot, wall(q(0), q(0))).check(still, nb);  // one cubic: no jump
+  EXPECT_TRUE(smooth.proved) << smooth.reason;
+  const SweptResult down = SweptPlacement(robot, wall(q(1, 10), q(-1, 10))).check(still, nb);
+  EXPECT_FALSE(down.proved);
+  EXPECT_NE(down.reason.find("third derivative is not proved not to drop across the obstacle's knot"), std::string::npos)
+      << down.reason;
+  // Only C^1 at the knot (g'' jumps from -1 to -1/2): refused as not G^2.
+  const std::vector<NurbsCurve> kinked = {joined_graph({q(1), q(0), q(-1, 2), q(0)}, {q(1), q(0), q(-1, 4), q(0)})};
+  const SweptResult c1 = SweptPlacement(robot, kinked).check(still, nb);
+  EXPECT_FALSE(c1.proved);
+  EXPECT_NE(c1.reason.find("is not G^2"), std::string::npos) << c1.reason;
 }
 
 TEST(SweptPlacement, APairNeighbourhoodProvesTwoCloseContactsOfAParabola) {

@@ -301,8 +301,25 @@ bool curvature_at_parallel_pairs(const std::vector<SubArc>& rs, const std::vecto
   return false;
 }
 
+/// A value and its partial derivatives in the rotation entries c and s (forward mode), each
+/// enclosed: for the mean-value form of condition 2' in the rotation.
+struct CS {
+  Interval v, c, s;
+  CS() = default;
+  CS(const Interval& value, const Interval& dc = Interval(0.0), const Interval& ds = Interval(0.0)) : v(value), c(dc), s(ds) {}
+  friend CS operator+(const CS& a, const CS& b) { return {a.v + b.v, a.c + b.c, a.s + b.s}; }
+  friend CS operator-(const CS& a, const CS& b) { return {a.v - b.v, a.c - b.c, a.s - b.s}; }
+  friend CS operator*(const CS& a, const CS& b) { return {a.v * b.v, a.c * b.v + a.v * b.c, a.s * b.v + a.v * b.s}; }
+  friend CS operator/(const CS& a, const CS& b) {
+    const Interval q = a.v / b.v;
+    return {q, (a.c - q * b.c) / b.v, (a.s - q * b.s) / b.v};
+  }
+};
+
 /// Derivatives 0..4 along a curve's parameter, each enclosed over one sub-arc (an interval jet).
-using Jet = std::array<Interval, 5>;
+template <class T>
+using JetOf = std::array<T, 5>;
+using Jet = JetOf<Interval>;
 
 /// Binomial coefficients C(k, j), k <= 4.
 constexpr double kBinomial[5][5] = {{1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
@@ -310,20 +327,24 @@ constexpr double kBinomial[5][5] = {{1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 
 /// The jet of a / b to order m (Leibniz on a = q b: q_k = (a_k - sum_{j<k} C(k, j) q_j b_{k-j}) / b_0,
 /// a pointwise identity, so interval entries give enclosures). Entries above m, and every entry
 /// when b_0 may vanish, are invalid.
-Jet jet_quotient(const Jet& a, const Jet& b, int m) {
-  Jet q;
-  q.fill(Interval::invalid());
+template <class T>
+JetOf<T> jet_quotient(const JetOf<T>& a, const JetOf<T>& b, int m) {
+  JetOf<T> q;
+  q.fill(T(Interval::invalid()));
   for (int k = 0; k <= m; ++k) {
-    Interval t = a[static_cast<std::size_t>(k)];
+    T t = a[static_cast<std::size_t>(k)];
     for (int j = 0; j < k; ++j)
-      t = t - Interval(kBinomial[k][j]) * q[static_cast<std::size_t>(j)] * b[static_cast<std::size_t>(k - j)];
+      t = t - T(Interval(kBinomial[k][j])) * q[static_cast<std::size_t>(j)] * b[static_cast<std::size_t>(k - j)];
     q[static_cast<std::size_t>(k)] = t / b[0];
   }
   return q;
 }
 
 /// The jet of the derivative (one order less).
-Jet jet_derivative(const Jet& a) { return {a[1], a[2], a[3], a[4], Interval::invalid()}; }
+template <class T>
+JetOf<T> jet_derivative(const JetOf<T>& a) {
+  return {a[1], a[2], a[3], a[4], T(Interval::invalid())};
+}
 
 /// A piece's homogeneous X, Y, W (the Cartesian x, y and 1 for a polynomial piece) and their
 /// derivatives to order 4 in the piece's parameter: [coordinate][order], exact, then as intervals.
@@ -347,8 +368,17 @@ PieceJets piece_jets(const detail::PiecePolys& pp) {
 struct JetArc {
   std::array<std::array<IV, 5>, 3> c;
   int depth = 0;
-  Interval x, y4;
+  Interval x, y3, y4;
 };
+
+/// The jet arc of a single point t of a piece (each coefficient list: the value there).
+JetArc jet_point(const PieceJets& pj, const Rational& t) {
+  JetArc a;
+  const std::vector<Interval> at{Interval(t)};
+  for (std::size_t i = 0; i < 3; ++i)
+    for (std::size_t k = 0; k < 5; ++k) a.c[i][k] = {pj[i][k].axes().empty() ? pj[i][k].coefficients().front() : pj[i][k].evaluate(at)};
+  return a;
+}
 
 JetArc jet_arc(const PieceJets& pj, const Rational& lo, const Rational& hi) {
   JetArc a;
@@ -371,25 +401,58 @@ struct GraphFrame {
   Interval dx, dy, c, s, tx, ty;
 };
 
-/// Fills a.x and a.y4 for the arc moved by the frame's rotation and translation: x = d . P,
-/// y = n . P, and d^4 y / dx^4 from the jets of x(t) and y(t) by d/dx = (1 / x') d/dt (invalid
-/// where x' may vanish).
-void frame_graph(JetArc& a, const GraphFrame& f) {
-  Jet ax, ay, w;
+/// The graph's third and fourth derivatives (d^k y / dx^k, k = 3, 4) of an arc whose jets of
+/// X, Y, W are (hulls of) a.c, rotated by (c, s) and seen in the frame d, n = (-d_y, d_x); x's
+/// range in `x0` (without the translation). T: Interval, or CS for the partials in c and s.
+template <class T>
+std::array<T, 2> graph_derivatives(const JetArc& a, const T& c, const T& s, const Interval& dx, const Interval& dy, T* x0) {
+  JetOf<T> ax, ay, w;
   for (std::size_t k = 0; k < 5; ++k) {
-    const Interval X = hull_of(a.c[0][k]), Y = hull_of(a.c[1][k]);
-    const Interval rx = f.c * X - f.s * Y, ry = f.s * X + f.c * Y;
-    ax[k] = f.dx * rx + f.dy * ry;
-    ay[k] = f.dx * ry - f.dy * rx;
-    w[k] = hull_of(a.c[2][k]);
+    const T X(hull_of(a.c[0][k])), Y(hull_of(a.c[1][k]));
+    const T rx = c * X - s * Y, ry = s * X + c * Y;
+    ax[k] = T(dx) * rx + T(dy) * ry;
+    ay[k] = T(dx) * ry - T(dy) * rx;
+    w[k] = T(hull_of(a.c[2][k]));
   }
-  const Jet x = jet_quotient(ax, w, 4), y = jet_quotient(ay, w, 4);
-  a.x = x[0] + f.dx * f.tx + f.dy * f.ty;
-  const Jet dxdt = jet_derivative(x);
-  const Jet y1 = jet_quotient(jet_derivative(y), dxdt, 3);
-  const Jet y2 = jet_quotient(jet_derivative(y1), dxdt, 2);
-  const Jet y3 = jet_quotient(jet_derivative(y2), dxdt, 1);
-  a.y4 = y3[1] / dxdt[0];
+  const JetOf<T> x = jet_quotient(ax, w, 4), y = jet_quotient(ay, w, 4);
+  if (x0) *x0 = x[0];
+  const JetOf<T> dxdt = jet_derivative(x);
+  const JetOf<T> y1 = jet_quotient(jet_derivative(y), dxdt, 3);
+  const JetOf<T> y2 = jet_quotient(jet_derivative(y1), dxdt, 2);
+  const JetOf<T> y3 = jet_quotient(jet_derivative(y2), dxdt, 1);
+  return {y3[0], y3[1] / dxdt[0]};
+}
+
+/// The tighter of two enclosures of one quantity (their intersection; either when the other is
+/// invalid).
+Interval tighter(const Interval& a, const Interval& b) {
+  if (!a.is_valid()) return b;
+  if (!b.is_valid()) return a;
+  const double lo = std::max(a.lower(), b.lower()), hi = std::min(a.upper(), b.upper());
+  return lo <= hi ? Interval(lo, hi) : a;  // disjoint cannot happen for two enclosures; keep one
+}
+
+/// Fills a.x, a.y3 and a.y4 for the arc moved by the frame's rotation and translation: x = d . P,
+/// y = n . P, and d^k y / dx^k from the jets of x(t) and y(t) by d/dx = (1 / x') d/dt (invalid
+/// where x' may vanish). Under a rotation set (c, s not points) y3 and y4 are also enclosed by
+/// the mean-value form in (c, s) about the box's centre (y(c0, s0) + dy/dc (c - c0) + dy/ds (s - s0),
+/// the partials by forward mode over the box), and the tighter enclosure is kept: the direct
+/// one widens with every use of c and s.
+void frame_graph(JetArc& a, const GraphFrame& f) {
+  Interval x0;
+  const auto direct = graph_derivatives<Interval>(a, f.c, f.s, f.dx, f.dy, &x0);
+  a.x = x0 + f.dx * f.tx + f.dy * f.ty;
+  a.y3 = direct[0];
+  a.y4 = direct[1];
+  if (f.c.lower() == f.c.upper() && f.s.lower() == f.s.upper()) return;
+  const Interval c0(f.c.mid()), s0(f.s.mid());
+  const auto centre = graph_derivatives<Interval>(a, c0, s0, f.dx, f.dy, nullptr);
+  const auto partial = graph_derivatives<CS>(a, CS(f.c, Interval(1.0)), CS(f.s, Interval(0.0), Interval(1.0)), f.dx, f.dy, nullptr);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const Interval mv = centre[k] + partial[k].c * (f.c - c0) + partial[k].s * (f.s - s0);
+    Interval& out = k == 0 ? a.y3 : a.y4;
+    out = tighter(out, mv);
+  }
 }
 
 /// Condition 2''s fourth-derivative test: for every pair of a robot sub-arc a and an obstacle
@@ -452,6 +515,48 @@ CurveData curve_data(const NurbsCurve& c) {
   return d;
 }
 
+/// How smoothly two pieces join at their common end (a the end of piece p, b the start of q), in
+/// exact arithmetic (P = X / W): 3 when G^3 (tangent, curvature and its arc-length derivative
+/// continuous: a graph over any transverse direction is C^3 there), 2 when only G^2
+/// (cross(P', P'')^2 |Q'|^6 = cross(Q', Q'')^2 |P'|^6 with equal signs), else 0.
+int geometric_continuity(const detail::PiecePolys& p, const Rational& a, const detail::PiecePolys& q, const Rational& b) {
+  auto derivs = [](const detail::PiecePolys& pp, const Rational& t) {
+    // X, Y, W and their first three derivatives at t, then P', P'' and P''' by the quotient rule.
+    std::array<std::array<Rational, 4>, 3> h{};
+    const detail::RPoly* c[3] = {&pp.x, &pp.y, &pp.w};
+    for (std::size_t i = 0; i < 3; ++i) {
+      detail::RPoly d = *c[i];
+      for (std::size_t k = 0; k < 4; ++k) {
+        h[i][k] = d.axes().empty() ? d.coefficients().front() : detail::value_at(d, t);
+        if (k < 3) d = d.derivative(0);
+      }
+    }
+    std::array<std::array<Rational, 2>, 3> out{};  // [order - 1][coordinate]
+    const Rational &w = h[2][0], &w1 = h[2][1], &w2 = h[2][2], &w3 = h[2][3];
+    for (std::size_t i = 0; i < 2; ++i) {
+      const Rational q0 = h[i][0] / w;
+      const Rational q1 = (h[i][1] - q0 * w1) / w;
+      const Rational q2 = (h[i][2] - Rational(2) * q1 * w1 - q0 * w2) / w;
+      const Rational q3 = (h[i][3] - Rational(3) * q2 * w1 - Rational(3) * q1 * w2 - q0 * w3) / w;
+      out[0][i] = q1, out[1][i] = q2, out[2][i] = q3;
+    }
+    return out;
+  };
+  const auto P = derivs(p, a), Q = derivs(q, b);
+  const Rational tp = P[0][0] * Q[0][1] - P[0][1] * Q[0][0], dot = P[0][0] * Q[0][0] + P[0][1] * Q[0][1];
+  if (!tp.is_zero() || !(dot > Rational(0))) return 0;
+  const Rational cp = P[0][0] * P[1][1] - P[0][1] * P[1][0], cq = Q[0][0] * Q[1][1] - Q[0][1] * Q[1][0];
+  const Rational sp = P[0][0] * P[0][0] + P[0][1] * P[0][1], sq = Q[0][0] * Q[0][0] + Q[0][1] * Q[0][1];
+  auto sign = [](const Rational& r) { return r.is_zero() ? 0 : (r > Rational(0) ? 1 : -1); };
+  if (sign(cp) != sign(cq) || !(cp * cp * sq * sq * sq == cq * cq * sp * sp * sp)) return 0;
+  // d kappa / ds = A / |P'|^6 with A = cross(P', P''') |P'|^2 - 3 cross(P', P'') (P' . P'').
+  auto big_a = [](const std::array<std::array<Rational, 2>, 3>& d, const Rational& c2, const Rational& s2) {
+    const Rational c3 = d[0][0] * d[2][1] - d[0][1] * d[2][0], dot = d[0][0] * d[1][0] + d[0][1] * d[1][1];
+    return c3 * s2 - Rational(3) * c2 * dot;
+  };
+  return big_a(P, cp, sp) * sq * sq * sq == big_a(Q, cq, sq) * sp * sp * sp ? 3 : 2;
+}
+
 struct SweptPlacement::Data {
   SweptOptions options;
   CurveData robot;
@@ -502,38 +607,74 @@ struct SweptPlacement::Data {
   }
 
   /// Condition 2' on a pair neighbourhood whose arcs passed arc_conditions (tr, to); empty: proved.
+  /// Each range may hold one knot of its curve where the curve is exactly G^2 (tangent and
+  /// curvature continuous: the graph is C^2 there); the height's third derivative must then not
+  /// drop across it (proofs/rigid_two_contact.md 5b).
   std::string pair_condition(const SweptNeighbourhood& nb, const Obstacle& ob, const std::vector<SubArc>& tr,
                              const std::vector<SubArc>& to, const Interval& cr, const Interval& sr, const Interval& tx,
                              const Interval& ty) const {
-    if (tr.size() != 1 || to.size() != 1) return "a knot lies inside it (the fourth derivatives are taken on one piece of each curve)";
     const std::vector<Span> rs = spans_in(robot.pieces, true, robot.period, Rational(nb.u_lo), Rational(nb.u_hi));
     const std::vector<Span> os = spans_in(ob.pieces, ob.closed, ob.period, Rational(nb.v_lo), Rational(nb.v_hi));
-    if (rs.size() != 1 || os.size() != 1) return "a knot lies inside it (the fourth derivatives are taken on one piece of each curve)";
+    if (rs.size() > 2 || os.size() > 2 || rs.size() != tr.size() || os.size() != to.size())
+      return "more than one knot of a curve lies inside it";
+    int join[2] = {3, 3};  // robot, obstacle: 3 = no knot or a G^3 join (h''' continuous)
+    for (const auto* sp : {&rs, &os})
+      if (sp->size() == 2) {
+        const auto& pp = sp == &rs ? robot.polys : ob.polys;
+        int& j = join[sp == &rs ? 0 : 1];
+        j = geometric_continuity(pp[static_cast<std::size_t>((*sp)[0].piece)], (*sp)[0].hi, pp[static_cast<std::size_t>((*sp)[1].piece)], (*sp)[1].lo);
+        if (j < 2) return std::string("the ") + (sp == &rs ? "robot" : "obstacle") + " is not G^2 (curvature continuous) at the knot inside it";
+      }
     // The frame: d along the obstacle's tangent at the middle of its range (any fixed direction
     // would do; this one makes both arcs graphs over the longest range).
-    const detail::PiecePolys& op = ob.polys[static_cast<std::size_t>(os[0].piece)];
-    const Rational mid = (os[0].lo + os[0].hi) / Rational(2);
+    const Span& om = os[os.size() / 2 == 1 && os[0].hi - os[0].lo < os[1].hi - os[1].lo ? 1 : 0];
+    const detail::PiecePolys& op = ob.polys[static_cast<std::size_t>(om.piece)];
+    const Rational mid = (om.lo + om.hi) / Rational(2);
     double dx = detail::value_at(op.dx, mid).to_double(), dy = detail::value_at(op.dy, mid).to_double();
     const double len = std::hypot(dx, dy);
     if (!(len > 0) || !std::isfinite(len)) return "the obstacle's tangent vanishes at the middle of its range";
     dx /= len, dy /= len;
     const GraphFrame of{Interval(dx), Interval(dy), Interval(1.0), Interval(0.0), Interval(0.0), Interval(0.0)};
     const GraphFrame rf{Interval(dx), Interval(dy), cr, sr, tx, ty};
-    const Interval od = of.dx * to[0].t.x + of.dy * to[0].t.y;
-    const Interval rd = of.dx * (cr * tr[0].t.x - sr * tr[0].t.y) + of.dy * (sr * tr[0].t.x + cr * tr[0].t.y);
-    if (!(od.is_valid() && od.lower() > 0 && rd.is_valid() && rd.upper() < 0))
-      return "the arcs are not proved graphs over the obstacle's middle tangent";
-    Interval bad = Interval::invalid();
-    if (!fourth_derivative_condition(jet_arc(robot.jets[static_cast<std::size_t>(rs[0].piece)], rs[0].lo, rs[0].hi),
-                                     jet_arc(ob.jets[static_cast<std::size_t>(os[0].piece)], os[0].lo, os[0].hi), rf, of,
-                                     options.max_curvature_pairs, kSubArcHalvings, bad)) {
-      char range[96];
-      if (bad.is_valid())
-        std::snprintf(range, sizeof range, " (left over: [%.3g, %.3g])", bad.lower(), bad.upper());
-      else
-        std::snprintf(range, sizeof range, " (left over: not enclosed)");
-      return std::string("the height of the obstacle over the robot is not proved to have a positive fourth derivative") + range;
+    for (const auto& b : to) {
+      const Interval od = of.dx * b.t.x + of.dy * b.t.y;
+      if (!(od.is_valid() && od.lower() > 0)) return "the arcs are not proved graphs over the obstacle's middle tangent";
     }
+    for (const auto& a : tr) {
+      const Interval rd = of.dx * (cr * a.t.x - sr * a.t.y) + of.dy * (sr * a.t.x + cr * a.t.y);
+      if (!(rd.is_valid() && rd.upper() < 0)) return "the arcs are not proved graphs over the obstacle's middle tangent";
+    }
+    // Across a knot, h''' = g''' - f''' must not drop as x increases: the obstacle runs with x
+    // (its later piece is on the right), the robot against it (its earlier piece is).
+    auto jump = [&](const CurveData& c, const std::vector<Span>& sp, const GraphFrame& f) {
+      JetArc l = jet_point(c.jets[static_cast<std::size_t>(sp[0].piece)], sp[0].hi);
+      JetArc r = jet_point(c.jets[static_cast<std::size_t>(sp[1].piece)], sp[1].lo);
+      frame_graph(l, f);
+      frame_graph(r, f);
+      return r.y3 - l.y3;  // later minus earlier
+    };
+    if (join[1] == 2) {
+      const Interval j = jump(ob, os, of);
+      if (!(j.is_valid() && j.lower() >= 0)) return "the height's third derivative is not proved not to drop across the obstacle's knot";
+    }
+    if (join[0] == 2) {
+      const Interval j = jump(robot, rs, rf);  // h''' gains -(f''' right of the knot - f''' left of it) = this
+      if (!(j.is_valid() && j.lower() >= 0)) return "the height's third derivative is not proved not to drop across the robot's knot";
+    }
+    for (const auto& a : rs)
+      for (const auto& b : os) {
+        Interval bad = Interval::invalid();
+        if (!fourth_derivative_condition(jet_arc(robot.jets[static_cast<std::size_t>(a.piece)], a.lo, a.hi),
+                                         jet_arc(ob.jets[static_cast<std::size_t>(b.piece)], b.lo, b.hi), rf, of,
+                                         options.max_curvature_pairs, kSubArcHalvings, bad)) {
+          char range[96];
+          if (bad.is_valid())
+            std::snprintf(range, sizeof range, " (left over: [%.3g, %.3g])", bad.lower(), bad.upper());
+          else
+            std::snprintf(range, sizeof range, " (left over: not enclosed)");
+          return std::string("the height of the obstacle over the robot is not proved to have a positive fourth derivative") + range;
+        }
+      }
     return {};
   }
 

@@ -64,7 +64,19 @@ struct SegSystem {
   // Robot piece 1: X Y W and the tangent numerators X'W - XW', Y'W - YW'; obstacle piece 1 likewise.
   std::array<IPoly, 3> r, o;
   std::array<IPoly, 2> rt, ot;
+  // A band system whose contacts straddle the robot's knot ku (unknown 0 is tau: u1 = ku - tau a,
+  // u2 = ku + (1 - tau) a) or the obstacle's knot kv (unknown 1 is sigma: v1 = kv - sigma e,
+  // v2 = kv + (1 - sigma) e, e = lambda a).
+  bool su = false, sv = false;
+  Interval ku, kv;
 };
+
+/// A band segment's contact parameters (u1, v1, u2, v2) enclosed over z.
+std::array<Interval, 4> band_contacts(const SegSystem& sys, const Z& z) {
+  const Interval e = z[3] * z[2];
+  return {sys.su ? sys.ku - z[0] * z[2] : z[0], sys.sv ? sys.kv - z[1] * e : z[1],
+          sys.su ? sys.ku + (Interval(1.0) - z[0]) * z[2] : z[0] + z[2], sys.sv ? sys.kv + (Interval(1.0) - z[1]) * e : z[1] + e};
+}
 
 struct Located {
   Key key;
@@ -452,9 +464,10 @@ class Certifier {
     return l;
   }
 
-  /// A band edge's two samples in one band tuple and chart: both contacts of both samples on one
-  /// robot piece and one obstacle piece (contacts that straddle a knot are not supported),
-  /// z = (u1, v1, a = u2 - u1, lambda, s).
+  /// A band edge's two samples in one band tuple and chart: contact 1 of both samples on one
+  /// robot piece and one obstacle piece, contact 2 on the same pieces or the adjacent ones (the
+  /// contacts straddle the knot between them; not across a closed curve's seam),
+  /// z = (u1 or tau, v1 or sigma, a = u2 - u1, lambda = (v2 - v1) / a, s).
   std::optional<Located> locate_band(const GraphSample& a, const GraphSample& b) const {
     Located l;
     if (!chart_of(a, b, l)) return std::nullopt;
@@ -463,31 +476,45 @@ class Certifier {
       for (const auto& c : x->contacts)
         if (c.obstacle != ob) return std::nullopt;
     const auto ok = static_cast<std::size_t>(ob);
-    double ua = a.contacts[0].u, ub = b.contacts[0].u, va = a.contacts[0].v, vb = b.contacts[0].v;
-    const int rp = place(ua, ub, true, robot_lo_, robot_period_, robot_spans_);
-    const int op = place(va, vb, obstacle_closed_[ok], obstacle_lo_[ok], obstacle_period_[ok], obstacle_spans_[ok]);
-    if (rp < 0 || op < 0) return std::nullopt;
-    const auto& rs = robot_spans_[static_cast<std::size_t>(rp)];
-    const auto& os = obstacle_spans_[ok][static_cast<std::size_t>(op)];
-    auto inside = [](double t, const std::array<double, 2>& sp) {
-      const double tol = 1e-10 * (sp[1] - sp[0]);
-      return sp[0] - tol <= t && t <= sp[1] + tol;
-    };
-    const std::array<double, 2> u1{ua, ub}, v1{va, vb};
+    const auto& ospans = obstacle_spans_[ok];
+    std::array<double, 2> u1{a.contacts[0].u, b.contacts[0].u}, v1{a.contacts[0].v, b.contacts[0].v}, u2{}, v2{};
+    const int rp1 = place(u1[0], u1[1], true, robot_lo_, robot_period_, robot_spans_);
+    const int op1 = place(v1[0], v1[1], obstacle_closed_[ok], obstacle_lo_[ok], obstacle_period_[ok], ospans);
+    if (rp1 < 0 || op1 < 0) return std::nullopt;
     const std::array<const GraphSample*, 2> xs{&a, &b};
     for (std::size_t i = 0; i < 2; ++i) {
-      const GraphContact& c2 = xs[i]->contacts[1];
-      const double u2 = near_copy(c2.u, u1[i], true, robot_period_);
-      const double v2 = near_copy(c2.v, v1[i], obstacle_closed_[ok], obstacle_period_[ok]);
-      if (!inside(u2, rs) || !inside(v2, os)) return std::nullopt;
+      u2[i] = near_copy(xs[i]->contacts[1].u, u1[i], true, robot_period_);
+      v2[i] = near_copy(xs[i]->contacts[1].v, v1[i], obstacle_closed_[ok], obstacle_period_[ok]);
+    }
+    // Contact 2's pieces, in contact 1's window (no wrap: past a seam piece_in finds none).
+    const int rp2 = place(u2[0], u2[1], false, robot_lo_, robot_period_, robot_spans_);
+    const int op2 = place(v2[0], v2[1], false, obstacle_lo_[ok], obstacle_period_[ok], ospans);
+    if (rp2 < 0 || op2 < 0 || (rp2 != rp1 && rp2 != rp1 + 1) || std::abs(op2 - op1) > 1) return std::nullopt;
+    const bool su = rp2 != rp1, sv = op2 != op1;
+    const double ku = robot_spans_[static_cast<std::size_t>(rp1)][1];
+    const double kv = op2 == op1 + 1 ? ospans[static_cast<std::size_t>(op1)][1] : ospans[static_cast<std::size_t>(op1)][0];
+    // tau and sigma (start values only): where the contacts merge, the other sample's.
+    std::array<double, 2> tau{NAN, NAN}, sigma{NAN, NAN};
+    for (std::size_t i = 0; i < 2; ++i) {
+      const double da = u2[i] - u1[i], de = v2[i] - v1[i];
+      if (std::abs(da) > 1e-12 * robot_period_) tau[i] = (ku - u1[i]) / da;
+      if (std::abs(de) > 1e-12 * obstacle_period_[ok]) sigma[i] = (kv - v1[i]) / de;
+    }
+    for (auto* t : {&tau, &sigma}) {
+      for (std::size_t i = 0; i < 2; ++i)
+        if (!std::isfinite((*t)[i])) (*t)[i] = (*t)[1 - i];
+      for (std::size_t i = 0; i < 2; ++i)
+        if (!std::isfinite((*t)[i])) (*t)[i] = 0.5;
+    }
+    for (std::size_t i = 0; i < 2; ++i) {
       const double lambda = band_ratio(*xs[i]);
       if (!std::isfinite(lambda)) return std::nullopt;
       auto& z = i == 0 ? l.za : l.zb;
-      z[0] = u1[i], z[1] = v1[i], z[2] = std::max(0.0, u2 - u1[i]), z[3] = lambda;
+      z[0] = su ? tau[i] : u1[i], z[1] = sv ? sigma[i] : v1[i], z[2] = std::max(0.0, u2[i] - u1[i]), z[3] = lambda;
     }
-    l.key.rp1 = l.key.rp2 = rp;
+    l.key.rp1 = rp1, l.key.rp2 = rp2;
     l.key.ok1 = l.key.ok2 = ob;
-    l.key.op1 = l.key.op2 = op;
+    l.key.op1 = op1, l.key.op2 = op2;
     l.key.band = 0;
     l.key.ratio = band_ratio_bound_;
     return l;
@@ -635,6 +662,13 @@ class Certifier {
       BandTuple bt;
       bt.robot_piece = k.rp1;
       bt.obstacle = {k.ok1, k.op1};
+      bt.robot_piece_2 = k.rp2 != k.rp1 ? k.rp2 : -1;
+      bt.obstacle_piece_2 = k.op2 != k.op1 ? k.op2 : -1;
+      s.su = k.rp2 != k.rp1;
+      s.sv = k.op2 != k.op1;
+      s.ku = Interval(builder_->robot_piece(k.rp1).u1);
+      const auto& o1 = builder_->obstacle_piece({k.ok1, k.op1});
+      s.kv = Interval(k.op2 == k.op1 + 1 ? o1.u1 : o1.u0);
       bt.chart = k.chart;
       bt.blow_up = k.band;
       const auto& rp = builder_->robot_piece(k.rp1);
@@ -891,11 +925,14 @@ class Certifier {
     const Interval c = Interval(sg) * (Interval(1.0) - square(s)) / w, sn = Interval(sg) * Interval(2.0) * s / w;
     // The robot point of contact 1 (S(u1), or X1 Y1) and the obstacle parameter v1.
     const std::size_t vi = sys.implicit ? 0 : 1;
-    const Interval ox = range1(sys.o[0], z[vi]), oy = range1(sys.o[1], z[vi]), ow = range1(sys.o[2], z[vi]);
+    // u1 and v1 (across a knot: from tau or sigma, the step and the ratio).
+    const Interval zu = sys.su ? sys.ku - z[0] * z[2] : z[0];
+    const Interval zv = sys.sv ? sys.kv - z[1] * (z[3] * z[2]) : z[vi];
+    const Interval ox = range1(sys.o[0], zv), oy = range1(sys.o[1], zv), ow = range1(sys.o[2], zv);
     Interval sx = z[1], sy = z[2], rw(1.0);
     if (!sys.implicit) {
-      rw = range1(sys.r[2], z[0]);
-      sx = range1(sys.r[0], z[0]) / rw, sy = range1(sys.r[1], z[0]) / rw;
+      rw = range1(sys.r[2], zu);
+      sx = range1(sys.r[0], zu) / rw, sy = range1(sys.r[1], zu) / rw;
     }
     q[0] = ox / ow - (c * sx - sn * sy);
     q[1] = oy / ow - (sn * sx + c * sy);
@@ -905,16 +942,17 @@ class Certifier {
     const Interval w2 = square(w);
     const Interval dc = Interval(sg) * Interval(-4.0) * s / w2, dsn = Interval(sg) * Interval(2.0) * (Interval(1.0) - square(s)) / w2;
     const Interval ow2 = square(ow);
-    const Interval dxp = range1(sys.ot[0], z[vi]) / ow2, dyp = range1(sys.ot[1], z[vi]) / ow2;
-    const Interval dv = (*dz)[vi], ds = (*dz)[4];
+    const Interval dxp = range1(sys.ot[0], zv) / ow2, dyp = range1(sys.ot[1], zv) / ow2;
+    const Z& d = *dz;
+    const Interval dv = sys.sv ? -(d[1] * z[3] * z[2] + z[1] * d[3] * z[2] + z[1] * z[3] * d[2]) : d[vi], ds = d[4];
     // The rotated robot point's derivative along the tube: R S'(u1) du1, or R (dX1, dY1).
     Interval mx, my;
     if (sys.implicit) {
       const Interval dX = (*dz)[1], dY = (*dz)[2];
       mx = c * dX - sn * dY, my = sn * dX + c * dY;
     } else {
-      const Interval rw2 = square(rw), du = (*dz)[0];
-      const Interval sxp = range1(sys.rt[0], z[0]) / rw2, syp = range1(sys.rt[1], z[0]) / rw2;
+      const Interval rw2 = square(rw), du = sys.su ? -(d[0] * z[2] + z[0] * d[2]) : d[0];
+      const Interval sxp = range1(sys.rt[0], zu) / rw2, syp = range1(sys.rt[1], zu) / rw2;
       mx = (c * sxp - sn * syp) * du, my = (sn * sxp + c * syp) * du;
     }
     (*dq)[0] = dxp * dv - mx - (dc * sx - dsn * sy) * ds;
@@ -1021,23 +1059,27 @@ class Certifier {
   /// h (x - x1)^2 (x - x2)^2 / 24 with h of order 3 (a unit circle under a line), the
   /// curves separate by more than the blur R. Each range is clipped to its piece (the pair test
   /// takes its fourth derivatives on one piece). Sizes are only a choice: any passing set is sound.
-  std::vector<std::vector<SweptNeighbourhood>> band_neighbourhoods(const Located& l, const Tube& t, const SweptConfiguration& m,
-                                                                   double factor) const {
-    const auto& rp = builder_->robot_piece(l.key.rp1);
-    const auto& op = builder_->obstacle_piece({l.key.ok1, l.key.op1});
-    const std::array<Interval, 2> U{t.z[0], t.z[0] + t.z[2]}, V{t.z[1], t.z[1] + t.z[3] * t.z[2]};
+  std::vector<std::vector<SweptNeighbourhood>> band_neighbourhoods(const SegSystem& sys, const Located& l, const Tube& t,
+                                                                   const SweptConfiguration& m, double factor) const {
+    const auto bc = band_contacts(sys, t.z);
+    const std::array<Interval, 2> U{bc[0], bc[2]}, V{bc[1], bc[3]};
+    const std::array<int, 2> rpc{l.key.rp1, l.key.rp2}, opc{l.key.op1, l.key.op2};
     double motion = 0, kappa = INFINITY;
     std::array<Local, 2> lr{}, lo{};
     for (std::size_t c = 0; c < 2; ++c) {
       if (!U[c].is_valid() || !V[c].is_valid()) return {};
-      lr[c] = local(rp, U[c].mid());
-      lo[c] = local(op, V[c].mid());
+      lr[c] = local(builder_->robot_piece(rpc[c]), U[c].mid());
+      lo[c] = local(builder_->obstacle_piece({l.key.ok1, opc[c]}), V[c].mid());
       motion = std::max({motion, lr[c].speed * U[c].width(), lo[c].speed * V[c].width()});
       kappa = std::min(kappa, lr[c].kappa + lo[c].kappa);
     }
     const double blur_r = blur(m);
-    const auto& rs = robot_spans_[static_cast<std::size_t>(l.key.rp1)];
-    const auto& os = obstacle_spans_[static_cast<std::size_t>(l.key.ok1)][static_cast<std::size_t>(l.key.op1)];
+    // The contacts' pieces, as one span (two adjacent pieces when the contacts straddle a knot).
+    const auto& r1 = robot_spans_[static_cast<std::size_t>(l.key.rp1)];
+    const auto& r2 = robot_spans_[static_cast<std::size_t>(l.key.rp2)];
+    const auto& o1 = obstacle_spans_[static_cast<std::size_t>(l.key.ok1)][static_cast<std::size_t>(l.key.op1)];
+    const auto& o2 = obstacle_spans_[static_cast<std::size_t>(l.key.ok1)][static_cast<std::size_t>(l.key.op2)];
+    const std::array<double, 2> rs{std::min(r1[0], r2[0]), std::max(r1[1], r2[1])}, os{std::min(o1[0], o2[0]), std::max(o1[1], o2[1])};
     // Inside the piece: the doubles next to its ends, inwards (Rational(double) of a clipped bound
     // is then strictly inside the exact span).
     auto clip = [](double& a, double& b, const std::array<double, 2>& sp) {
@@ -1314,7 +1356,7 @@ class Certifier {
     } else if (t) {
       if (m && l.key.band >= 0) {
         for (double factor : {2.0, 6.0})
-          for (const auto& nbs : band_neighbourhoods(l, *t, *m, factor)) {
+          for (const auto& nbs : band_neighbourhoods(sys, l, *t, *m, factor)) {
             const SweptResult r = swept_->check(*m, nbs);
             if (r.proved) {
               out.push_back({*t, *m});
@@ -1387,6 +1429,11 @@ class Certifier {
   bool joint_from(const Located& lf, const Proved& pf, const std::array<double, 5>& zf, const Located& lt, const Proved& pt,
                   const std::array<double, 5>& zt) {
     const SegSystem& sf = system(lf.key);
+    // Band tubes in different piece placements use different unknowns (u1 or tau, v1 or sigma):
+    // their joint is not compared (not supported).
+    if ((lf.key.band >= 0 || lt.key.band >= 0) &&
+        std::tie(lf.key.rp1, lf.key.rp2, lf.key.op1, lf.key.op2, lf.key.band) != std::tie(lt.key.rp1, lt.key.rp2, lt.key.op1, lt.key.op2, lt.key.band))
+      return false;
     const double p = zf[static_cast<std::size_t>(pf.tube.k)];
     if (!(pf.tube.lo <= p && p <= pf.tube.hi)) return false;
     Interval::UpwardRounding upward;
@@ -1398,7 +1445,8 @@ class Certifier {
     const Interval* p2 = &obstacle_period_i_[static_cast<std::size_t>(lf.key.ok2)];
     const std::array<const Interval*, 4> period =
         implicit()          ? std::array<const Interval*, 4>{p1, nullptr, nullptr, p2}
-        : lf.key.band >= 0 ? std::array<const Interval*, 4>{&robot_period_i_, p1, nullptr, nullptr}  // a, lambda: none
+        : lf.key.band >= 0 ? std::array<const Interval*, 4>{sf.su ? nullptr : &robot_period_i_, sf.sv ? nullptr : p1, nullptr,
+                                                                 nullptr}  // tau, sigma, a, lambda: none
                             : std::array<const Interval*, 4>{&robot_period_i_, p1, &robot_period_i_, p2};
     for (std::size_t j = 0; j < 4; ++j) {
       if (!period[j]) continue;
