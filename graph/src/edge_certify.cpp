@@ -269,6 +269,17 @@ class Certifier {
       }
     }
     const std::size_t n = s.size() - 1;
+    // A band edge's hardest steps are its last ones, next to the merge: the last four are tried
+    // first (from the end), so that an edge that cannot be proved there fails before its other
+    // segments are worked on. Only an order of work: every segment is proved below.
+    for (std::size_t k = 1; band_ && k <= 4 && k < n; ++k) {
+      const auto lf = locate(s[n - k], s[n - k + 1]);
+      if (!lf) break;
+      Seg step{n - k, n - k + 1, *lf, {}};
+      std::string why;
+      ++segments;
+      if (!prove_segment(step, n, e.closed, three, ends, &why)) return "segment " + std::to_string(n - k) + ": " + why;
+    }
     // Segments of a few sample steps in one piece tuple and chart; a group that cannot be
     // proved is retried step by step. The group length adapts: doubled (up to 8) after a proved
     // group, back to one step after a failed one.
