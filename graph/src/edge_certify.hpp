@@ -30,8 +30,11 @@
 // band_system.hpp, blow-up 0), which stay regular where the contacts merge, and each segment is
 // tried with the two contacts' own neighbourhoods, then with one pair neighbourhood holding both
 // (swept_placement.hpp, 2': the height of the obstacle over the robot has a positive fourth
-// derivative there). Band edges whose contacts straddle a knot, need blow-up 1 or end at a
-// 3-contact vertex are not proved (their free status stays sampled, with the reason).
+// derivative there). Contacts that straddle a knot use the straddling band system (tau or sigma
+// for u1 or v1). Band edges that change piece placement, need blow-up 1 or end at a 3-contact
+// vertex are not tried, and those that end where both contacts merge at a knot fail next to
+// the merge (the fourth derivative changes sign there); their free status stays sampled, with
+// the reason (proofs/rigid_two_contact.md 5c).
 #include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "kcontact/contact/swept_implicit_placement.hpp"
