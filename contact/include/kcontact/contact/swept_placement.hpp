@@ -17,15 +17,18 @@
 //    dot(R S'(u), D'(v)) < 0, for every rotation of the set, and kappa_robot(u) +
 //    kappa_obstacle(v) > 0 wherever R S'(u) and D'(v) are parallel for a rotation of the set
 //    (pairs of sub-arcs are halved until each has a positive sum or provably no parallel pair).
-// 2'. In a pair neighbourhood (two contacts close together): each range lies in one piece (no
-//    knot inside), the tangent and anti-parallel conditions of 2. hold, and in the frame of a
+// 2'. In a pair neighbourhood (two contacts close together): each range holds at most one knot,
+//    where its curve is exactly G^2 (and if not G^3, h''' below must not drop across it), the
+//    C^1 and tangent-turn conditions of 2. hold (its anti-parallel one is replaced by the graph
+//    directions below), and in the frame of a
 //    fixed direction d (the obstacle's tangent at the middle of its range) with normal n both
 //    arcs are graphs over x = d . P (d . D' > 0, d . R S' < 0) and the height of the obstacle over
 //    the robot, h(x) = g(x) - f(x), has h'''' = g'''' - f'''' > 0 wherever the two arcs' x-ranges
 //    meet, for every rotation of the set. The fourth derivatives are enclosed on sub-arcs by
 //    interval jets (derivatives 0..4 of X, Y, W from their exact Bernstein derivatives; the
 //    graph's derivatives by the quotient rule, d/dx = (1 / x') d/du); pairs of sub-arcs are
-//    halved until each has disjoint x-ranges or a positive difference.
+//    halved until each has disjoint x-ranges or a positive difference. Under a rotation set the
+//    robot's derivatives are also enclosed by the mean-value form in (cos, sin).
 // Interval arithmetic throughout (outward rounded, from the exact rational control points).
 // What the graph concludes from a proved result (a neighbourhood holding a contact of every
 // configuration of the set: only that touching point in it; a neighbourhood approached by a
