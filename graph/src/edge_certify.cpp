@@ -43,7 +43,9 @@ bool open_end(GraphVertexKind k) {
 }
 
 /// The tuple of one segment: pieces and chart. band >= 0: the band system (blow-up 0) of one
-/// robot piece rp1 = rp2 and one obstacle piece, unknowns u1 v1 a lambda s (band_system.hpp).
+/// obstacle curve (ok1 = ok2), contact 1 on pieces rp1 and op1, contact 2 on the same pieces or
+/// the next robot piece rp2 / the adjacent obstacle piece op2 (straddling a knot); unknowns
+/// u1 (or tau) v1 (or sigma) a lambda s (band_system.hpp).
 struct Key {
   int rp1 = 0, ok1 = 0, op1 = 0, rp2 = 0, ok2 = 0, op2 = 0, chart = 0, band = -1;
   long ratio = 0;  ///< a band system's bound on |lambda|
