@@ -439,19 +439,23 @@ Interval tighter(const Interval& a, const Interval& b) {
 /// the partials by forward mode over the box), and the tighter enclosure is kept: the direct
 /// one widens with every use of c and s.
 void frame_graph(JetArc& a, const GraphFrame& f) {
-  Interval x0;
-  const auto direct = graph_derivatives<Interval>(a, f.c, f.s, f.dx, f.dy, &x0);
-  a.x = x0 + f.dx * f.tx + f.dy * f.ty;
-  a.y3 = direct[0];
-  a.y4 = direct[1];
-  if (f.c.lower() == f.c.upper() && f.s.lower() == f.s.upper()) return;
+  if (f.c.lower() == f.c.upper() && f.s.lower() == f.s.upper()) {
+    Interval x0;
+    const auto direct = graph_derivatives<Interval>(a, f.c, f.s, f.dx, f.dy, &x0);
+    a.x = x0 + f.dx * f.tx + f.dy * f.ty;
+    a.y3 = direct[0];
+    a.y4 = direct[1];
+    return;
+  }
+  // Forward mode over the box: its values are the direct enclosures (the same operations).
+  CS x0;
+  const auto partial = graph_derivatives<CS>(a, CS(f.c, Interval(1.0)), CS(f.s, Interval(0.0), Interval(1.0)), f.dx, f.dy, &x0);
+  a.x = x0.v + f.dx * f.tx + f.dy * f.ty;
   const Interval c0(f.c.mid()), s0(f.s.mid());
   const auto centre = graph_derivatives<Interval>(a, c0, s0, f.dx, f.dy, nullptr);
-  const auto partial = graph_derivatives<CS>(a, CS(f.c, Interval(1.0)), CS(f.s, Interval(0.0), Interval(1.0)), f.dx, f.dy, nullptr);
   for (std::size_t k = 0; k < 2; ++k) {
     const Interval mv = centre[k] + partial[k].c * (f.c - c0) + partial[k].s * (f.s - s0);
-    Interval& out = k == 0 ? a.y3 : a.y4;
-    out = tighter(out, mv);
+    (k == 0 ? a.y3 : a.y4) = tighter(partial[k].v, mv);
   }
 }
 
