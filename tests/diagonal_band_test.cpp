@@ -220,7 +220,7 @@ TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJ
   // The corridor's robot in the corner of its wall: two curves enter the band and end where
   // both contacts merge at the wall's knot v = 5 (a uniform cubic: C^2 there, its third
   // derivative jumps), with no order-4 contact near; two more end at order-4 contacts inside
-  // the span, near v = 5.43, and their free status is proved. Checked in double with NurbsCurve's own
+  // the span, near v = 5.43. The free status of all four is proved. Checked in double with NurbsCurve's own
   // curvature: the robot's curvature matches the wall's there, and its arc-length derivative
   // lies strictly between the wall's from the two sides (else no 2-contact curve could leave
   // the knot: proofs/rigid_two_contact.md 2b).
@@ -266,12 +266,13 @@ TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJ
       ++at_order4;
       continue;
     }
-    // The contacts straddle the wall's knot: the straddling band system's tubes reach the last
-    // segments, where the height's fourth derivative changes sign next to the merge (proofs 5c):
-    // not proved, and the reason says so.
-    EXPECT_FALSE(e.certified) << e.reason;
-    EXPECT_EQ(e.free_status, "sampled");
-    EXPECT_NE(e.reason.find("positive fourth derivative"), std::string::npos) << e.reason;
+    // The contacts straddle the wall's knot: the straddling band system's tubes reach the merge.
+    // Next to it the height's fourth derivative changes sign, and the positive jump of h''' at
+    // the knot, weighed by the Peano kernel there, makes up for it (proofs 5b, 5c): proved.
+    EXPECT_TRUE(e.certified) << e.reason;
+    EXPECT_EQ(e.free_status, "certified");
+    EXPECT_NE(e.reason.find("one neighbourhood holding both contacts"), std::string::npos) << e.reason;
+    EXPECT_EQ(e.reason.find("free status sampled"), std::string::npos) << e.reason;
     EXPECT_NE(e.reason.find("merge at a knot"), std::string::npos) << e.reason;
     const GraphContact& c = v.at.contacts.at(0);
     EXPECT_NEAR(c.v, 5.0, 1e-12);

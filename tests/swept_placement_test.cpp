@@ -194,12 +194,17 @@ NurbsCurve graph_curve(const std::vector<Rational>& a, const Rational& x0, const
   return NurbsCurve(n, knots, graph_points(a, x0, x1), {}, false);
 }
 
-/// Two cubic graphs joined at x = 0: a for x in [-1/2, 0], b for x in [0, 1/2] (knot at v = 1).
+/// Two graphs of one degree joined at x = 0: a for x in [-1/2, 0], b for x in [0, 1/2] (knot at
+/// v = 1; x = (v - 1) / 2 on both pieces).
 NurbsCurve joined_graph(const std::vector<Rational>& a, const std::vector<Rational>& b) {
+  const std::size_t n = a.size() - 1;
   std::vector<RPoint> pts = graph_points(a, q(-1, 2), q(0));
   const std::vector<RPoint> right = graph_points(b, q(0), q(1, 2));
   pts.insert(pts.end(), right.begin() + 1, right.end());
-  return NurbsCurve(3, {q(0), q(0), q(0), q(0), q(1), q(1), q(1), q(2), q(2), q(2), q(2)}, pts, {}, false);
+  std::vector<Rational> knots(n + 1, q(0));
+  knots.resize(2 * n + 1, q(1));
+  knots.resize(3 * n + 2, q(2));
+  return NurbsCurve(static_cast<int>(n), knots, pts, {}, false);
 }
 
 /// Two contacts merging (condition 2' of swept_placement.hpp): the unit circle under walls
@@ -273,6 +278,127 @@ TEST(SweptPlacement, APairNeighbourhoodAcrossAG2KnotNeedsTheThirdDerivativeNotTo
   const SweptResult c1 = SweptPlacement(robot, kinked).check(still, nb);
   EXPECT_FALSE(c1.proved);
   EXPECT_NE(c1.reason.find("is not G^2"), std::string::npos) << c1.reason;
+}
+
+/// A closed quadratic robot whose top (piece 0, u in [0, 1]) is the graph f(x) = 3/8 - x^2 / 2
+/// over x = 1/2 - u, exactly (a rounded diamond, C^1 everywhere).
+NurbsCurve rounded_diamond() {
+  std::vector<Rational> knots;
+  for (int k : {0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 4}) knots.push_back(q(k));
+  const std::vector<RPoint> pts = {{q(1, 2), q(1, 4)}, {q(0), q(1, 2)},   {q(-1, 2), q(1, 4)}, {q(-1), q(0)}, {q(-1, 2), q(-1, 4)},
+                                   {q(0), q(-1, 2)},   {q(1, 2), q(-1, 4)}, {q(1), q(0)},       {q(1, 2), q(1, 4)}};
+  return NurbsCurve(2, knots, pts, {}, true);
+}
+
+/// A height over the rounded diamond's top with tangential zeros at x = -p and x = r and a G^2
+/// knot at x = 0 between them: h = kappa (x + p)^2 (x - r)^2 + (J / 6) ((x)_+^3 - H(x)), H the
+/// cubic Hermite interpolant of (x)_+^3 at -p and r (values and slopes). So h'''' = 24 kappa on
+/// both sides and h''' jumps by J at 0. (x)_+^3 - H(x) is (x + p)^2 (x - r)^2 times a divided
+/// difference of (.)_+^3, a B-spline value: >= 0, so kappa >= 0 is free and kappa < 0 may dip.
+/// Power coefficients left and right of 0, and the wall f + h.
+struct KnotHeight {
+  std::vector<Rational> left, right;
+  std::vector<NurbsCurve> wall;
+  KnotHeight(const Rational& p, const Rational& r, const Rational& kappa, const Rational& jump) {
+    // H = (x + p)^2 (A + B (x + p)) with H(r) = r^3, H'(r) = 3 r^2 (L = r + p).
+    const Rational L = r + p;
+    const Rational B = (Rational(3) * r * r - Rational(2) * r * r * r / L) / (L * L), A = r * r * r / (L * L) - B * L;
+    auto mul = [](const std::vector<Rational>& u, const std::vector<Rational>& v) {
+      std::vector<Rational> w(u.size() + v.size() - 1, Rational(0));
+      for (std::size_t i = 0; i < u.size(); ++i)
+        for (std::size_t j = 0; j < v.size(); ++j) w[i + j] = w[i + j] + u[i] * v[j];
+      return w;
+    };
+    const std::vector<Rational> sp = {p * p, Rational(2) * p, Rational(1)}, sr = {r * r, Rational(-2) * r, Rational(1)};
+    const std::vector<Rational> quartic = mul(sp, sr), hermite = mul(sp, {A + B * p, B});
+    left.assign(5, Rational(0));
+    for (std::size_t k = 0; k < 5; ++k) left[k] = kappa * quartic[k] - (k < 4 ? jump / Rational(6) * hermite[k] : Rational(0));
+    right = left;
+    right[3] = right[3] + jump / Rational(6);
+    std::vector<Rational> gl = left, gr = right;
+    gl[0] = gl[0] + q(3, 8), gr[0] = gr[0] + q(3, 8);
+    gl[2] = gl[2] - q(1, 2), gr[2] = gr[2] - q(1, 2);
+    wall = {joined_graph(gl, gr)};
+  }
+  Rational at(const Rational& x) const {
+    const auto& c = x < Rational(0) ? left : right;
+    Rational v(0);
+    for (std::size_t k = c.size(); k-- > 0;) v = v * x + c[k];
+    return v;
+  }
+};
+
+TEST(SweptPlacement, APairNeighbourhoodWeighsAKnotsJumpAgainstANegativeFourthDerivative) {
+  // Contacts at x = -1/4 and 1/4: h = (x^2 - 1/16)^2 (kappa + (J / 6) K(x)), K the divided
+  // difference, here K(x) = 16 (3 - 4 x) / 3 ... >= 0; h'''' = 24 kappa. The neighbourhood covers
+  // x in [-2/5, 2/5] on both curves; the wall's contacts are at v = 1/2 and 3/2, its knot at
+  // v = 1: the knot's place between them is 1/2.
+  const NurbsCurve robot = rounded_diamond();
+  const SweptConfiguration still = slide(0, 0, 0);
+  auto nb = [](double lo, double hi) {
+    SweptNeighbourhood n{0, 0.1, 0.9, 0.2, 1.8, true};
+    n.obstacle_knot_lo = lo, n.obstacle_knot_hi = hi;
+    return std::vector<SweptNeighbourhood>{n};
+  };
+  // kappa = -1/20 (h'''' = -6/5), J = 2: free.
+  const KnotHeight mild(q(1, 4), q(1, 4), q(-1, 20), q(2));
+  for (int k = -400; k <= 400; ++k) ASSERT_GE(mild.at(Rational(k, 800)), Rational(0)) << k;
+  const SweptPlacement sp(robot, mild.wall);
+  const SweptResult half = sp.check(still, nb(0.5, 0.5));
+  EXPECT_TRUE(half.proved) << half.reason;
+  const SweptResult around = sp.check(still, nb(0.4, 0.6));
+  EXPECT_TRUE(around.proved) << around.reason;
+  // The knot's place unknown, or allowed to reach a contact: the jump then counts for nothing.
+  for (const auto& [lo, hi] : {std::pair{double(NAN), double(NAN)}, std::pair{0.0, 1.0}}) {
+    const SweptResult r = sp.check(still, nb(lo, hi));
+    EXPECT_FALSE(r.proved) << lo << " " << hi;
+    EXPECT_NE(r.reason.find("positive fourth derivative"), std::string::npos) << r.reason;
+  }
+  // kappa = -1/2 with the same jump: the wall dips into the robot inside the neighbourhood,
+  // though h''' still jumps up: refused by the weighed fourth derivative.
+  const KnotHeight deep(q(1, 4), q(1, 4), q(-1, 2), q(2));
+  ASSERT_LT(deep.at(q(-3, 8)), Rational(0));
+  const SweptResult dip = SweptPlacement(robot, deep.wall).check(still, nb(0.5, 0.5));
+  EXPECT_FALSE(dip.proved);
+  EXPECT_NE(dip.reason.find("the knots' jumps allow down to"), std::string::npos) << dip.reason;
+}
+
+/// Soundness of the weighing on asymmetric heights: contacts at x = -p and r (the knot's place
+/// between them p / (p + r)), random kappa and jump; whenever the check proves the neighbourhood,
+/// h >= 0 at 801 points of the wall's range (exact).
+TEST(SweptPlacement, PropertyAWeighedKnotJumpNeverHidesAPenetration) {
+  const NurbsCurve robot = rounded_diamond();
+  const SweptConfiguration still = slide(0, 0, 0);
+  int proved = 0, weighed = 0, penetrating = 0;
+#ifdef KCONTACT_SANITIZED
+  const int cases = 40;
+#else
+  const int cases = 150;
+#endif
+  test::check_property("weighed knot jump vs exact height", cases, [&] {
+    // At full size: rapidcheck's early cases would otherwise all sit at the ranges' low ends.
+    auto uniform = [](int lo, int hi) { return *rc::gen::resize(100, rc::gen::inRange(lo, hi)); };
+    const Rational p(uniform(4, 15), 40), r(uniform(4, 15), 40);
+    const Rational kappa(uniform(-600, 100), 1000), jump(uniform(1, 400), 100);
+    const KnotHeight h(p, r, kappa, jump);
+    const Rational frac = p / (p + r);
+    SweptNeighbourhood n{0, 0.1, 0.9, 0.2, 1.8, true};
+    n.obstacle_knot_lo = std::nextafter(frac.to_double(), 0.0), n.obstacle_knot_hi = std::nextafter(frac.to_double(), 1.0);
+    const SweptResult res = SweptPlacement(robot, h.wall).check(still, {n});
+    bool below = false;
+    for (int k = -400; k <= 400; ++k) below = below || h.at(Rational(k, 800)) < Rational(0);
+    RC_LOG() << "p " << p.to_double() << " r " << r.to_double() << " kappa " << kappa.to_double() << " jump " << jump.to_double()
+             << ": " << (res.proved ? "proved" : res.reason) << "\n";
+    if (below) RC_ASSERT(!res.proved);
+    proved += res.proved;
+    weighed += res.proved && kappa < Rational(0);
+    penetrating += below;
+  });
+  // Proofs that needed the jump (h'''' < 0), and penetrations, occur often enough for the
+  // property to mean something.
+  std::printf("%d cases: %d proved (%d with h'''' < 0), %d penetrating\n", cases, proved, weighed, penetrating);
+  EXPECT_GT(weighed, cases / 15);
+  EXPECT_GT(penetrating, cases / 15);
 }
 
 TEST(SweptPlacement, APairNeighbourhoodProvesTwoCloseContactsOfAParabola) {

@@ -364,11 +364,12 @@ PieceJets piece_jets(const detail::PiecePolys& pp) {
 }
 
 /// A sub-arc for condition 2': the coefficients of PieceJets on it, and after `frame_graph` the
-/// range of the frame abscissa x and an enclosure of the graph's d^4 y / dx^4.
+/// range of the frame abscissa x, of its derivative x' in the curve parameter and enclosures of the
+/// graph's d^3 y / dx^3 and d^4 y / dx^4.
 struct JetArc {
   std::array<std::array<IV, 5>, 3> c;
   int depth = 0;
-  Interval x, y3, y4;
+  Interval x, x1, y3, y4;
 };
 
 /// The jet arc of a single point t of a piece (each coefficient list: the value there).
@@ -403,9 +404,9 @@ struct GraphFrame {
 
 /// The graph's third and fourth derivatives (d^k y / dx^k, k = 3, 4) of an arc whose jets of
 /// X, Y, W are (hulls of) a.c, rotated by (c, s) and seen in the frame d, n = (-d_y, d_x); x's
-/// range in `x0` (without the translation). T: Interval, or CS for the partials in c and s.
+/// range in `x0` (without the translation), x' in `x1`. T: Interval, or CS for the partials in c and s.
 template <class T>
-std::array<T, 2> graph_derivatives(const JetArc& a, const T& c, const T& s, const Interval& dx, const Interval& dy, T* x0) {
+std::array<T, 2> graph_derivatives(const JetArc& a, const T& c, const T& s, const Interval& dx, const Interval& dy, T* x0, T* x1) {
   JetOf<T> ax, ay, w;
   for (std::size_t k = 0; k < 5; ++k) {
     const T X(hull_of(a.c[0][k])), Y(hull_of(a.c[1][k]));
@@ -417,6 +418,7 @@ std::array<T, 2> graph_derivatives(const JetArc& a, const T& c, const T& s, cons
   const JetOf<T> x = jet_quotient(ax, w, 4), y = jet_quotient(ay, w, 4);
   if (x0) *x0 = x[0];
   const JetOf<T> dxdt = jet_derivative(x);
+  if (x1) *x1 = dxdt[0];
   const JetOf<T> y1 = jet_quotient(jet_derivative(y), dxdt, 3);
   const JetOf<T> y2 = jet_quotient(jet_derivative(y1), dxdt, 2);
   const JetOf<T> y3 = jet_quotient(jet_derivative(y2), dxdt, 1);
@@ -441,18 +443,19 @@ Interval tighter(const Interval& a, const Interval& b) {
 void frame_graph(JetArc& a, const GraphFrame& f) {
   if (f.c.lower() == f.c.upper() && f.s.lower() == f.s.upper()) {
     Interval x0;
-    const auto direct = graph_derivatives<Interval>(a, f.c, f.s, f.dx, f.dy, &x0);
+    const auto direct = graph_derivatives<Interval>(a, f.c, f.s, f.dx, f.dy, &x0, &a.x1);
     a.x = x0 + f.dx * f.tx + f.dy * f.ty;
     a.y3 = direct[0];
     a.y4 = direct[1];
     return;
   }
   // Forward mode over the box: its values are the direct enclosures (the same operations).
-  CS x0;
-  const auto partial = graph_derivatives<CS>(a, CS(f.c, Interval(1.0)), CS(f.s, Interval(0.0), Interval(1.0)), f.dx, f.dy, &x0);
+  CS x0, x1;
+  const auto partial = graph_derivatives<CS>(a, CS(f.c, Interval(1.0)), CS(f.s, Interval(0.0), Interval(1.0)), f.dx, f.dy, &x0, &x1);
   a.x = x0.v + f.dx * f.tx + f.dy * f.ty;
+  a.x1 = x1.v;
   const Interval c0(f.c.mid()), s0(f.s.mid());
-  const auto centre = graph_derivatives<Interval>(a, c0, s0, f.dx, f.dy, nullptr);
+  const auto centre = graph_derivatives<Interval>(a, c0, s0, f.dx, f.dy, nullptr, nullptr);
   for (std::size_t k = 0; k < 2; ++k) {
     const Interval mv = centre[k] + partial[k].c * (f.c - c0) + partial[k].s * (f.s - s0);
     (k == 0 ? a.y3 : a.y4) = tighter(partial[k].v, mv);
@@ -460,19 +463,19 @@ void frame_graph(JetArc& a, const GraphFrame& f) {
 }
 
 /// Condition 2''s fourth-derivative test: for every pair of a robot sub-arc a and an obstacle
-/// sub-arc b whose x-ranges meet, b.y4 - a.y4 > 0. Pairs that fail are halved (the sub-arc with
-/// the wider y4 first) within `budget` pairs and `max_depth` halvings; on failure `bad` is the
-/// difference left over.
+/// sub-arc b whose x-ranges meet, b.y4 - a.y4 > -theta (theta >= 0; 0 without a knot's jump to
+/// weigh). Pairs that fail are halved (the sub-arc with the wider y4 first) within `budget` pairs
+/// and `max_depth` halvings; on failure `bad` is the difference left over.
 bool fourth_derivative_condition(const JetArc& robot, const JetArc& obstacle, const GraphFrame& rf, const GraphFrame& of,
-                                 std::size_t budget, int max_depth, Interval& bad) {
+                                 double theta, std::size_t budget, int max_depth, Interval& bad) {
   std::vector<std::pair<JetArc, JetArc>> stack;
   stack.emplace_back(robot, obstacle);
   frame_graph(stack.back().first, rf);
   frame_graph(stack.back().second, of);
-  auto accept = [](const JetArc& a, const JetArc& b) {
+  auto accept = [theta](const JetArc& a, const JetArc& b) {
     if (a.x.is_valid() && b.x.is_valid() && (a.x.upper() < b.x.lower() || b.x.upper() < a.x.lower())) return true;
     const Interval diff = b.y4 - a.y4;
-    return diff.is_valid() && diff.lower() > 0;
+    return diff.is_valid() && diff.lower() > -theta;
   };
   auto width = [](const Interval& i) { return i.is_valid() ? i.upper() - i.lower() : INFINITY; };
   auto halve = [&](const JetArc& a, bool robot_side) {
@@ -629,12 +632,27 @@ struct SweptPlacement::Data {
         j = geometric_continuity(pp[static_cast<std::size_t>((*sp)[0].piece)], (*sp)[0].hi, pp[static_cast<std::size_t>((*sp)[1].piece)], (*sp)[1].lo);
         if (j < 2) return std::string("the ") + (sp == &rs ? "robot" : "obstacle") + " is not G^2 (curvature continuous) at the knot inside it";
       }
-    // The frame: d along the obstacle's tangent at the middle of its range (any fixed direction
-    // would do; this one makes both arcs graphs over the longest range).
-    const Span& om = os[os.size() / 2 == 1 && os[0].hi - os[0].lo < os[1].hi - os[1].lo ? 1 : 0];
+    // The frame: d along the obstacle's tangent at a point `at` of its span `om`. Any fixed
+    // direction would do, each is a proof of its own; two are tried: the middle of the longer
+    // span, then the middle of the whole range (for contacts merging at a knot in the middle,
+    // close to their common tangent). The fourth derivatives depend on the frame.
+    const Span& longer = os[os.size() / 2 == 1 && os[0].hi - os[0].lo < os[1].hi - os[1].lo ? 1 : 0];
+    std::string first = in_frame(nb, ob, tr, to, rs, os, join, cr, sr, tx, ty, longer, (longer.lo + longer.hi) / Rational(2));
+    if (first.empty() || os.size() < 2) return first;
+    const Rational half = (os[0].hi - os[0].lo + os[1].hi - os[1].lo) / Rational(2);
+    const bool in_first = half <= os[0].hi - os[0].lo;
+    const Span& om = os[in_first ? 0 : 1];
+    const Rational at = in_first ? os[0].lo + half : os[1].lo + (half - (os[0].hi - os[0].lo));
+    if (in_frame(nb, ob, tr, to, rs, os, join, cr, sr, tx, ty, om, at).empty()) return {};
+    return first;
+  }
+
+  /// pair_condition in the frame of the obstacle's tangent at parameter `at` of span `om`.
+  std::string in_frame(const SweptNeighbourhood& nb, const Obstacle& ob, const std::vector<SubArc>& tr, const std::vector<SubArc>& to,
+                       const std::vector<Span>& rs, const std::vector<Span>& os, const int join[2], const Interval& cr,
+                       const Interval& sr, const Interval& tx, const Interval& ty, const Span& om, const Rational& at) const {
     const detail::PiecePolys& op = ob.polys[static_cast<std::size_t>(om.piece)];
-    const Rational mid = (om.lo + om.hi) / Rational(2);
-    double dx = detail::value_at(op.dx, mid).to_double(), dy = detail::value_at(op.dy, mid).to_double();
+    double dx = detail::value_at(op.dx, at).to_double(), dy = detail::value_at(op.dy, at).to_double();
     const double len = std::hypot(dx, dy);
     if (!(len > 0) || !std::isfinite(len)) return "the obstacle's tangent vanishes at the middle of its range";
     dx /= len, dy /= len;
@@ -657,26 +675,79 @@ struct SweptPlacement::Data {
       frame_graph(r, f);
       return r.y3 - l.y3;  // later minus earlier
     };
+    // The x-range's width W (the common range of the two graphs lies in both hulls).
+    auto x_width = [](const CurveData& c, const std::vector<Span>& sp, const GraphFrame& f) -> double {
+      Interval h = Interval::invalid();
+      for (const auto& p : sp) {
+        JetArc a = jet_arc(c.jets[static_cast<std::size_t>(p.piece)], p.lo, p.hi);
+        frame_graph(a, f);
+        if (!a.x.is_valid()) return INFINITY;
+        h = h.is_valid() ? hull(h, a.x) : a.x;
+      }
+      return (Interval(h.upper()) - Interval(h.lower())).upper();
+    };
+    const double width = std::min(x_width(ob, os, of), x_width(robot, rs, rf));
+    // A lower bound of the Peano kernel M at the knot of a curve's range (its two spans sp), for
+    // contacts whose parameters place the knot at a fraction in [lo, hi] between them:
+    // M(x_k) >= 12 t (1 - t) min(t, 1 - t) / W, t = (x_k - x_1) / (x_2 - x_1) (proofs 5b). t comes
+    // from the fraction by the mean-value theorem with the speeds |x'| of the two spans; either
+    // contact may be the first in x, so the fraction and its complement are both allowed.
+    auto kernel_at_knot = [&](const CurveData& c, const std::vector<Span>& sp, const GraphFrame& f, double lo, double hi) {
+      if (!(lo <= hi) || !(width > 0) || !std::isfinite(width)) return 0.0;
+      const Interval one(1.0);
+      const double plo = std::max(0.0, std::min(lo, (one - Interval(hi)).lower()));
+      const double phi = std::min(1.0, std::max(hi, (one - Interval(lo)).upper()));
+      double m = INFINITY, big = 0;
+      for (const auto& p : sp) {
+        JetArc a = jet_arc(c.jets[static_cast<std::size_t>(p.piece)], p.lo, p.hi);
+        frame_graph(a, f);
+        if (!a.x1.is_valid() || a.x1.contains_zero()) return 0.0;
+        const Interval speed = abs(a.x1);
+        m = std::min(m, speed.lower()), big = std::max(big, speed.upper());
+      }
+      const Interval pl(plo), ph(phi), vm(m), vb(big);
+      const double tl = (pl * vm / (pl * vm + (one - pl) * vb)).lower(), th = (ph * vb / (ph * vb + (one - ph) * vm)).upper();
+      if (!(tl > 0) || !(th < 1)) return 0.0;
+      // g(t) = t (1 - t) min(t, 1 - t) rises to t = 1/2 and falls after: its least value on
+      // [tl, th] is at an end.
+      auto g = [&](double t) {
+        const Interval ti(t), co = one - ti;
+        return std::min((ti * co * ti).lower(), (ti * co * co).lower());
+      };
+      return (Interval(12.0) * Interval(std::min(g(tl), g(th))) / Interval(width)).lower();
+    };
+    // beta: the jumps' least contribution to 24 [x_1, x_1, x_2, x_2, x] h; the pairs' h'''' must
+    // exceed -theta with theta < beta.
+    Interval beta(0.0);
     if (join[1] == 2) {
       const Interval j = jump(ob, os, of);
       if (!(j.is_valid() && j.lower() >= 0)) return "the height's third derivative is not proved not to drop across the obstacle's knot";
+      beta = beta + Interval(j.lower()) * Interval(std::max(0.0, kernel_at_knot(ob, os, of, nb.obstacle_knot_lo, nb.obstacle_knot_hi)));
     }
     if (join[0] == 2) {
       const Interval j = jump(robot, rs, rf);  // h''' gains -(f''' right of the knot - f''' left of it) = this
       if (!(j.is_valid() && j.lower() >= 0)) return "the height's third derivative is not proved not to drop across the robot's knot";
+      beta = beta + Interval(j.lower()) * Interval(std::max(0.0, kernel_at_knot(robot, rs, rf, nb.robot_knot_lo, nb.robot_knot_hi)));
     }
+    const double theta = beta.lower() > 0 ? 0.875 * beta.lower() : 0.0;
     for (const auto& a : rs)
       for (const auto& b : os) {
         Interval bad = Interval::invalid();
         if (!fourth_derivative_condition(jet_arc(robot.jets[static_cast<std::size_t>(a.piece)], a.lo, a.hi),
-                                         jet_arc(ob.jets[static_cast<std::size_t>(b.piece)], b.lo, b.hi), rf, of,
+                                         jet_arc(ob.jets[static_cast<std::size_t>(b.piece)], b.lo, b.hi), rf, of, theta,
                                          options.max_curvature_pairs, kSubArcHalvings, bad)) {
-          char range[96];
+          char range[160];
           if (bad.is_valid())
-            std::snprintf(range, sizeof range, " (left over: [%.3g, %.3g])", bad.lower(), bad.upper());
+            std::snprintf(range, sizeof range, " (left over: [%.3g, %.3g]", bad.lower(), bad.upper());
           else
-            std::snprintf(range, sizeof range, " (left over: not enclosed)");
-          return std::string("the height of the obstacle over the robot is not proved to have a positive fourth derivative") + range;
+            std::snprintf(range, sizeof range, " (left over: not enclosed");
+          std::string why = std::string("the height of the obstacle over the robot is not proved to have a positive fourth derivative") + range;
+          if (theta > 0) {
+            char t[96];
+            std::snprintf(t, sizeof t, "; the knots' jumps allow down to %.3g", -theta);
+            why += t;
+          }
+          return why + ")";
         }
       }
     return {};

@@ -1114,6 +1114,10 @@ class Certifier {
                             std::max(U[0].upper(), U[1].upper()) + dp / std::min(lr[0].speed, lr[1].speed),
                             std::min(V[0].lower(), V[1].lower()) - dp / std::min(lo[0].speed, lo[1].speed),
                             std::max(V[0].upper(), V[1].upper()) + dp / std::min(lo[0].speed, lo[1].speed), true};
+    // Straddling contacts: tau (sigma) is the knot's place between them in the robot's (the
+    // obstacle's) parameter, for every configuration of the tube.
+    if (sys.su) pair.robot_knot_lo = t.z[0].lower(), pair.robot_knot_hi = t.z[0].upper();
+    if (sys.sv) pair.obstacle_knot_lo = t.z[1].lower(), pair.obstacle_knot_hi = t.z[1].upper();
     if (clip(pair.u_lo, pair.u_hi, rs) && clip(pair.v_lo, pair.v_hi, os)) out.push_back({pair});
     return out;
   }

@@ -31,9 +31,10 @@
 // tried with the two contacts' own neighbourhoods, then with one pair neighbourhood holding both
 // (swept_placement.hpp, 2': the height of the obstacle over the robot has a positive fourth
 // derivative there). Contacts that straddle a knot use the straddling band system (tau or sigma
-// for u1 or v1). Band edges that change piece placement, need blow-up 1 or end at a 3-contact
-// vertex are not tried, and those that end where both contacts merge at a knot fail next to
-// the merge (the fourth derivative changes sign there); their free status stays sampled, with
+// for u1 or v1), and the pair neighbourhood carries the tube's tau or sigma range, the knot's
+// place between the contacts, so that the jump of h''' there may make up for a negative fourth
+// derivative next to the merge. Band edges that change piece placement, need blow-up 1 or end at
+// a 3-contact vertex are not tried; a band edge that fails keeps its sampled free status, with
 // the reason (proofs/rigid_two_contact.md 5c).
 #include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"

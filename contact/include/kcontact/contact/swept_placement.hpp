@@ -28,7 +28,11 @@
 //    interval jets (derivatives 0..4 of X, Y, W from their exact Bernstein derivatives; the
 //    graph's derivatives by the quotient rule, d/dx = (1 / x') d/du); pairs of sub-arcs are
 //    halved until each has disjoint x-ranges or a positive difference. Under a rotation set the
-//    robot's derivatives are also enclosed by the mean-value form in (cos, sin).
+//    robot's derivatives are also enclosed by the mean-value form in (cos, sin). Where the
+//    caller encloses a knot's place between the two contacts, h''''s difference need only
+//    exceed -theta, theta < the jump of h''' there times a lower bound of the Peano kernel at
+//    the knot, 12 t (1 - t) min(t, 1 - t) / W (t the knot's place in x, W the width of the
+//    x-range).
 // Interval arithmetic throughout (outward rounded, from the exact rational control points).
 // What the graph concludes from a proved result (a neighbourhood holding a contact of every
 // configuration of the set: only that touching point in it; a neighbourhood approached by a
@@ -36,6 +40,7 @@
 // one order-4 contact, of every configuration: h >= 0 there with zeros only at those contacts,
 // by the Hermite remainder) is argued in the proofs file.
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -64,6 +69,11 @@ struct SweptNeighbourhood {
   int obstacle = 0;
   double u_lo = 0, u_hi = 0, v_lo = 0, v_hi = 0;
   bool pair = false;
+  /// For a pair neighbourhood whose range of the robot (of the obstacle) holds a knot k between
+  /// the two contacts: [lo, hi] encloses the knot's place between them in the curve's parameter,
+  /// (k - p1) / (p2 - p1), for every configuration of the set whose contacts differ. NaN: not
+  /// known. With it a positive jump of h''' at that knot may make up for a negative h'''' (2').
+  double robot_knot_lo = NAN, robot_knot_hi = NAN, obstacle_knot_lo = NAN, obstacle_knot_hi = NAN;
 };
 
 struct SweptOptions {
