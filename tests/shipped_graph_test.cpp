@@ -237,5 +237,30 @@ TEST(ShippedScenes, EveryEdgeSampleTouchesTwiceAndIsFree) {
   EXPECT_GT(total, 100u);
 }
 
+TEST(ShippedScenes, EveryChannelEdgeWithCertifiedTopologyIsProvedFree) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "a 20 s graph build in Release: too slow under the sanitizers";
+#endif
+  // The channel at t = 1/2: quadratic floor and ceiling (C^1, their curvature jumps at the
+  // knots). Next to a knot the curvature sum turns negative inside a contact's wider
+  // neighbourhood; the set clipped to the contact's own pieces passes (edge_certify.cpp).
+  require_self_check();
+  const Scene scene = read_scene(std::string(KCONTACT_SCENES) + "/parametric-surface-channel.json");
+  ASSERT_EQ(scene.robot.t_star.size(), 2u);
+  RigidGraphOptions o;
+  o.t_star = scene.robot.t_star[1];
+  o.tuple_time_limit_seconds = 0;
+  const RigidGraph g = build_rigid_graph(robot_curve_at(scene.robot, t_star_exact_at(scene.robot, 1)), scene.obstacles, o);
+  EXPECT_EQ(g.status, "complete");
+  std::size_t topology = 0;
+  for (const auto& e : g.edges) {
+    if (!e.topology_certified) continue;
+    ++topology;
+    EXPECT_TRUE(e.certified) << "edge " << e.id << ": " << e.reason;
+    EXPECT_EQ(e.free_status, "certified") << "edge " << e.id;
+  }
+  EXPECT_GE(topology, 16u);
+}
+
 }  // namespace
 }  // namespace kc

@@ -1065,6 +1065,32 @@ class Certifier {
     return out;
   }
 
+  /// Clips the two contact neighbourhoods nbs[0], nbs[1] to their contacts' pieces (the key's,
+  /// in the window of the tube's contact ranges), each where the tube's range lies strictly
+  /// inside the piece; true when a range changed. Any neighbourhood that holds the tube's
+  /// contacts is sound; this one keeps the contact's own piece's curvature.
+  bool clip_to_pieces(const Located& l, const Tube& t, std::vector<SweptNeighbourhood>& nbs) const {
+    bool changed = false;
+    auto clip = [&](double& lo, double& hi, const Interval& z, std::array<double, 2> sp, bool periodic, double period) {
+      if (periodic) {
+        const double m = std::floor((z.mid() - sp[0]) / period);
+        sp[0] += m * period, sp[1] += m * period;
+      }
+      if (!(sp[0] < z.lower() && z.upper() < sp[1])) return;
+      const double a = std::nextafter(sp[0], INFINITY), b = std::nextafter(sp[1], -INFINITY);
+      if (a > lo) lo = a, changed = true;
+      if (b < hi) hi = b, changed = true;
+    };
+    for (std::size_t c = 0; c < 2 && c < nbs.size(); ++c) {
+      const int rp = c == 0 ? l.key.rp1 : l.key.rp2, op = c == 0 ? l.key.op1 : l.key.op2;
+      const auto ok = static_cast<std::size_t>(c == 0 ? l.key.ok1 : l.key.ok2);
+      clip(nbs[c].u_lo, nbs[c].u_hi, t.z[2 * c], robot_spans_[static_cast<std::size_t>(rp)], true, robot_period_);
+      clip(nbs[c].v_lo, nbs[c].v_hi, t.z[2 * c + 1], obstacle_spans_[ok][static_cast<std::size_t>(op)], obstacle_closed_[ok],
+           obstacle_period_[ok]);
+    }
+    return changed;
+  }
+
   /// The neighbourhoods to try on a band segment (z = u1 v1 a lambda s; contact 2 at u1 + a,
   /// v1 + lambda a): the two contacts' own, sized as in neighbourhoods(), while they are apart;
   /// then one pair neighbourhood holding both (swept_placement.hpp, 2'), widened by
@@ -1383,8 +1409,13 @@ class Certifier {
             narrower = r.narrower_may_help;
           }
       } else if (m) {
-        for (double factor : {2.0, 6.0}) {
-          const auto nbs = neighbourhoods(l, *t, *m, factor, three);
+        // Factors 2 and 6, then (without a third contact) the wider set clipped to the contacts'
+        // own pieces: a knot next to a contact where the curvature jumps can make the curvature
+        // sum negative inside a wider neighbourhood.
+        for (int attempt = 0; attempt < 3; ++attempt) {
+          const double factor = attempt == 0 ? 2.0 : 6.0;
+          auto nbs = neighbourhoods(l, *t, *m, factor, three);
+          if (attempt == 2 && (three || !clip_to_pieces(l, *t, nbs))) break;
           if (three && nbs.size() != 3) {
             tw = "the third contact lies outside its curves";
             break;
@@ -1401,6 +1432,7 @@ class Certifier {
             }
             break;
           }
+          if (attempt == 2) break;  // the unclipped sets' refusal decides the halving
           tw = r.reason;
           narrower = r.narrower_may_help;
         }
