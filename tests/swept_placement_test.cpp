@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <rapidcheck.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -363,41 +364,95 @@ TEST(SweptPlacement, APairNeighbourhoodWeighsAKnotsJumpAgainstANegativeFourthDer
   EXPECT_NE(dip.reason.find("the knots' jumps allow down to"), std::string::npos) << dip.reason;
 }
 
-/// Soundness of the weighing on asymmetric heights: contacts at x = -p and r (the knot's place
-/// between them p / (p + r)), random kappa and jump; whenever the check proves the neighbourhood,
-/// h >= 0 at 801 points of the wall's range (exact).
+/// The same height with the knot on the robot: the wall is the parabola 3/8 - x^2 / 2 over
+/// [-1/2, 1/2] and the robot's top is the wall minus h, two quartic pieces (u in [0, 1] for x from
+/// 1/2 to 0, u in [1, 2] for x from 0 to -1/2), closed by the rounded diamond's flanks and bottom
+/// (degree-elevated; corners where they meet the top, outside the neighbourhoods).
+NurbsCurve robot_with_knot(const KnotHeight& h) {
+  auto top = [](const std::vector<Rational>& c, const Rational& x0, const Rational& x1) {
+    std::vector<Rational> f = {q(3, 8) - c[0], -c[1], q(-1, 2) - c[2], -c[3], -c[4]};
+    return graph_points(f, x0, x1);
+  };
+  // Quadratic Bezier (a, b, c) to quartic: elevate twice.
+  auto quartic = [](const RPoint& a, const RPoint& b, const RPoint& c) {
+    std::vector<RPoint> out;
+    for (int i = 0; i <= 4; ++i) {
+      // Coefficients of B^2 in B^4: C(2, j) C(2, i - j) / C(4, i).
+      const Rational c4[5] = {q(1), q(4), q(6), q(4), q(1)};
+      RPoint p{q(0), q(0)};
+      const RPoint* pts[3] = {&a, &b, &c};
+      const Rational c2[3] = {q(1), q(2), q(1)};
+      for (int j = 0; j <= 2; ++j) {
+        if (i - j < 0 || i - j > 2) continue;
+        const Rational w = c2[j] * c2[i - j] / c4[i];
+        p = {p[0] + w * (*pts[j])[0], p[1] + w * (*pts[j])[1]};
+      }
+      out.push_back(p);
+    }
+    return out;
+  };
+  std::vector<RPoint> pts = top(h.right, q(1, 2), q(0));
+  const std::vector<RPoint> left = top(h.left, q(0), q(-1, 2));
+  pts.insert(pts.end(), left.begin() + 1, left.end());
+  const RPoint start = pts.front(), end = pts.back();
+  for (const auto& piece : {quartic(end, {q(-1), q(0)}, {q(-1, 2), q(-1, 4)}), quartic({q(-1, 2), q(-1, 4)}, {q(0), q(-1, 2)}, {q(1, 2), q(-1, 4)}),
+                            quartic({q(1, 2), q(-1, 4)}, {q(1), q(0)}, start)})
+    pts.insert(pts.end(), piece.begin() + 1, piece.end());
+  std::vector<Rational> knots(5, q(0));
+  for (int k = 1; k <= 4; ++k) knots.insert(knots.end(), 4, q(k));
+  knots.insert(knots.end(), 5, q(5));
+  return NurbsCurve(4, knots, pts, {}, true);
+}
+
+/// Soundness of the weighing on asymmetric heights: contacts at x = -p and r, random kappa and
+/// jump, the knot on the wall (its place between the contacts in v is p / (p + r)) or on the
+/// robot (in u: r / (p + r)); whenever the check proves the neighbourhood, h >= 0 at 801 points
+/// of the range (exact).
 TEST(SweptPlacement, PropertyAWeighedKnotJumpNeverHidesAPenetration) {
-  const NurbsCurve robot = rounded_diamond();
+  const NurbsCurve diamond = rounded_diamond();
+  const std::vector<NurbsCurve> parabola = {graph_curve({q(3, 8), q(0), q(-1, 2)}, q(-1, 2), q(1, 2))};
   const SweptConfiguration still = slide(0, 0, 0);
-  int proved = 0, weighed = 0, penetrating = 0;
+  std::array<int, 2> weighed{0, 0};
+  int proved = 0, penetrating = 0;
 #ifdef KCONTACT_SANITIZED
   const int cases = 40;
 #else
-  const int cases = 150;
+  const int cases = 200;
 #endif
   test::check_property("weighed knot jump vs exact height", cases, [&] {
     // At full size: rapidcheck's early cases would otherwise all sit at the ranges' low ends.
     auto uniform = [](int lo, int hi) { return *rc::gen::resize(100, rc::gen::inRange(lo, hi)); };
+    const bool on_robot = uniform(0, 2) == 1;
     const Rational p(uniform(4, 15), 40), r(uniform(4, 15), 40);
-    const Rational kappa(uniform(-600, 100), 1000), jump(uniform(1, 400), 100);
+    const Rational kappa(uniform(-400, 100), 1000), jump(uniform(1, 400), 100);
     const KnotHeight h(p, r, kappa, jump);
-    const Rational frac = p / (p + r);
-    SweptNeighbourhood n{0, 0.1, 0.9, 0.2, 1.8, true};
-    n.obstacle_knot_lo = std::nextafter(frac.to_double(), 0.0), n.obstacle_knot_hi = std::nextafter(frac.to_double(), 1.0);
-    const SweptResult res = SweptPlacement(robot, h.wall).check(still, {n});
+    SweptResult res;
+    if (on_robot) {
+      const double frac = (r / (p + r)).to_double();
+      SweptNeighbourhood n{0, 0.2, 1.8, 0.1, 0.9, true};
+      n.robot_knot_lo = std::nextafter(frac, 0.0), n.robot_knot_hi = std::nextafter(frac, 1.0);
+      res = SweptPlacement(robot_with_knot(h), parabola).check(still, {n});
+    } else {
+      const double frac = (p / (p + r)).to_double();
+      SweptNeighbourhood n{0, 0.1, 0.9, 0.2, 1.8, true};
+      n.obstacle_knot_lo = std::nextafter(frac, 0.0), n.obstacle_knot_hi = std::nextafter(frac, 1.0);
+      res = SweptPlacement(diamond, h.wall).check(still, {n});
+    }
     bool below = false;
     for (int k = -400; k <= 400; ++k) below = below || h.at(Rational(k, 800)) < Rational(0);
-    RC_LOG() << "p " << p.to_double() << " r " << r.to_double() << " kappa " << kappa.to_double() << " jump " << jump.to_double()
-             << ": " << (res.proved ? "proved" : res.reason) << "\n";
+    RC_LOG() << (on_robot ? "robot" : "wall") << " knot, p " << p.to_double() << " r " << r.to_double() << " kappa "
+             << kappa.to_double() << " jump " << jump.to_double() << ": " << (res.proved ? "proved" : res.reason) << "\n";
     if (below) RC_ASSERT(!res.proved);
     proved += res.proved;
-    weighed += res.proved && kappa < Rational(0);
+    weighed[on_robot ? 1 : 0] += res.proved && kappa < Rational(0);
     penetrating += below;
   });
-  // Proofs that needed the jump (h'''' < 0), and penetrations, occur often enough for the
-  // property to mean something.
-  std::printf("%d cases: %d proved (%d with h'''' < 0), %d penetrating\n", cases, proved, weighed, penetrating);
-  EXPECT_GT(weighed, cases / 15);
+  // Proofs that needed the jump (h'''' < 0) on either curve, and penetrations, occur often
+  // enough for the property to mean something.
+  std::printf("%d cases: %d proved (with h'''' < 0: %d wall knots, %d robot knots), %d penetrating\n", cases, proved, weighed[0],
+              weighed[1], penetrating);
+  EXPECT_GT(weighed[0], cases / 30);
+  EXPECT_GT(weighed[1], cases / 30);
   EXPECT_GT(penetrating, cases / 15);
 }
 
