@@ -60,7 +60,7 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
   EXPECT_GE(g.stats.band_edges, 2u);
   EXPECT_EQ(g.stats.band_edges_certified, g.stats.band_edges);
   EXPECT_GT(g.stats.band_boxes, 0u);
-  std::size_t order4 = 0, band = 0, proved = 0;
+  std::size_t order4 = 0, band = 0, proved = 0, multi = 0;
   for (const GraphVertex& v : g.vertices) {
     EXPECT_NE(v.kind, GraphVertexKind::Unresolved) << v.reason;
     if (v.kind != GraphVertexKind::CurvatureContact) continue;
@@ -81,11 +81,16 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
   for (const GraphEdge& e : g.edges) {
     if (e.reason.find("diagonal band") == std::string::npos) continue;
     ++band;
-    EXPECT_FALSE(e.certified);
     // The band system certifies both band edges' topology (on the way their contacts straddle
     // the robot's knot 2, or start on its knot 12, and the obstacle's knot 18: three and two
-    // band boxes).
+    // band boxes). Their free status is proved too: the tubes of different piece placements
+    // join through their contacts, and the pair neighbourhood at the obstacle's seam (v = 18)
+    // reaches across it into piece 0 (edge_certify.cpp).
     EXPECT_TRUE(e.topology_certified) << e.reason;
+    EXPECT_TRUE(e.certified) << e.reason;
+    EXPECT_EQ(e.free_status, "certified") << e.reason;
+    EXPECT_NE(e.reason.find("one neighbourhood holding both contacts"), std::string::npos) << e.reason;
+    multi += e.reason.find("(3 band box(es)") != std::string::npos || e.reason.find("(2 band box(es)") != std::string::npos;
     EXPECT_NE(e.reason.find("certified arcs of the band system"), std::string::npos) << e.reason;
     EXPECT_EQ(g.vertices.at(static_cast<std::size_t>(e.from)).kind, GraphVertexKind::DiagonalMargin);
     EXPECT_EQ(g.vertices.at(static_cast<std::size_t>(e.to)).kind, GraphVertexKind::CurvatureContact);
@@ -116,6 +121,7 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
   }
   EXPECT_GE(order4, 1u);
   EXPECT_EQ(band, g.stats.band_edges);
+  EXPECT_EQ(multi, band);  // every band edge changes piece placement on the way
   EXPECT_GE(proved, 1u);
   // Three short curves next to the curvature contacts pass the sampled free test (the crossing is
   // inside its window around a contact) but every checked sample is proved in collision: they

@@ -1144,8 +1144,44 @@ class Certifier {
     // obstacle's) parameter, for every configuration of the tube.
     if (sys.su) pair.robot_knot_lo = t.z[0].lower(), pair.robot_knot_hi = t.z[0].upper();
     if (sys.sv) pair.obstacle_knot_lo = t.z[1].lower(), pair.obstacle_knot_hi = t.z[1].upper();
+    SweptNeighbourhood wide = pair;
     if (clip(pair.u_lo, pair.u_hi, rs) && clip(pair.v_lo, pair.v_hi, os)) out.push_back({pair});
+    // Contacts on one piece next to its end (or a closed curve's seam): the range may also reach
+    // into the neighbouring piece, across one knot (the pair test allows one knot per range).
+    const auto& ospans = obstacle_spans_[static_cast<std::size_t>(l.key.ok1)];
+    const bool ou = !sys.su && across_one_knot(wide.u_lo, wide.u_hi, hull(U[0], U[1]), l.key.rp1, robot_spans_, true, robot_period_);
+    const bool ov = !sys.sv && across_one_knot(wide.v_lo, wide.v_hi, hull(V[0], V[1]), l.key.op1, ospans,
+                                               obstacle_closed_[static_cast<std::size_t>(l.key.ok1)],
+                                               obstacle_period_[static_cast<std::size_t>(l.key.ok1)]);
+    if ((ou || ov) && (ou || clip(wide.u_lo, wide.u_hi, rs)) && (ov || clip(wide.v_lo, wide.v_hi, os))) out.push_back({wide});
     return out;
+  }
+
+  /// A pair range [lo, hi] about contacts c on piece k of `spans`, clipped to piece k and one
+  /// neighbouring piece: the side where the contacts are nearer the piece's end when the range
+  /// passes both (for a closed curve the neighbours wrap by the period; an open curve's ends
+  /// have none). False (nothing changed) when the range stays in piece k or there is no such
+  /// neighbour.
+  static bool across_one_knot(double& lo, double& hi, const Interval& c, int k, const std::vector<std::array<double, 2>>& spans,
+                              bool periodic, double period) {
+    const auto ks = static_cast<std::size_t>(k);
+    const double s0 = spans[ks][0], s1 = spans[ks][1];
+    const bool low = lo < s0, high = hi > s1;
+    if (!low && !high) return false;
+    const bool left = low && (!high || c.lower() - s0 < s1 - c.upper());
+    const int n = static_cast<int>(spans.size());
+    const int j = left ? k - 1 : k + 1;
+    if (!periodic && (j < 0 || j >= n)) return false;
+    const double shift = j < 0 ? -period : j >= n ? period : 0.0;
+    const auto& nb = spans[static_cast<std::size_t>((j + n) % n)];
+    if (left) {
+      lo = std::max(lo, std::nextafter(nb[0] + shift, INFINITY));
+      hi = std::min(hi, std::nextafter(s1, -INFINITY));
+    } else {
+      lo = std::max(lo, std::nextafter(s0, INFINITY));
+      hi = std::min(hi, std::nextafter(nb[1] + shift, -INFINITY));
+    }
+    return lo < hi;
   }
 
   /// The model's spatial blur: how far a robot point moves over the set beyond its linear motion.
@@ -1479,16 +1515,28 @@ class Certifier {
                   const std::array<double, 5>& zt) {
     const SegSystem& sf = system(lf.key);
     // Band tubes in different piece placements use different unknowns (u1 or tau, v1 or sigma):
-    // their joint is not compared (not supported).
-    if ((lf.key.band >= 0 || lt.key.band >= 0) &&
-        std::tie(lf.key.rp1, lf.key.rp2, lf.key.op1, lf.key.op2, lf.key.band) != std::tie(lt.key.rp1, lt.key.rp2, lt.key.op1, lt.key.op2, lt.key.band))
-      return false;
+    // the joint point is converted through its contacts (below). A band tube and an ordinary one
+    // are not compared.
+    const bool placements = std::tie(lf.key.rp1, lf.key.rp2, lf.key.op1, lf.key.op2, lf.key.ok1) !=
+                            std::tie(lt.key.rp1, lt.key.rp2, lt.key.op1, lt.key.op2, lt.key.ok1);
+    if ((lf.key.band >= 0) != (lt.key.band >= 0) || (lf.key.band >= 0 && lf.key.band != lt.key.band)) return false;
     const double p = zf[static_cast<std::size_t>(pf.tube.k)];
     if (!(pf.tube.lo <= p && p <= pf.tube.hi)) return false;
     Interval::UpwardRounding upward;
     const auto kp = point_enclosure(sf, pf.tube, p, pf.tube.z);
     if (!kp) return false;
     Z kb = *kp;
+    if (lf.key.band >= 0 && placements) {
+      if (!band_joint_point(sf, system(lt.key), lf.key.ok1, zt, kb)) return false;
+      if (lf.key.chart != lt.key.chart) {
+        if (kb[4].contains_zero()) return false;
+        kb[4] = Interval(-1.0) / kb[4];
+      }
+      for (std::size_t j = 0; j < 5; ++j)
+        if (!(kb[j].is_valid() && pt.tube.zbig[j].lower() <= kb[j].lower() && kb[j].upper() <= pt.tube.zbig[j].upper()))
+          return false;
+      return true;
+    }
     // The periods of the first four unknowns (none for an implicit robot's X1 Y1).
     const Interval* p1 = &obstacle_period_i_[static_cast<std::size_t>(lf.key.ok1)];
     const Interval* p2 = &obstacle_period_i_[static_cast<std::size_t>(lf.key.ok2)];
@@ -1512,6 +1560,32 @@ class Certifier {
       if (!(kb[j].is_valid() && pt.tube.zbig[j].lower() <= kb[j].lower() && kb[j].upper() <= pt.tube.zbig[j].upper()))
         return false;
     return true;
+  }
+
+  /// A band joint point kb in system f's unknowns (u1 or tau, v1 or sigma, a, lambda, s),
+  /// rewritten in system t's: the same contacts u1, v1 (each moved by whole periods to the window
+  /// of t's sample zt of the joint), a and lambda unchanged (both systems use a = u2 - u1 and
+  /// lambda = (v2 - v1) / a), tau = (ku - u1) / a, sigma = (kv - v1) / (lambda a). False when a
+  /// (or lambda a) may vanish there. The conversion is exact on the point set, so the arc's
+  /// point at the joint is in the result.
+  bool band_joint_point(const SegSystem& sf, const SegSystem& st, int ok, const std::array<double, 5>& zt, Z& kb) const {
+    const auto c = band_contacts(sf, kb);
+    const Interval a = kb[2], e = kb[3] * kb[2];
+    if (!a.is_valid() || a.contains_zero() || !e.is_valid() || e.contains_zero()) return false;
+    const auto oks = static_cast<std::size_t>(ok);
+    // Where t's sample puts u1 and v1.
+    const double u1t = st.su ? st.ku.mid() - zt[0] * zt[2] : zt[0];
+    const double v1t = st.sv ? st.kv.mid() - zt[1] * zt[3] * zt[2] : zt[1];
+    Interval u1 = c[0], v1 = c[1];
+    const double mu = std::round((u1t - u1.mid()) / robot_period_);
+    if (mu != 0) u1 = u1 + Interval(mu) * robot_period_i_;
+    if (obstacle_closed_[oks]) {
+      const double mv = std::round((v1t - v1.mid()) / obstacle_period_[oks]);
+      if (mv != 0) v1 = v1 + Interval(mv) * obstacle_period_i_[oks];
+    }
+    kb[0] = st.su ? (st.ku - u1) / a : u1;
+    kb[1] = st.sv ? (st.kv - v1) / e : v1;
+    return kb[0].is_valid() && kb[1].is_valid();
   }
 
   /// The contact of a 3-contact vertex that is not one of the edge's two at that end (a: the

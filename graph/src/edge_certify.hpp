@@ -33,9 +33,10 @@
 // derivative there). Contacts that straddle a knot use the straddling band system (tau or sigma
 // for u1 or v1), and the pair neighbourhood carries the tube's tau or sigma range, the knot's
 // place between the contacts, so that the jump of h''' there may make up for a negative fourth
-// derivative next to the merge. Band edges that change piece placement, need blow-up 1 or end at
-// a 3-contact vertex are not tried; a band edge that fails keeps its sampled free status, with
-// the reason (proofs/rigid_two_contact.md 5c).
+// derivative next to the merge. Where a band edge changes piece placement (a contact crosses a
+// knot or a seam) its tubes are joined through the contacts (the unknowns differ). Band edges
+// that need blow-up 1 or end at a 3-contact vertex are not tried; a band edge that fails keeps
+// its sampled free status, with the reason (proofs/rigid_two_contact.md 5c).
 #include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
 #include "kcontact/contact/swept_implicit_placement.hpp"
