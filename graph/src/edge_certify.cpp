@@ -1528,29 +1528,22 @@ class Certifier {
     Z kb = *kp;
     if (lf.key.band >= 0 && placements) {
       if (!band_joint_point(sf, system(lt.key), lf.key.ok1, zt, kb)) return false;
-      if (lf.key.chart != lt.key.chart) {
-        if (kb[4].contains_zero()) return false;
-        kb[4] = Interval(-1.0) / kb[4];
+    } else {
+      // The periods of the first four unknowns (none for an implicit robot's X1 Y1).
+      const Interval* p1 = &obstacle_period_i_[static_cast<std::size_t>(lf.key.ok1)];
+      const Interval* p2 = &obstacle_period_i_[static_cast<std::size_t>(lf.key.ok2)];
+      const std::array<const Interval*, 4> period =
+          implicit()          ? std::array<const Interval*, 4>{p1, nullptr, nullptr, p2}
+          : lf.key.band >= 0 ? std::array<const Interval*, 4>{sf.su ? nullptr : &robot_period_i_, sf.sv ? nullptr : p1, nullptr,
+                                                                   nullptr}  // tau, sigma, a, lambda: none
+                              : std::array<const Interval*, 4>{&robot_period_i_, p1, &robot_period_i_, p2};
+      for (std::size_t j = 0; j < 4; ++j) {
+        if (!period[j]) continue;
+        // The same sample in the other segment's window: shifted by whole (exact) periods.
+        const double d = zt[j] - zf[j];
+        const double m = std::round(d / period[j]->mid());
+        if (m != 0) kb[j] = kb[j] + Interval(m) * *period[j];
       }
-      for (std::size_t j = 0; j < 5; ++j)
-        if (!(kb[j].is_valid() && pt.tube.zbig[j].lower() <= kb[j].lower() && kb[j].upper() <= pt.tube.zbig[j].upper()))
-          return false;
-      return true;
-    }
-    // The periods of the first four unknowns (none for an implicit robot's X1 Y1).
-    const Interval* p1 = &obstacle_period_i_[static_cast<std::size_t>(lf.key.ok1)];
-    const Interval* p2 = &obstacle_period_i_[static_cast<std::size_t>(lf.key.ok2)];
-    const std::array<const Interval*, 4> period =
-        implicit()          ? std::array<const Interval*, 4>{p1, nullptr, nullptr, p2}
-        : lf.key.band >= 0 ? std::array<const Interval*, 4>{sf.su ? nullptr : &robot_period_i_, sf.sv ? nullptr : p1, nullptr,
-                                                                 nullptr}  // tau, sigma, a, lambda: none
-                            : std::array<const Interval*, 4>{&robot_period_i_, p1, &robot_period_i_, p2};
-    for (std::size_t j = 0; j < 4; ++j) {
-      if (!period[j]) continue;
-      // The same sample in the other segment's window: shifted by whole (exact) periods.
-      const double d = zt[j] - zf[j];
-      const double m = std::round(d / period[j]->mid());
-      if (m != 0) kb[j] = kb[j] + Interval(m) * *period[j];
     }
     if (lf.key.chart != lt.key.chart) {  // s -> -1/s (its own inverse)
       if (kb[4].contains_zero()) return false;
