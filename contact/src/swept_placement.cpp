@@ -319,7 +319,6 @@ struct CS {
 /// Derivatives 0..4 along a curve's parameter, each enclosed over one sub-arc (an interval jet).
 template <class T>
 using JetOf = std::array<T, 5>;
-using Jet = JetOf<Interval>;
 
 /// Binomial coefficients C(k, j), k <= 4.
 constexpr double kBinomial[5][5] = {{1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
@@ -464,14 +463,13 @@ void frame_graph(JetArc& a, const GraphFrame& f) {
 
 /// Condition 2''s fourth-derivative test: for every pair of a robot sub-arc a and an obstacle
 /// sub-arc b whose x-ranges meet, b.y4 - a.y4 > -theta (theta >= 0; 0 without a knot's jump to
-/// weigh). Pairs that fail are halved (the sub-arc with the wider y4 first) within `budget` pairs
-/// and `max_depth` halvings; on failure `bad` is the difference left over.
+/// weigh). `robot` and `obstacle` are framed (frame_graph with rf, of). Pairs that fail are
+/// halved (the sub-arc with the wider y4 first) within `budget` pairs and `max_depth` halvings;
+/// on failure `bad` is the difference left over.
 bool fourth_derivative_condition(const JetArc& robot, const JetArc& obstacle, const GraphFrame& rf, const GraphFrame& of,
                                  double theta, std::size_t budget, int max_depth, Interval& bad) {
   std::vector<std::pair<JetArc, JetArc>> stack;
   stack.emplace_back(robot, obstacle);
-  frame_graph(stack.back().first, rf);
-  frame_graph(stack.back().second, of);
   auto accept = [theta](const JetArc& a, const JetArc& b) {
     if (a.x.is_valid() && b.x.is_valid() && (a.x.upper() < b.x.lower() || b.x.upper() < a.x.lower())) return true;
     const Interval diff = b.y4 - a.y4;
@@ -675,32 +673,39 @@ struct SweptPlacement::Data {
       frame_graph(r, f);
       return r.y3 - l.y3;  // later minus earlier
     };
-    // The x-range's width W (the common range of the two graphs lies in both hulls).
-    auto x_width = [](const CurveData& c, const std::vector<Span>& sp, const GraphFrame& f) -> double {
-      Interval h = Interval::invalid();
+    // Each span of both ranges as a framed jet arc (once: the width, the speeds and the pairs'
+    // start use them).
+    auto framed = [](const CurveData& c, const std::vector<Span>& sp, const GraphFrame& f) {
+      std::vector<JetArc> out;
       for (const auto& p : sp) {
-        JetArc a = jet_arc(c.jets[static_cast<std::size_t>(p.piece)], p.lo, p.hi);
-        frame_graph(a, f);
+        out.push_back(jet_arc(c.jets[static_cast<std::size_t>(p.piece)], p.lo, p.hi));
+        frame_graph(out.back(), f);
+      }
+      return out;
+    };
+    const std::vector<JetArc> ra = framed(robot, rs, rf), oa = framed(ob, os, of);
+    // The x-range's width W (the common range of the two graphs lies in both hulls).
+    auto x_width = [](const std::vector<JetArc>& arcs) -> double {
+      Interval h = Interval::invalid();
+      for (const auto& a : arcs) {
         if (!a.x.is_valid()) return INFINITY;
         h = h.is_valid() ? hull(h, a.x) : a.x;
       }
       return (Interval(h.upper()) - Interval(h.lower())).upper();
     };
-    const double width = std::min(x_width(ob, os, of), x_width(robot, rs, rf));
+    const double width = std::min(x_width(oa), x_width(ra));
     // A lower bound of the Peano kernel M at the knot of a curve's range (its two spans sp), for
     // contacts whose parameters place the knot at a fraction in [lo, hi] between them:
     // M(x_k) >= 12 t (1 - t) min(t, 1 - t) / W, t = (x_k - x_1) / (x_2 - x_1) (proofs 5b). t comes
     // from the fraction by the mean-value theorem with the speeds |x'| of the two spans; either
     // contact may be the first in x, so the fraction and its complement are both allowed.
-    auto kernel_at_knot = [&](const CurveData& c, const std::vector<Span>& sp, const GraphFrame& f, double lo, double hi) {
+    auto kernel_at_knot = [&](const std::vector<JetArc>& arcs, double lo, double hi) {
       if (!(lo <= hi) || !(width > 0) || !std::isfinite(width)) return 0.0;
       const Interval one(1.0);
       const double plo = std::max(0.0, std::min(lo, (one - Interval(hi)).lower()));
       const double phi = std::min(1.0, std::max(hi, (one - Interval(lo)).upper()));
       double m = INFINITY, big = 0;
-      for (const auto& p : sp) {
-        JetArc a = jet_arc(c.jets[static_cast<std::size_t>(p.piece)], p.lo, p.hi);
-        frame_graph(a, f);
+      for (const auto& a : arcs) {
         if (!a.x1.is_valid() || a.x1.contains_zero()) return 0.0;
         const Interval speed = abs(a.x1);
         m = std::min(m, speed.lower()), big = std::max(big, speed.upper());
@@ -722,20 +727,18 @@ struct SweptPlacement::Data {
     if (join[1] == 2) {
       const Interval j = jump(ob, os, of);
       if (!(j.is_valid() && j.lower() >= 0)) return "the height's third derivative is not proved not to drop across the obstacle's knot";
-      beta = beta + Interval(j.lower()) * Interval(std::max(0.0, kernel_at_knot(ob, os, of, nb.obstacle_knot_lo, nb.obstacle_knot_hi)));
+      beta = beta + Interval(j.lower()) * Interval(std::max(0.0, kernel_at_knot(oa, nb.obstacle_knot_lo, nb.obstacle_knot_hi)));
     }
     if (join[0] == 2) {
       const Interval j = jump(robot, rs, rf);  // h''' gains -(f''' right of the knot - f''' left of it) = this
       if (!(j.is_valid() && j.lower() >= 0)) return "the height's third derivative is not proved not to drop across the robot's knot";
-      beta = beta + Interval(j.lower()) * Interval(std::max(0.0, kernel_at_knot(robot, rs, rf, nb.robot_knot_lo, nb.robot_knot_hi)));
+      beta = beta + Interval(j.lower()) * Interval(std::max(0.0, kernel_at_knot(ra, nb.robot_knot_lo, nb.robot_knot_hi)));
     }
     const double theta = beta.lower() > 0 ? 0.875 * beta.lower() : 0.0;
-    for (const auto& a : rs)
-      for (const auto& b : os) {
+    for (const auto& a : ra)
+      for (const auto& b : oa) {
         Interval bad = Interval::invalid();
-        if (!fourth_derivative_condition(jet_arc(robot.jets[static_cast<std::size_t>(a.piece)], a.lo, a.hi),
-                                         jet_arc(ob.jets[static_cast<std::size_t>(b.piece)], b.lo, b.hi), rf, of, theta,
-                                         options.max_curvature_pairs, kSubArcHalvings, bad)) {
+        if (!fourth_derivative_condition(a, b, rf, of, theta, options.max_curvature_pairs, kSubArcHalvings, bad)) {
           char range[160];
           if (bad.is_valid())
             std::snprintf(range, sizeof range, " (left over: [%.3g, %.3g]", bad.lower(), bad.upper());

@@ -1077,9 +1077,9 @@ class Certifier {
         sp[0] += m * period, sp[1] += m * period;
       }
       if (!(sp[0] < z.lower() && z.upper() < sp[1])) return;
-      const double a = std::nextafter(sp[0], INFINITY), b = std::nextafter(sp[1], -INFINITY);
-      if (a > lo) lo = a, changed = true;
-      if (b < hi) hi = b, changed = true;
+      const double l0 = lo, h0 = hi;
+      clip_inside(lo, hi, sp[0], sp[1]);
+      changed = changed || lo != l0 || hi != h0;
     };
     for (std::size_t c = 0; c < 2 && c < nbs.size(); ++c) {
       const int rp = c == 0 ? l.key.rp1 : l.key.rp2, op = c == 0 ? l.key.op1 : l.key.op2;
@@ -1119,13 +1119,7 @@ class Certifier {
     const auto& o1 = obstacle_spans_[static_cast<std::size_t>(l.key.ok1)][static_cast<std::size_t>(l.key.op1)];
     const auto& o2 = obstacle_spans_[static_cast<std::size_t>(l.key.ok1)][static_cast<std::size_t>(l.key.op2)];
     const std::array<double, 2> rs{std::min(r1[0], r2[0]), std::max(r1[1], r2[1])}, os{std::min(o1[0], o2[0]), std::max(o1[1], o2[1])};
-    // Inside the piece: the doubles next to its ends, inwards (Rational(double) of a clipped bound
-    // is then strictly inside the exact span).
-    auto clip = [](double& a, double& b, const std::array<double, 2>& sp) {
-      a = std::max(a, std::nextafter(sp[0], INFINITY));
-      b = std::min(b, std::nextafter(sp[1], -INFINITY));
-      return a < b;
-    };
+    auto clip = [](double& a, double& b, const std::array<double, 2>& sp) { return clip_inside(a, b, sp[0], sp[1]); };
     std::vector<std::vector<SweptNeighbourhood>> out;
     const double d = factor * std::max(0.1 * motion, kappa > 0 ? std::sqrt(2 * blur_r / kappa) : 0.0);
     std::vector<SweptNeighbourhood> apart;
@@ -1174,13 +1168,14 @@ class Certifier {
     if (!periodic && (j < 0 || j >= n)) return false;
     const double shift = j < 0 ? -period : j >= n ? period : 0.0;
     const auto& nb = spans[static_cast<std::size_t>((j + n) % n)];
-    if (left) {
-      lo = std::max(lo, std::nextafter(nb[0] + shift, INFINITY));
-      hi = std::min(hi, std::nextafter(s1, -INFINITY));
-    } else {
-      lo = std::max(lo, std::nextafter(s0, INFINITY));
-      hi = std::min(hi, std::nextafter(nb[1] + shift, -INFINITY));
-    }
+    return left ? clip_inside(lo, hi, nb[0] + shift, s1) : clip_inside(lo, hi, s0, nb[1] + shift);
+  }
+
+  /// Clips [lo, hi] to the doubles next to s0 and s1, inwards (Rational(double) of a clipped
+  /// bound is then strictly inside the exact span that s0, s1 round); true when not empty.
+  static bool clip_inside(double& lo, double& hi, double s0, double s1) {
+    lo = std::max(lo, std::nextafter(s0, INFINITY));
+    hi = std::min(hi, std::nextafter(s1, -INFINITY));
     return lo < hi;
   }
 
