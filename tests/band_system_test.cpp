@@ -553,7 +553,7 @@ void expect_curves_through_order_four(const RigidTwoContactBuilder& builder, con
     const CurveEdge& e = r.edges[static_cast<std::size_t>(v0.edges[0])];
     EXPECT_TRUE(e.certified) << e.reason;
     ASSERT_GE(e.samples.size(), 3u);
-    const TwoContactTuple tt{k.robot_piece, k.obstacle, k.robot_piece, k.obstacle, cp.chart, {}, {}};
+    const TwoContactTuple tt{k.robot_piece, k.obstacle, k.robot_piece, k.obstacle, cp.chart, {}, {}, {}, {}};
     for (std::size_t i = 1; i < e.samples.size(); ++i) {
       const std::vector<double>& x = e.samples[i];
       if (!(x[kBandStep] > 1e-6)) continue;

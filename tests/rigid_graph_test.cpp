@@ -126,7 +126,7 @@ TEST(RigidTwoContact, SystemVanishesAtAnExactTwoContact) {
   std::vector<NurbsCurve> lines = {segment({q(1), q(4)}, {q(1), q(-4)}), segment({q(-1), q(-4)}, {q(-1), q(4)})};
   const RigidTwoContactBuilder b(ellipse(q(1), q(1)), lines);
   // u = 0 is the start of piece 0; u = 7/5 the start of piece 2. v = 1/2 on both lines (y = 0).
-  const TwoContactTuple t{0, {0, 0}, 2, {1, 0}, 0, {}, {}};
+  const TwoContactTuple t{0, {0, 0}, 2, {1, 0}, 0, {}, {}, {}, {}};
   const auto sys = b.build(t);
   const std::vector<Rational> x = {q(0), q(1, 2), q(7, 5), q(1, 2), q(0)};
   for (const auto& e : sys.equations) EXPECT_TRUE(e.evaluate(x).is_zero());
@@ -146,7 +146,7 @@ TEST(RigidTwoContact, DiagonalCoverAvoidsTheDiagonalAndCoversTheRest) {
   const Rational h = q(1, 10);
   for (int p1 = 0; p1 < 4; ++p1)
     for (int p2 = p1; p2 < 4; ++p2) {
-      const TwoContactTuple t{p1, {0, 0}, p2, {0, 0}, 0, {}, {}};
+      const TwoContactTuple t{p1, {0, 0}, p2, {0, 0}, 0, {}, {}, {}, {}};
       const bool touches = b.touches_diagonal(t);
       EXPECT_EQ(touches, p1 == p2 || p2 == p1 + 1 || (p1 == 0 && p2 == 3)) << p1 << " " << p2;
       if (touches) {
@@ -178,7 +178,39 @@ TEST(RigidTwoContact, DiagonalCoverAvoidsTheDiagonalAndCoversTheRest) {
         }
     }
   // Different obstacle curves: no diagonal.
-  EXPECT_FALSE(b.touches_diagonal({0, {0, 0}, 0, {1, 0}, 0, {}, {}}));
+  EXPECT_FALSE(b.touches_diagonal({0, {0, 0}, 0, {1, 0}, 0, {}, {}, {}, {}}));
+}
+
+TEST(RigidTwoContact, ObstacleSpansKeepABoxOffTheDiagonal) {
+  // Both contacts on robot piece 0 and obstacle piece 0 of one line: the box meets the diagonal
+  // u1 = u2, v1 = v2 unless the v spans are apart (touches_diagonal decides exactly).
+  const RigidTwoContactBuilder b(ellipse(q(2), q(1)), parallel_lines(q(3), q(10)));
+  const auto& o = b.obstacle_piece({0, 0});
+  const Rational mid = (o.u0 + o.u1) / q(2), eps = (o.u1 - o.u0) / q(1000);
+  TwoContactTuple t{0, {0, 0}, 0, {0, 0}, 0, {}, {}, {}, {}};
+  EXPECT_TRUE(b.touches_diagonal(t));
+  t.v1_span = {o.u0, mid};
+  t.v2_span = {mid, o.u1};  // they share v = mid
+  EXPECT_TRUE(b.touches_diagonal(t));
+  EXPECT_THROW((void)b.build(t), DomainError);
+  t.v2_span = {mid + eps, o.u1};
+  EXPECT_FALSE(b.touches_diagonal(t));
+  const auto sys = b.build(t);
+  EXPECT_EQ(sys.box[kV1].first, o.u0);
+  EXPECT_EQ(sys.box[kV1].second, mid);
+  EXPECT_EQ(sys.box[kV2].first, mid + eps);
+  EXPECT_EQ(sys.box[kV2].second, o.u1);
+  // The restricted system is the whole-piece one on the sub-box: equal values at a point of it.
+  const auto whole = b.build_rigid({{0, {0, 0}}, {0, {0, 0}}}, 0);
+  const std::vector<Rational> x = {b.robot_piece(0).u0 + q(1, 7), o.u0 + (mid - o.u0) / q(3), b.robot_piece(0).u0 + q(2, 7),
+                                   mid + eps + (o.u1 - mid) / q(5), q(1, 3)};
+  ASSERT_EQ(sys.equations.size(), whole.equations.size());
+  for (std::size_t i = 0; i < sys.equations.size(); ++i) EXPECT_EQ(sys.equations[i].evaluate(x), whole.equations[i].evaluate(x));
+  // A span outside its piece, or empty, is refused.
+  t.v1_span = {o.u0 - q(1), mid};
+  EXPECT_THROW((void)b.build(t), DomainError);
+  t.v1_span = {mid, mid};
+  EXPECT_THROW((void)b.build(t), DomainError);
 }
 
 TEST(RigidTwoContact, PruningKeepsTheTuplesThatHaveSolutions) {
@@ -461,8 +493,8 @@ TEST(RigidTwoContact, PrunedConvexWallTuplesHaveNoSolution) {
   const std::vector<std::array<int, 4>> pairs = {{0, 0, 2, 2}, {1, 0, 3, 1}, {0, 1, 2, 3}};
   for (const auto& [r1, o1, r2, o2] : pairs)
     for (int chart = 0; chart < 2; ++chart) {
-      const TwoContactTuple blob{r1, {0, o1}, r2, {0, o2}, chart, {}, {}};
-      const TwoContactTuple corner{r1, {1, o1 % 3}, r2, {1, o2 % 3}, chart, {}, {}};
+      const TwoContactTuple blob{r1, {0, o1}, r2, {0, o2}, chart, {}, {}, {}, {}};
+      const TwoContactTuple corner{r1, {1, o1 % 3}, r2, {1, o2 % 3}, chart, {}, {}, {}, {}};
       for (const TwoContactTuple& t : {blob, corner}) {
         ASSERT_TRUE(b.convex_wall(t.obstacle_1, t.obstacle_2));
         const CurveSolveResult r = solve_curve(b.build(t).cast<Interval>(), o);
@@ -489,7 +521,7 @@ TEST(RigidTwoContact, AnEllipseInACircleOfItsMajorDiameterIsASingularCurve) {
   int singular = 0;
   for (int o1 = 0; o1 < 4; ++o1)
     for (int chart = 0; chart < 2; ++chart) {
-      const TwoContactTuple t{0, {0, o1}, 2, {0, (o1 + 2) % 4}, chart, {}, {}};
+      const TwoContactTuple t{0, {0, o1}, 2, {0, (o1 + 2) % 4}, chart, {}, {}, {}, {}};
       const CurveSolveResult r = solve_curve(b.build(t).cast<Interval>(), o);
       SCOPED_TRACE(to_string(t));
       for (const auto& e : r.edges) EXPECT_FALSE(e.certified && r.status == CurveStatus::Degenerate);

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "kcontact/app/scene.hpp"
+#include "kcontact/graph/band_chain.hpp"
 #include "kcontact/graph/rigid_graph.hpp"
 #include "kcontact/kernel/self_check.hpp"
 #include "shipped_scenes.hpp"
@@ -237,29 +238,76 @@ TEST(ShippedScenes, EveryEdgeSampleTouchesTwiceAndIsFree) {
   EXPECT_GT(total, 100u);
 }
 
-TEST(ShippedScenes, EveryChannelEdgeWithCertifiedTopologyIsProvedFree) {
+TEST(ShippedScenes, EveryChannelEdgeIsCertifiedAcrossTheCoversGaps) {
 #ifdef KCONTACT_SANITIZED
-  GTEST_SKIP() << "a 20 s graph build in Release: too slow under the sanitizers";
+  GTEST_SKIP() << "a 50 s graph build in Release: too slow under the sanitizers";
 #endif
   // The channel at t = 1/2: quadratic floor and ceiling (C^1, their curvature jumps at the
   // knots). Next to a knot the curvature sum turns negative inside a contact's wider
   // neighbourhood; the set clipped to the contact's own pieces passes (edge_certify.cpp).
+  // The robot rocks in the floor's and the ceiling's dips with its two contacts about 0.29
+  // apart on it (cells of 0.25): the curves run along the diagonal, in and out of the cover's
+  // staircase, and each passage through a gap is a gap edge (band_chain.hpp, certify_gap_trace).
   require_self_check();
   const Scene scene = read_scene(std::string(KCONTACT_SCENES) + "/parametric-surface-channel.json");
   ASSERT_EQ(scene.robot.t_star.size(), 2u);
   RigidGraphOptions o;
   o.t_star = scene.robot.t_star[1];
   o.tuple_time_limit_seconds = 0;
-  const RigidGraph g = build_rigid_graph(robot_curve_at(scene.robot, t_star_exact_at(scene.robot, 1)), scene.obstacles, o);
+  const NurbsCurve robot = robot_curve_at(scene.robot, t_star_exact_at(scene.robot, 1));
+  const RigidGraph g = build_rigid_graph(robot, scene.obstacles, o);
   EXPECT_EQ(g.status, "complete");
-  std::size_t topology = 0;
+  const RigidTwoContactBuilder b(robot, scene.obstacles);
+  const double P = b.robot_period().to_double();
+  const Rational cell = Rational(o.diagonal_margin) * b.robot_period();
+  std::size_t gaps = 0;
+  const GraphEdge* gap_edge = nullptr;
   for (const auto& e : g.edges) {
-    if (!e.topology_certified) continue;
-    ++topology;
+    EXPECT_TRUE(e.topology_certified) << "edge " << e.id << ": " << e.reason;
     EXPECT_TRUE(e.certified) << "edge " << e.id << ": " << e.reason;
     EXPECT_EQ(e.free_status, "certified") << "edge " << e.id;
+    if (e.reason.rfind("across a gap of the diagonal cover", 0) != 0) continue;
+    ++gaps;
+    gap_edge = &e;
+    for (const int end : {e.from, e.to})
+      EXPECT_EQ(g.vertices[static_cast<std::size_t>(end)].kind, GraphVertexKind::DiagonalMargin) << "edge " << e.id;
+    // Inside the band (the robot contacts within 2 h), the obstacle contacts apart.
+    for (const auto& s : e.samples) {
+      double du = std::abs(s.contacts[0].u - s.contacts[1].u);
+      du = std::min(du, P - du);
+      EXPECT_LT(du, 2 * cell.to_double() * (1 + 1e-9)) << "edge " << e.id;
+      EXPECT_GT(std::abs(s.contacts[0].v - s.contacts[1].v), 0.05) << "edge " << e.id;
+    }
   }
-  EXPECT_GE(topology, 16u);
+  EXPECT_EQ(gaps, 4u);
+  ASSERT_NE(gap_edge, nullptr);
+  ASSERT_GE(g.edges.size(), 20u);
+  // The gap certification refuses what it cannot prove: the edge's samples as a trace are
+  // certified again; with one contact's obstacle parameter moved onto the other's range, or the
+  // trace run on into a covered cell pair, they are refused.
+  std::vector<ContactPoint> trace;
+  for (const auto& s : gap_edge->samples)
+    trace.push_back({s.contacts[0].u, s.contacts[0].v, s.contacts[1].u, s.contacts[1].v, s.q[2]});
+  CurveSolverOptions so = o.solver;
+  so.max_boxes = o.band_max_boxes;
+  const int k = gap_edge->samples.front().contacts[0].obstacle;
+  const BandChain again = certify_gap_trace(b, k, trace, cell, so);
+  EXPECT_TRUE(again.why.empty()) << again.why;
+  ASSERT_GE(again.points.size(), 2u);
+  EXPECT_LT(std::abs(again.points.back()[4] - trace.back()[4]), 1e-7);
+  std::vector<ContactPoint> overlap = trace;  // (the end: an interior point would cross a knot first)
+  overlap.front()[1] = trace[trace.size() / 2][3];
+  const BandChain refused = certify_gap_trace(b, k, overlap, cell, so);
+  EXPECT_TRUE(refused.points.empty());
+  EXPECT_NE(refused.why.find("are not apart"), std::string::npos) << refused.why;
+  std::vector<ContactPoint> longer = trace;
+  ContactPoint past = trace.back();
+  for (const std::size_t c : {0u, 2u}) past[c] += 1.5 * cell.to_double() * (trace.back()[c] - trace.front()[c] > 0 ? 1 : -1);
+  longer.back() = {0.5 * (trace.back()[0] + past[0]), trace.back()[1], 0.5 * (trace.back()[2] + past[2]), trace.back()[3], trace.back()[4]};
+  longer.push_back(past);
+  const BandChain covered = certify_gap_trace(b, k, longer, cell, so);
+  EXPECT_TRUE(covered.points.empty());
+  EXPECT_NE(covered.why.find("more than one cell pair"), std::string::npos) << covered.why;
 }
 
 }  // namespace

@@ -190,6 +190,8 @@ std::string to_string(const TwoContactTuple& t) {
          ", chart " + std::to_string(t.chart) +
          (t.u1_span.size() == 2 ? ", u1 in [" + format_rational(t.u1_span[0]) + ", " + format_rational(t.u1_span[1]) + "]" : "") +
          (t.u2_span.size() == 2 ? ", u2 in [" + format_rational(t.u2_span[0]) + ", " + format_rational(t.u2_span[1]) + "]" : "") +
+         (t.v1_span.size() == 2 ? ", v1 in [" + format_rational(t.v1_span[0]) + ", " + format_rational(t.v1_span[1]) + "]" : "") +
+         (t.v2_span.size() == 2 ? ", v2 in [" + format_rational(t.v2_span[0]) + ", " + format_rational(t.v2_span[1]) + "]" : "") +
          ")";
 }
 
@@ -267,7 +269,7 @@ bool RigidTwoContactBuilder::pair_signatures_exclude(const TwoContactTuple& t, s
   const RationalBezierPiece& o2 = obstacle_piece(t.obstacle_2);
   detail::PairSignatureStats st;
   const bool out = detail::pair_signatures_exclude(robot_piece(t.robot_piece_1), span(t, 1), robot_piece(t.robot_piece_2),
-                                                   span(t, 2), o1, {o1.u0, o1.u1}, o2, {o2.u0, o2.u1}, max_quadruples, &st);
+                                                   span(t, 2), o1, obstacle_span(t, 1), o2, obstacle_span(t, 2), max_quadruples, &st);
   if (quadruples) *quadruples += st.quadruples;
   return out;
 }
@@ -279,11 +281,16 @@ std::array<Rational, 2> RigidTwoContactBuilder::span(const TwoContactTuple& t, i
   return {sp[0], sp[1]};
 }
 
+std::array<Rational, 2> RigidTwoContactBuilder::obstacle_span(const TwoContactTuple& t, int contact) const {
+  const RationalBezierPiece& p = obstacle_piece(contact == 1 ? t.obstacle_1 : t.obstacle_2);
+  const std::vector<Rational>& sp = contact == 1 ? t.v1_span : t.v2_span;
+  if (sp.empty()) return {p.u0, p.u1};
+  return {sp[0], sp[1]};
+}
+
 bool RigidTwoContactBuilder::touches_diagonal(const TwoContactTuple& t) const {
   check_tuple(t);
   if (t.obstacle_1.curve != t.obstacle_2.curve) return false;
-  const RationalBezierPiece& o1 = obstacle_piece(t.obstacle_1);
-  const RationalBezierPiece& o2 = obstacle_piece(t.obstacle_2);
   const NurbsCurve& oc = obstacles_[static_cast<std::size_t>(t.obstacle_1.curve)];
   // x2 - x1 + m Q takes the value 0 on the ranges for some m (m != 0 only across a seam).
   auto meets = [](const Rational& lo1, const Rational& hi1, const Rational& lo2, const Rational& hi2,
@@ -297,7 +304,8 @@ bool RigidTwoContactBuilder::touches_diagonal(const TwoContactTuple& t) const {
   };
   // An open curve whose two ends coincide (a loop with a corner) wraps like a closed one: there
   // D(v1) = D(v2) with v1, v2 at opposite ends.
-  if (!meets(o1.u0, o1.u1, o2.u0, o2.u1, oc.domain_hi() - oc.domain_lo(),
+  const auto va = obstacle_span(t, 1), vb = obstacle_span(t, 2);
+  if (!meets(va[0], va[1], vb[0], vb[1], oc.domain_hi() - oc.domain_lo(),
              obstacle_wraps_[static_cast<std::size_t>(t.obstacle_1.curve)]))
     return false;
   const auto a = span(t, 1), b = span(t, 2);
@@ -308,7 +316,7 @@ std::vector<TwoContactTuple> RigidTwoContactBuilder::diagonal_cover(const TwoCon
                                                                     const Rational& cell_width) const {
   if (!(cell_width > Rational(0))) throw DomainError("rigid 2-contact: the diagonal cell width must be > 0");
   if (!touches_diagonal(t)) return {t};
-  if (!t.u1_span.empty() || !t.u2_span.empty())
+  if (!t.u1_span.empty() || !t.u2_span.empty() || !t.v1_span.empty() || !t.v2_span.empty())
     throw DomainError("rigid 2-contact " + to_string(t) + ": diagonal_cover takes whole pieces");
   // Cells of the whole robot domain, piece by piece (global, cyclic order).
   struct Cell {
@@ -388,14 +396,16 @@ void RigidTwoContactBuilder::check_tuple(const TwoContactTuple& t) const {
   } catch (const DomainError& e) {
     throw DomainError(std::string(e.what()) + " in tuple " + to_string(t));
   }
-  for (int c = 1; c <= 2; ++c) {
-    const std::vector<Rational>& sp = c == 1 ? t.u1_span : t.u2_span;
-    if (sp.empty()) continue;
-    const RationalBezierPiece& p = robot_piece(c == 1 ? t.robot_piece_1 : t.robot_piece_2);
-    if (sp.size() != 2 || !(sp[0] < sp[1]) || sp[0] < p.u0 || sp[1] > p.u1)
-      throw DomainError("rigid 2-contact " + to_string(t) + ": the u" + std::to_string(c) +
-                        " span must be a non-empty sub-range of its piece");
-  }
+  for (int c = 1; c <= 2; ++c)
+    for (const bool robot : {true, false}) {
+      const std::vector<Rational>& sp = robot ? (c == 1 ? t.u1_span : t.u2_span) : (c == 1 ? t.v1_span : t.v2_span);
+      if (sp.empty()) continue;
+      const RationalBezierPiece& p =
+          robot ? robot_piece(c == 1 ? t.robot_piece_1 : t.robot_piece_2) : obstacle_piece(c == 1 ? t.obstacle_1 : t.obstacle_2);
+      if (sp.size() != 2 || !(sp[0] < sp[1]) || sp[0] < p.u0 || sp[1] > p.u1)
+        throw DomainError("rigid 2-contact " + to_string(t) + ": the " + (robot ? "u" : "v") + std::to_string(c) +
+                          " span must be a non-empty sub-range of its piece");
+    }
 }
 
 PolySystem<Rational> RigidTwoContactBuilder::build(const TwoContactTuple& t) const {
@@ -404,11 +414,13 @@ PolySystem<Rational> RigidTwoContactBuilder::build(const TwoContactTuple& t) con
                       ": the box meets the 2-dimensional diagonal family u1 = u2, v1 = v2 (F1 = 0); cover it with "
                       "diagonal_cover (DESIGN.md section 3)");
   PolySystem<Rational> sys = build_rigid({{t.robot_piece_1, t.obstacle_1}, {t.robot_piece_2, t.obstacle_2}}, t.chart);
-  // A diagonal cover's sub-box: the same polynomials on the robot parameters' sub-ranges.
-  if (!t.u1_span.empty() || !t.u2_span.empty()) {
-    const auto a1 = span(t, 1), a2 = span(t, 2);
+  // A diagonal cover's sub-box: the same polynomials on the parameters' sub-ranges.
+  if (!t.u1_span.empty() || !t.u2_span.empty() || !t.v1_span.empty() || !t.v2_span.empty()) {
+    const auto a1 = span(t, 1), a2 = span(t, 2), b1 = obstacle_span(t, 1), b2 = obstacle_span(t, 2);
     sys.box[kU1] = {a1[0], a1[1]};
     sys.box[kU2] = {a2[0], a2[1]};
+    sys.box[kV1] = {b1[0], b1[1]};
+    sys.box[kV2] = {b2[0], b2[1]};
     restrict_to_own_box(sys);
   }
   check_system(sys);
@@ -634,7 +646,7 @@ std::vector<TwoContactTuple> RigidTwoContactBuilder::candidate_tuples(PruneStats
           ++st.pruned_angle;
           continue;
         }
-        out.push_back({c1.robot, c1.obstacle, c2.robot, c2.obstacle, chart, {}, {}});
+        out.push_back({c1.robot, c1.obstacle, c2.robot, c2.obstacle, chart, {}, {}, {}, {}});
       }
     }
   return out;

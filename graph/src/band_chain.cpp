@@ -48,6 +48,35 @@ bool near_knot(double x, int count, const PieceAt& piece, double period, double 
   return false;
 }
 
+/// `out` refused: its points dropped (its counts kept), with why.
+BandChain failed(BandChain out, std::string why) {
+  out.points.clear();
+  out.why = std::move(why);
+  return out;
+}
+
+/// Every point's theta lies in `chart`, off its edges (|s| <= 0.99).
+bool in_chart(const std::vector<ContactPoint>& pts, int chart) {
+  for (const ContactPoint& y : pts) {
+    const ChartPoint cp = theta_to_chart(y[4]);
+    if (cp.chart != chart || std::abs(cp.s) > 0.99) return false;
+  }
+  return true;
+}
+
+/// Why a solve did not finish ("the solve stopped (budget: its box cap, ...)"), "" when complete.
+std::string stopped(const CurveSolveResult& res, const CurveSolverOptions& so) {
+  if (res.status == CurveStatus::Budget) {
+    const SolveCap which = budget_cap(res.stats, so);
+    const std::string cap = which == SolveCap::Boxes  ? "its box cap, " + std::to_string(so.max_boxes) + " boxes"
+                            : which == SolveCap::Work ? "its work cap, " + std::to_string(so.max_work) + " units"
+                                                      : "a time limit";
+    return "the solve stopped (budget: " + cap + ", after " + std::to_string(res.stats.boxes) + " boxes)";
+  }
+  if (res.status != CurveStatus::Complete) return std::string("the solve stopped (") + to_string(res.status) + ")";
+  return "";
+}
+
 std::string two(int a, int b) { return a == b ? std::to_string(a) : std::to_string(a) + "/" + std::to_string(b); }
 
 /// The diagonal cover's cell boundaries of pieces [u0, u1] (each cut into the fewest equal cells
@@ -322,16 +351,9 @@ template <class Model>
 BandChain chain(const Model& md, const std::vector<ContactPoint>& pts, const std::optional<Placement>& order4,
                 const Rational& cell, const CurveSolverOptions& so) {
   BandChain out;
-  auto fail = [&](std::string why) {
-    out.points.clear();
-    out.why = std::move(why);
-    return out;
-  };
+  auto fail = [&](std::string why) { return failed(out, std::move(why)); };
   const int chart = theta_to_chart(pts.front()[4]).chart;
-  for (const ContactPoint& y : pts) {
-    const ChartPoint cp = theta_to_chart(y[4]);
-    if (cp.chart != chart || std::abs(cp.s) > 0.99) return fail("the trace crosses a rotation chart's edge");
-  }
+  if (!in_chart(pts, chart)) return fail("the trace crosses a rotation chart's edge");
   // The placement of every point; the order-4 contact's is its own pieces. A margin vertex on
   // a knot (a cell boundary can be one, or a closed curve's seam) takes the placement on the
   // band's side, where the trace goes.
@@ -407,14 +429,7 @@ BandChain chain(const Model& md, const std::vector<ContactPoint>& pts, const std
     out.work += res.stats.work;
     const std::string where =
         "band box " + std::to_string(r + 1) + " of " + std::to_string(runs.size()) + " (" + Model::text(m) + ")";
-    if (res.status == CurveStatus::Budget) {
-      const SolveCap which = budget_cap(res.stats, so);
-      const std::string cap = which == SolveCap::Boxes  ? "its box cap, " + std::to_string(so.max_boxes) + " boxes"
-                              : which == SolveCap::Work ? "its work cap, " + std::to_string(so.max_work) + " units"
-                                                        : "a time limit";
-      return fail(where + ": the solve stopped (budget: " + cap + ", after " + std::to_string(res.stats.boxes) + " boxes)");
-    }
-    if (res.status != CurveStatus::Complete) return fail(where + ": the solve stopped (" + to_string(res.status) + ")");
+    if (const std::string w = stopped(res, so); !w.empty()) return fail(where + ": " + w);
     if (res.edges.size() != 1 || res.vertices.size() != 2 || res.edges[0].closed)
       return fail(where + " holds " + std::to_string(res.edges.size()) + " arc(s) and " + std::to_string(res.vertices.size()) +
                   " end(s), not one arc");
@@ -514,6 +529,97 @@ BandChain certify_implicit_band_trace(const ImplicitContactBuilder& builder, int
   const ImplicitModel md{builder, obstacle, vper, size, 1e-9 * std::max(1.0, vper), vwrap};
   const Rational h = cell * (curve.domain_hi() - curve.domain_lo());
   return chain(md, pts, mode, h, so);
+}
+
+BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle, const std::vector<ContactPoint>& trace,
+                            const Rational& cell, const CurveSolverOptions& so) {
+  BandChain out;
+  auto fail = [&](std::string why) { return failed(out, std::move(why)); };
+  if (trace.size() < 3) return fail("the trace has no point between its ends");
+  const NurbsCurve& robot = builder.robot();
+  const NurbsCurve& curve = builder.obstacles().at(static_cast<std::size_t>(obstacle));
+  const double P = builder.robot_period().to_double(), ulo = robot.domain_lo().to_double();
+  const bool vwrap = builder.obstacle_wraps(obstacle);
+  const double vlo = curve.domain_lo().to_double(), vper = (curve.domain_hi() - curve.domain_lo()).to_double();
+  const double tol = 1e-9 * std::max(1.0, P);
+  const ParametricModel md{builder, obstacle, P, vper, tol, vwrap, 0.0};
+  std::vector<ContactPoint> pts;
+  for (ContactPoint y : trace) {
+    y[0] = wrap_to(y[0], ulo, P);
+    y[2] = wrap_to(y[2], ulo, P);
+    if (vwrap) y[1] = wrap_to(y[1], vlo, vper), y[3] = wrap_to(y[3], vlo, vper);
+    pts.push_back(y);
+  }
+  const int chart = theta_to_chart(pts.front()[4]).chart;
+  if (!in_chart(pts, chart)) return fail("the trace crosses a rotation chart's edge");
+  // The cell pair and the obstacle pieces of the points between the ends (the ends lie on the
+  // pair's faces, where the covered boxes' arcs end).
+  const std::vector<detail::CoverCell> cells =
+      detail::cover_cells(builder.robot_piece_count(), [&](int i) -> const RationalBezierPiece& { return builder.robot_piece(i); }, cell);
+  int c1 = -1, c2 = -1;
+  std::optional<Placement> place;
+  for (std::size_t i = 1; i + 1 < pts.size(); ++i) {
+    const int a = detail::cover_cell_of(cells, pts[i][0], tol), b = detail::cover_cell_of(cells, pts[i][2], tol);
+    if (a < 0 || b < 0) return fail("a trace point lies on a cell boundary of the diagonal cover");
+    if (c1 >= 0 && (a != c1 || b != c2)) return fail("the trace passes through more than one cell pair of the diagonal cover's gap");
+    c1 = a, c2 = b;
+    const Placement m = md.placement(pts[i]);
+    if (m.o1 < 0 || m.o2 < 0) return fail("a trace point is outside the obstacle's domain");
+    if (place && !(m == *place)) return fail("an obstacle contact crosses a knot along the trace");
+    place = m;
+  }
+  if (!detail::cover_gap(c1, c2, static_cast<int>(cells.size()), true))
+    return fail("the trace's cell pair is covered, not a gap of the cover");
+  const detail::CoverCell& k1 = cells[static_cast<std::size_t>(c1)];
+  const detail::CoverCell& k2 = cells[static_cast<std::size_t>(c2)];
+  // The obstacle contacts' ranges along the trace, padded by a quarter of the gap between them.
+  double lo1 = INFINITY, hi1 = -INFINITY, lo2 = INFINITY, hi2 = -INFINITY;
+  for (const ContactPoint& y : pts) {
+    lo1 = std::min(lo1, y[1]), hi1 = std::max(hi1, y[1]);
+    lo2 = std::min(lo2, y[3]), hi2 = std::max(hi2, y[3]);
+  }
+  const double gap = std::max(lo2 - hi1, lo1 - hi2);
+  if (!(gap > 1e-6 * std::max(1.0, vper)))
+    return fail("the obstacle contacts' ranges along the trace are not apart (a gap of " + std::to_string(gap) + ")");
+  const double pad = 0.25 * gap;
+  auto span = [&](int piece, double lo, double hi) {
+    const RationalBezierPiece& p = builder.obstacle_piece({obstacle, piece});
+    return std::vector<Rational>{std::max(p.u0, Rational(lo - pad)), std::min(p.u1, Rational(hi + pad))};
+  };
+  TwoContactTuple t{k1.piece, {obstacle, place->o1}, k2.piece, {obstacle, place->o2}, chart,
+                    {k1.lo, k1.hi}, {k2.lo, k2.hi}, span(place->o1, lo1, hi1), span(place->o2, lo2, hi2)};
+  const std::string where = "the gap box " + to_string(t);
+  PolySystem<Rational> sys;
+  try {
+    if (builder.touches_diagonal(t)) return fail(where + " meets the diagonal family");
+    sys = builder.build(t);
+  } catch (const DomainError& e) {
+    return fail(where + ": " + e.what());
+  }
+  const CurveSolveResult res = solve_curve(sys.cast<Interval>(), so);
+  out.runs = 1;
+  out.boxes = res.stats.boxes;
+  out.work = res.stats.work;
+  if (const std::string w = stopped(res, so); !w.empty()) return fail(where + ": " + w);
+  auto point = [&](const std::vector<double>& x) { return ContactPoint{x[0], x[1], x[2], x[3], chart_to_theta(chart, x[4])}; };
+  for (const CurveEdge& e : res.edges) {
+    if (e.closed) continue;
+    const ContactPoint pf = point(res.vertices[static_cast<std::size_t>(e.from)].point);
+    const ContactPoint pt = point(res.vertices[static_cast<std::size_t>(e.to)].point);
+    const bool forward = md.same(pf, pts.front()) && md.same(pt, pts.back());
+    if (!forward && !(md.same(pt, pts.front()) && md.same(pf, pts.back()))) continue;
+    if (!e.certified) return fail(where + ": the arc between the margin vertices is not certified (" + e.reason + ")");
+    for (const int v : {e.from, e.to})
+      if (!res.vertices[static_cast<std::size_t>(v)].certified)
+        return fail(where + ": an end of the arc between the margin vertices is not proved (" +
+                    res.vertices[static_cast<std::size_t>(v)].reason + ")");
+    std::vector<std::vector<double>> xs = e.samples;
+    if (!forward) std::reverse(xs.begin(), xs.end());
+    for (const auto& x : xs) out.points.push_back(point(x));
+    out.why.clear();
+    return out;
+  }
+  return fail(where + " holds " + std::to_string(res.edges.size()) + " arc(s), none from the margin vertex to the other");
 }
 
 }  // namespace kc

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <numbers>
 #include <optional>
@@ -52,22 +54,16 @@ class BandSystem {
   /// Unit of the target distance test (the robot's period).
   double scale() const { return uper_; }
 
-  /// Distance in (u1, v1, u2, v2) from y to the segment [a, b] (robot parameters modulo the
-  /// period, obstacle parameters too when the obstacle is closed).
-  double segment_distance(const Z& a, const Z& b, const Z& y) const {
-    auto diff = [&](const Z& p, const Z& q) {
-      Eigen::Vector4d d;
-      for (int i = 0; i < 4; ++i) {
-        d[i] = p[i] - q[i];
-        if (i % 2 == 0) d[i] = std::remainder(d[i], uper_);
-        else if (vclosed_) d[i] = std::remainder(d[i], vhi_ - vlo_);
-      }
-      return d;
-    };
-    const Eigen::Vector4d D = diff(b, a), Y = diff(y, a);
-    const double dd = D.squaredNorm();
-    const double s = dd > 0 ? std::clamp(Y.dot(D) / dd, 0.0, 1.0) : 0.0;
-    return (Y - s * D).norm();
+  /// p - q, robot parameters modulo the period (obstacle parameters too when the obstacle is
+  /// closed), theta modulo 2 pi.
+  Z delta(const Z& p, const Z& q) const {
+    Z d = p - q;
+    for (int i = 0; i < 4; ++i) {
+      if (i % 2 == 0) d[i] = std::remainder(d[i], uper_);
+      else if (vclosed_) d[i] = std::remainder(d[i], vhi_ - vlo_);
+    }
+    d[4] = wrap_angle(d[4]);
+    return d;
   }
 
   void eval(const Z& z, Eigen::Matrix<double, 4, 1>& f, Eigen::Matrix<double, 4, 5>& J) const {
@@ -134,19 +130,12 @@ class ImplicitBandSystem {
   double sep_rate(const Z& t) const { return t[3] - t[0]; }
   double scale() const { return vhi_ - vlo_; }
 
-  double segment_distance(const Z& a, const Z& b, const Z& y) const {
-    auto diff = [&](const Z& p, const Z& q) {
-      Eigen::Vector4d d;
-      for (int i = 0; i < 4; ++i) {
-        d[i] = p[i] - q[i];
-        if ((i == 0 || i == 3) && vclosed_) d[i] = std::remainder(d[i], vhi_ - vlo_);
-      }
-      return d;
-    };
-    const Eigen::Vector4d D = diff(b, a), Y = diff(y, a);
-    const double dd = D.squaredNorm();
-    const double s = dd > 0 ? std::clamp(Y.dot(D) / dd, 0.0, 1.0) : 0.0;
-    return (Y - s * D).norm();
+  Z delta(const Z& p, const Z& q) const {
+    Z d = p - q;
+    if (vclosed_)
+      for (const int i : {0, 3}) d[i] = std::remainder(d[i], vhi_ - vlo_);
+    d[4] = wrap_angle(d[4]);
+    return d;
   }
 
   /// The second contact's robot point.
@@ -208,6 +197,17 @@ class ImplicitBandSystem {
   bool vclosed_;
 };
 
+/// Distance in (u1, v1, u2, v2) (for an implicit robot (v1, X1, Y1, v2)) from y to the segment
+/// [a, b], differences taken by System::delta; *at: where along it the nearest point is (0 at
+/// a, 1 at b).
+template <class System>
+double segment_distance(const System& sys, const Z& a, const Z& b, const Z& y, double* at) {
+  const Eigen::Vector4d D = sys.delta(b, a).template head<4>(), Y = sys.delta(y, a).template head<4>();
+  const double dd = D.squaredNorm();
+  *at = dd > 0 ? std::clamp(Y.dot(D) / dd, 0.0, 1.0) : 0.0;
+  return (Y - *at * D).norm();
+}
+
 Z tangent(const Eigen::Matrix<double, 4, 5>& J) {
   Eigen::JacobiSVD<Eigen::Matrix<double, 4, 5>> svd(J, Eigen::ComputeFullV);
   return svd.matrixV().col(4);
@@ -220,12 +220,16 @@ struct Trace {
   std::string why;
 };
 
-/// Continues the curve from z0 into the band (|u2 - u1| decreasing) until the contacts are
-/// within `stop` of each other, the curve passes through one of `targets` (other margin
-/// points, within 1e-6 of the robot's period in (u1, v1, u2, v2)), leaves the band or the
-/// obstacle, or Newton fails.
+/// Continues the curve from z0 into the band until the contacts are within `stop` of each
+/// other, the curve passes through one of `targets` (other margin points, within a tenth of the
+/// step of its chord in (u1, v1, u2, v2)), leaves the band or the obstacle, or Newton fails. Into
+/// the band is toward the cover's gap (`in_gap`: a pair of cells the cover leaves out) when one
+/// side of z0 along the curve lies in it and the other does not, else where |u2 - u1|
+/// decreases. (A curve that runs along the diagonal may enter the gap with |u2 - u1| growing;
+/// a margin vertex with the cover on both sides is one whose continuation was not found.)
 template <class System>
-Trace trace_into_band(const System& sys, Z z, double band, double stop, const std::vector<Z>& targets) {
+Trace trace_into_band(const System& sys, Z z, double band, double stop, const std::vector<Z>& targets,
+                      const std::function<bool(const Z&)>& in_gap) {
   Trace tr;
   Eigen::Matrix<double, 4, 1> f;
   Eigen::Matrix<double, 4, 5> J;
@@ -233,7 +237,13 @@ Trace trace_into_band(const System& sys, Z z, double band, double stop, const st
   sys.eval(z, f, J);
   Z t = tangent(J);
   const double a0 = sep(z);
-  if ((a0 > 0 ? 1.0 : -1.0) * sys.sep_rate(t) > 0) t = -t;
+  const Z off = 1e-6 * sys.scale() / t.head<4>().norm() * t;  // just off the cover's face, either way
+  const bool ahead = in_gap && in_gap(z + off), behind = in_gap && in_gap(z - off);
+  if (ahead != behind) {
+    if (behind) t = -t;
+  } else if ((a0 > 0 ? 1.0 : -1.0) * sys.sep_rate(t) > 0) {
+    t = -t;
+  }
   tr.points.push_back(z);
   double h = 0.02 * band;
   for (int step = 0; step < 4000; ++step) {
@@ -286,13 +296,21 @@ Trace trace_into_band(const System& sys, Z z, double band, double stop, const st
       tr.why = "a contact reaches an end of the obstacle inside the band";
       return tr;
     }
-    for (std::size_t i = 0; i < targets.size(); ++i)
-      if (sys.segment_distance(z, zn, targets[i]) <= 1e-6 * sys.scale()) {
-        tr.points.push_back(targets[i]);
-        tr.end = Trace::End::Margin;
-        tr.target = static_cast<int>(i);
-        return tr;
-      }
+    // A target the step passes: within a tenth of the step of its chord (the arc bows away
+    // from the chord by less: the tangent turns by at most 18 degrees a step), the first along it.
+    const double near = 1e-6 * sys.scale() + 0.1 * sys.delta(zn, z).template head<4>().norm();
+    int hit = -1;
+    double hit_at = 2;
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      double at = 0;
+      if (segment_distance(sys, z, zn, targets[i], &at) <= near && at < hit_at) hit = static_cast<int>(i), hit_at = at;
+    }
+    if (hit >= 0) {
+      tr.points.push_back(targets[static_cast<std::size_t>(hit)]);
+      tr.end = Trace::End::Margin;
+      tr.target = hit;
+      return tr;
+    }
     z = zn;
     t = tn;
     tr.points.push_back(z);
@@ -312,6 +330,7 @@ struct BandEnd {
   std::string order4_reason;      ///< that vertex's reason when created
   std::string how;                ///< for the edge's reason
   bool certified = false;         ///< the samples are the band system's certified arcs (band_chain.hpp)
+  bool gap = false;               ///< certified: the ordinary system's arc across a gap of the cover
 };
 
 /// The sampled free test along the trace and the certified placement check at `checks` interior
@@ -372,12 +391,15 @@ bool add_band_edge(RigidGraph& g, int id, std::vector<GraphSample> samples, cons
   e.length = polyline_length(e.samples, theta_weight);
   e.topology_certified = end.certified;
   e.certified = false;
-  e.reason = end.certified ? "inside the diagonal band: certified arcs of the band system in blown-up coordinates "
-                             "(contact/band_system.hpp), one per box, joined at knots, from the margin vertex to where "
-                             "the two contacts merge; free status sampled; " +
-                                 end.how
-                           : "inside the diagonal band: continued in double (pseudo-arclength, Newton-corrected), not "
-                             "certified; " + end.how;
+  const std::string band = kBandEdgeReason;
+  e.reason = end.gap ? std::string(kGapEdgeReason) +
+                           ": a certified arc of the 2-contact system on the cover's pair of cells next to the "
+                           "diagonal, with the obstacle contacts' ranges kept apart (band_chain.hpp), from the margin "
+                           "vertex to the other; free status sampled; " + end.how
+             : end.certified ? band + ": certified arcs of the band system in blown-up coordinates "
+                                      "(contact/band_system.hpp), one per box, joined at knots, from the margin vertex to "
+                                      "where the two contacts merge; free status sampled; " + end.how
+                             : band + ": continued in double (pseudo-arclength, Newton-corrected), not certified; " + end.how;
   e.placement = std::move(placement);
   g.edges.push_back(std::move(e));
   g.vertices[static_cast<std::size_t>(id)].reason += "; joined into the band by edge " + std::to_string(g.edges.back().id);
@@ -489,6 +511,16 @@ struct ParametricBand {
 
   const NurbsCurve& obstacle(int k) const { return builder.obstacles()[static_cast<std::size_t>(k)]; }
   BandSystem system(const NurbsCurve& o) const { return BandSystem(builder.robot(), o); }
+  /// z's robot contacts lie in a pair of cells the cover leaves out (rigid_two_contact.hpp).
+  std::function<bool(const Z&)> gap_test(int) const {
+    auto cells = std::make_shared<const std::vector<CoverCell>>(
+        cover_cells(builder.robot_piece_count(), [&](int i) -> const RationalBezierPiece& { return builder.robot_piece(i); }, cell));
+    const double lo = builder.robot().domain_lo().to_double(), P = builder.robot_period().to_double();
+    return [cells, lo, P](const Z& z) {
+      const int a = cover_cell_of(*cells, wrap_to(z[0], lo, P), 0), b = cover_cell_of(*cells, wrap_to(z[2], lo, P), 0);
+      return a >= 0 && b >= 0 && cover_gap(a, b, static_cast<int>(cells->size()), true);
+    };
+  }
   double band(const NurbsCurve&) const { return band_width; }
   static bool usable(const GraphSample& s) { return s.contacts.size() == 2 && s.contacts[0].obstacle == s.contacts[1].obstacle; }
   /// The sample as z, contact `first` as contact 1.
@@ -572,6 +604,21 @@ struct ParametricBand {
     return out;
   }
 
+  /// The certified replacement of a trace `pts` from margin vertex `margin` to margin vertex
+  /// `target` across a gap of the cover (band_chain.hpp, certify_gap_trace); *why then says its
+  /// size. Empty with *why otherwise.
+  std::vector<GraphSample> gap_arc(const BandSystem& sys, const std::vector<Z>& pts, const GraphSample& margin,
+                                   const GraphSample& target, int k, std::string* why) const {
+    const BandChain chain = certify_gap_trace(builder, k, chain_trace(sys, pts), cell, band_solver_options());
+    *boxes += chain.boxes;
+    if (chain.points.empty()) return *why = "the gap box: " + chain.why, std::vector<GraphSample>{};
+    std::vector<GraphSample> out = chain_samples(sys, chain, margin, k);
+    out.back() = target;
+    *why = "the ordinary system's certified arc across a gap of the cover, one box, " + std::to_string(chain.boxes) +
+           " solver boxes";
+    return out;
+  }
+
   /// The trace as the band chain takes it (robot and obstacle parameters in their domains).
   std::vector<ContactPoint> chain_trace(const BandSystem& sys, const std::vector<Z>& pts) const {
     std::vector<ContactPoint> trace;
@@ -617,6 +664,20 @@ struct ImplicitBand {
 
   const NurbsCurve& obstacle(int k) const { return builder.obstacles()[static_cast<std::size_t>(k)]; }
   ImplicitBandSystem system(const NurbsCurve& o) const { return ImplicitBandSystem(builder.robot(), o); }
+  /// z's obstacle contacts on curve k lie in a pair of cells the cover leaves out (implicit_contact.hpp).
+  std::function<bool(const Z&)> gap_test(int k) const {
+    const NurbsCurve& o = obstacle(k);
+    const Rational h = Rational(options.diagonal_margin) * (o.domain_hi() - o.domain_lo());
+    auto cells = std::make_shared<const std::vector<CoverCell>>(cover_cells(
+        builder.obstacle_piece_count(k), [&](int i) -> const RationalBezierPiece& { return builder.obstacle_piece({k, i}); }, h));
+    const bool closed = o.closed(), wraps = builder.obstacle_wraps(k);
+    const double lo = o.domain_lo().to_double(), P = (o.domain_hi() - o.domain_lo()).to_double();
+    return [cells, closed, wraps, lo, P](const Z& z) {
+      auto at = [&](double v) { return cover_cell_of(*cells, closed ? wrap_to(v, lo, P) : v, 0); };
+      const int a = at(z[0]), b = at(z[3]);
+      return a >= 0 && b >= 0 && cover_gap(a, b, static_cast<int>(cells->size()), wraps);
+    };
+  }
   double band(const NurbsCurve& o) const { return band_fraction * (o.domain_hi() - o.domain_lo()).to_double(); }
   static bool usable(const GraphSample& s) {
     return s.contacts.size() == 2 && s.robot_points.size() == 2 && s.contacts[0].obstacle == s.contacts[1].obstacle;
@@ -691,6 +752,13 @@ struct ImplicitBand {
     *why = std::to_string(chain.runs) + " band box(es), " + std::to_string(chain.boxes) + " solver boxes";
     return out;
   }
+  /// Not for an implicit robot: its cover's gap is where the obstacle contacts are close, and a
+  /// box that keeps its robot points apart instead is not built.
+  std::vector<GraphSample> gap_arc(const ImplicitBandSystem&, const std::vector<Z>&, const GraphSample&,
+                                   const GraphSample&, int, std::string* why) const {
+    *why = "not certified (an implicit robot's gap edges are not built: its cover's gap is where the obstacle contacts are close)";
+    return {};
+  }
   std::vector<ContactPoint> chain_trace(const ImplicitBandSystem& sys, const std::vector<Z>& pts) const {
     bool swap = false;
     return ordered(sys, pts, &swap);
@@ -763,7 +831,7 @@ std::optional<MarginTrace<Side>> trace_margin(const RigidGraph& g, const Side& s
     }
   }
   const double band = side.band(obstacle);
-  m.tr = trace_into_band(m.sys, Side::point(start, 0), band, 1e-3 * band, targets);
+  m.tr = trace_into_band(m.sys, Side::point(start, 0), band, 1e-3 * band, targets, side.gap_test(k));
   return m;
 }
 
@@ -899,8 +967,18 @@ void join_margins(RigidGraph& g, Side side, const std::vector<int>& margins, std
       }
     } else if (tr.end == Trace::End::Margin) {
       end.to = target_vertex[static_cast<std::size_t>(tr.target)];
-      samples.back() = g.vertices[static_cast<std::size_t>(end.to)].at;
-      end.how = "reaches diagonal-margin vertex " + std::to_string(end.to) + " (the curve turns back inside the band)";
+      const GraphSample& target = g.vertices[static_cast<std::size_t>(end.to)].at;
+      samples.back() = target;
+      std::string gap_note;  // the gap box's size, or why it was refused
+      std::vector<GraphSample> arc = side.gap_arc(sys, tr.points, start, target, k, &gap_note);
+      if (!arc.empty()) {
+        samples = std::move(arc);
+        end.certified = end.gap = true;
+        end.how = "reaches diagonal-margin vertex " + std::to_string(end.to) + " (" + gap_note + ")";
+      } else {
+        end.how = "reaches diagonal-margin vertex " + std::to_string(end.to) + " (the curve runs along the diagonal); " +
+                  gap_note;
+      }
     } else {
       unjoined("it leaves the band where no margin vertex is");
       continue;

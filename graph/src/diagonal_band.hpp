@@ -12,10 +12,16 @@
 // coordinates (parametric or implicit robot) then certifies the edge's topology where it can
 // (band_chain.hpp: certified arcs, one per box of constant piece placement, joined at knots),
 // and its samples replace the trace's; otherwise the edge's topology rests on the trace. Its free
-// status is sampled either way; the vertex's root is certified but its placement is only sampled. A trace that turns back and passes through
-// another margin vertex ends there (one edge joins the two); one that leaves the band
-// elsewhere, finds no order-4 contact, or whose samples stop being free leaves its margin vertex
-// as it was and says why.
+// status is sampled either way; the vertex's root is certified but its placement is only sampled.
+// A trace that passes through another margin vertex ends there (one edge joins the two): a
+// curve that runs along the diagonal, in and out of the cover's staircase of cells. Where its
+// two obstacle contacts stay apart, the ordinary 2-contact system on the cover's cell pair with
+// the obstacle ranges kept apart certifies it (band_chain.hpp, certify_gap_trace: a gap edge).
+// A trace that leaves the band elsewhere, finds no order-4 contact, or whose samples stop being
+// free leaves its margin vertex as it was and says why.
+//
+// A margin vertex is traced toward its side that lies in the cover's gap (where |u2 - u1| may
+// grow: the staircase's cells are not level sets of it), else where |u2 - u1| decreases.
 #include <functional>
 #include <string>
 
@@ -25,6 +31,13 @@
 #include "kcontact/graph/rigid_graph.hpp"
 
 namespace kc::detail {
+
+/// The reasons of the edges the join adds begin with these: band edges (the band system's
+/// tubes prove them, edge_certify.cpp) and gap edges (arcs of the ordinary system).
+inline constexpr const char* kBandEdgeReason = "inside the diagonal band";
+inline constexpr const char* kGapEdgeReason = "across a gap of the diagonal cover";
+inline bool is_band_edge(const GraphEdge& e) { return e.reason.rfind(kBandEdgeReason, 0) == 0; }
+inline bool is_gap_edge(const GraphEdge& e) { return e.reason.rfind(kGapEdgeReason, 0) == 0; }
 
 /// Joins the diagonal-margin vertices of g (a parametric robot's graph). `band` is the band's
 /// width 2 h in robot parameter units; `free` is the graph's sampled free test; `certify` (may be

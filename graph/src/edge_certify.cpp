@@ -17,6 +17,7 @@
 
 #include <Eigen/Dense>
 
+#include "diagonal_band.hpp"
 #include "graph_util.hpp"
 #include "kcontact/bezier/rotation.hpp"
 #include "kcontact/contact/band_system.hpp"
@@ -247,7 +248,7 @@ class Certifier {
       }
     // A band edge (two contacts on one robot piece and one obstacle piece, merging or close):
     // its tubes follow the band system, which stays regular where the contacts merge.
-    band_ = !implicit() && e.reason.rfind("inside the diagonal band", 0) == 0;
+    band_ = !implicit() && is_band_edge(e);
     if (band_) {
       if (three[0] || three[1]) return "a band edge ending at a 3-contact vertex is not supported";
       // Contact 2 ahead of contact 1 along the robot (a = u2 - u1 > 0) at the margin end.
@@ -1674,8 +1675,9 @@ void certify_all(RigidGraph& g, const MakeCertifier& make_certifier, const Rigid
           ++skipped;
           continue;
         }
-        // A band edge keeps what its topology rests on (diagonal_band.cpp).
-        const std::string band = e.reason.rfind("inside the diagonal band", 0) == 0 ? e.reason + "; " : std::string();
+        // A band or gap edge keeps what its topology rests on (diagonal_band.cpp).
+        const std::string band = is_band_edge(e) ? e.reason + "; " : std::string();
+        const std::string gap = is_gap_edge(e) ? e.reason + "; " : std::string();
         std::string why;
         try {
           why = c.edge(e);
@@ -1685,14 +1687,17 @@ void certify_all(RigidGraph& g, const MakeCertifier& make_certifier, const Rigid
         if (why.empty()) {
           e.certified = true;
           e.free_status = "certified";
-          if (band.empty()) {
-            e.reason = "topology certified; free status proved along the whole edge (Krawczyk tubes and swept placement checks)";
-          } else {
-            std::string b = band;  // its "free status sampled" no longer holds
+          // Without the "free status sampled" that no longer holds.
+          auto kept = [](std::string b) {
             if (const auto at = b.find("free status sampled; "); at != std::string::npos) b.erase(at, 21);
-            e.reason = b + "topology certified; free status proved along the whole edge (Krawczyk tubes of the band system "
-                           "and swept placement checks, one neighbourhood holding both contacts where they are close)";
-          }
+            return b;
+          };
+          if (!band.empty())
+            e.reason = kept(band) + "topology certified; free status proved along the whole edge (Krawczyk tubes of the band "
+                                    "system and swept placement checks, one neighbourhood holding both contacts where they are close)";
+          else
+            e.reason = kept(gap) + "topology certified; free status proved along the whole edge (Krawczyk tubes and swept "
+                                   "placement checks)";
           for (const int end : {e.from, e.to}) {
             const GraphVertexKind k = g.vertices[static_cast<std::size_t>(end)].kind;
             if (!e.closed && open_end(k) && (end == e.from || e.to != e.from))
@@ -1701,7 +1706,7 @@ void certify_all(RigidGraph& g, const MakeCertifier& make_certifier, const Rigid
           }
           ++edges_proved;
         } else {
-          e.reason = band + "the free status is decided by sampling: its certification failed: " + why;
+          e.reason = band + gap + "the free status is decided by sampling: its certification failed: " + why;
         }
       }
       segments += c.segments;

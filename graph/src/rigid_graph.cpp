@@ -1732,7 +1732,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     if (!root) return std::nullopt;
     const std::vector<double>& r = *root;
     GraphSample out;
-    const TwoContactTuple t12{refs[0].robot_piece, refs[0].obstacle, refs[1].robot_piece, refs[1].obstacle, chart_now, {}, {}};
+    const TwoContactTuple t12{refs[0].robot_piece, refs[0].obstacle, refs[1].robot_piece, refs[1].obstacle, chart_now, {}, {}, {}, {}};
     const RigidConfiguration q = builder.configuration(t12, {r[0], r[1], r[2], r[3], r[6]});
     out.q = {q.x, q.y, q.theta, options.t_star};
     for (int c = 0; c < 3; ++c)

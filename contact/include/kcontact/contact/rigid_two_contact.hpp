@@ -76,6 +76,9 @@ struct TwoContactTuple {
   int chart = 0;  ///< 0 or 1
   /// Sub-ranges of the robot parameters (a diagonal cover's sub-box); empty: the whole pieces.
   std::vector<Rational> u1_span, u2_span;
+  /// Sub-ranges of the obstacle parameters (a box of the cover's gap that keeps the two obstacle
+  /// contacts apart, graph/src/band_chain.cpp); empty: the whole pieces.
+  std::vector<Rational> v1_span, v2_span;
 };
 
 /// Text like "(robot 0, obstacle 1.2, robot 3, obstacle 0.0, chart 1)" for messages.
@@ -116,7 +119,8 @@ class RigidTwoContactBuilder {
   /// then contains the 2-dimensional diagonal family u1 = u2, v1 = v2).
   static bool is_diagonal(const TwoContactTuple& t);
   /// True when the diagonal family u1 = u2, v1 = v2 (modulo the periods of closed curves) meets
-  /// the tuple's box: same or adjacent robot ranges and same or adjacent pieces of one obstacle curve.
+  /// the tuple's box: same or adjacent robot ranges and same or adjacent obstacle ranges (pieces,
+  /// or their v spans) of one obstacle curve.
   bool touches_diagonal(const TwoContactTuple& t) const;
   /// Sub-tuples covering the tuple away from the diagonal (see the file comment), cells of width
   /// <= cell_width (robot parameter units, > 0); {t} when the tuple does not touch the diagonal.
@@ -200,6 +204,7 @@ class RigidTwoContactBuilder {
  private:
   void check_tuple(const TwoContactTuple& t) const;
   std::array<Rational, 2> span(const TwoContactTuple& t, int contact) const;
+  std::array<Rational, 2> obstacle_span(const TwoContactTuple& t, int contact) const;
   NurbsCurve robot_;
   std::vector<NurbsCurve> obstacles_;
   std::vector<RationalBezierPiece> robot_pieces_;

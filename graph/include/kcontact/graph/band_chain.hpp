@@ -59,4 +59,17 @@ BandChain certify_implicit_band_trace(const ImplicitContactBuilder& builder, int
                                       const std::vector<ContactPoint>& trace, const ImplicitCurvatureContact* order4,
                                       const Rational& cell_fraction, const CurveSolverOptions& so);
 
+/// A trace from a diagonal-margin vertex to another one (contacts in the trace's order, on
+/// obstacle curve `obstacle`) that runs through a gap of the diagonal cover: a pair of robot
+/// cells at most one cell apart, which the cover leaves out, where the two contacts stay apart
+/// on the obstacle. Its box is that cell pair with the obstacle parameters' ranges about the
+/// trace, padded by a quarter of the gap between them and kept apart (TwoContactTuple::v1_span,
+/// v2_span), so that it does not meet the diagonal family; the ordinary 2-contact system is
+/// solved there (`so`), and must be solved completely, with one certified arc from the trace's
+/// first point to its last and both ends proved (matched like the graph's stitches, within
+/// 1e-7). Its samples are the chain's points (runs = 1); the box's other arcs are not used (they
+/// are curves the cover left out). `cell` as for certify_band_trace.
+BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle, const std::vector<ContactPoint>& trace,
+                            const Rational& cell, const CurveSolverOptions& so);
+
 }  // namespace kc
