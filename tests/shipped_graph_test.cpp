@@ -238,7 +238,7 @@ TEST(ShippedScenes, EveryEdgeSampleTouchesTwiceAndIsFree) {
   EXPECT_GT(total, 100u);
 }
 
-TEST(ShippedScenes, EveryChannelEdgeIsCertifiedAcrossTheCoversGaps) {
+TEST(ShippedScenes, ChannelCurvesAlongTheDiagonalAreCertifiedAcrossTheCoversGaps) {
 #ifdef KCONTACT_SANITIZED
   GTEST_SKIP() << "a 50 s graph build in Release: too slow under the sanitizers";
 #endif
@@ -248,6 +248,8 @@ TEST(ShippedScenes, EveryChannelEdgeIsCertifiedAcrossTheCoversGaps) {
   // The robot rocks in the floor's and the ceiling's dips with its two contacts about 0.29
   // apart on it (cells of 0.25): the curves run along the diagonal, in and out of the cover's
   // staircase, and each passage through a gap is a gap edge (band_chain.hpp, certify_gap_trace).
+  // Every edge with certified topology is proved free; the others are the traces to where the
+  // contacts merge at a knot (checked below).
   require_self_check();
   const Scene scene = read_scene(std::string(KCONTACT_SCENES) + "/parametric-surface-channel.json");
   ASSERT_EQ(scene.robot.t_star.size(), 2u);
@@ -260,9 +262,35 @@ TEST(ShippedScenes, EveryChannelEdgeIsCertifiedAcrossTheCoversGaps) {
   const RigidTwoContactBuilder b(robot, scene.obstacles);
   const double P = b.robot_period().to_double();
   const Rational cell = Rational(o.diagonal_margin) * b.robot_period();
-  std::size_t gaps = 0;
+  std::size_t gaps = 0, knots = 0, topology = 0;
   const GraphEdge* gap_edge = nullptr;
   for (const auto& e : g.edges) {
+    if (e.reason.find("ends where the contacts merge at a C^1 knot of the obstacle, traced in double") != std::string::npos) {
+      // The curves that leave the dips' sides merge their contacts at a knot: the robot
+      // osculates the piece on one side there (diagonal_band.cpp, knot_osculation), checked
+      // here with NurbsCurve's one-sided curvatures. Traced in double, not certified.
+      ++knots;
+      EXPECT_FALSE(e.topology_certified);
+      EXPECT_FALSE(e.certified);
+      const GraphVertex& v = g.vertices.at(static_cast<std::size_t>(e.to));
+      EXPECT_EQ(v.kind, GraphVertexKind::CurvatureContact);
+      EXPECT_FALSE(v.certified);
+      const GraphContact& c = v.at.contacts.at(0);
+      const NurbsCurve& o = scene.obstacles.at(static_cast<std::size_t>(c.obstacle));
+      EXPECT_EQ(c.v, std::round(c.v)) << "the merge is at a knot (the floor's and ceiling's are integers)";
+      const double kr = robot.curvature(c.u);
+      const double side = std::min(std::abs(kr + o.curvature(c.v - 1e-9)), std::abs(kr + o.curvature(c.v + 1e-9)));
+      EXPECT_LT(side, 1e-6) << "vertex " << v.id << ": the robot does not osculate either piece";
+      const double ct = std::cos(v.at.q[2]), st = std::sin(v.at.q[2]);
+      const Vec2 p = robot.evaluate(c.u), d = o.evaluate(c.v);
+      EXPECT_LT(std::hypot(ct * p[0] - st * p[1] + v.at.q[0] - d[0], st * p[0] + ct * p[1] + v.at.q[1] - d[1]), 1e-12);
+      const Vec2 rs = robot.derivatives(c.u, 1)[1], ds = o.derivatives(c.v, 1)[1];
+      const Vec2 rt{ct * rs[0] - st * rs[1], st * rs[0] + ct * rs[1]};
+      EXPECT_LT(std::abs(rt[0] * ds[1] - rt[1] * ds[0]), 1e-9 * std::hypot(rs[0], rs[1]) * std::hypot(ds[0], ds[1]));
+      EXPECT_LT(rt[0] * ds[0] + rt[1] * ds[1], 0) << "anti-parallel tangents";
+      continue;
+    }
+    ++topology;
     EXPECT_TRUE(e.topology_certified) << "edge " << e.id << ": " << e.reason;
     EXPECT_TRUE(e.certified) << "edge " << e.id << ": " << e.reason;
     EXPECT_EQ(e.free_status, "certified") << "edge " << e.id;
@@ -280,8 +308,9 @@ TEST(ShippedScenes, EveryChannelEdgeIsCertifiedAcrossTheCoversGaps) {
     }
   }
   EXPECT_EQ(gaps, 4u);
+  EXPECT_EQ(topology, 20u);
+  EXPECT_EQ(knots, 6u);
   ASSERT_NE(gap_edge, nullptr);
-  ASSERT_GE(g.edges.size(), 20u);
   // The gap certification refuses what it cannot prove: the edge's samples as a trace are
   // certified again; with one contact's obstacle parameter moved onto the other's range, or the
   // trace run on into a covered cell pair, they are refused.

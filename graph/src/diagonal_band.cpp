@@ -331,18 +331,21 @@ struct BandEnd {
   std::string how;                ///< for the edge's reason
   bool certified = false;         ///< the samples are the band system's certified arcs (band_chain.hpp)
   bool gap = false;               ///< certified: the ordinary system's arc across a gap of the cover
+  bool last_unsampled = false;    ///< the last sample merges the contacts at a C^1 knot: no sampled free test there
 };
 
 /// The sampled free test along the trace and the certified placement check at `checks` interior
 /// samples, then the curvature-contact vertex (once per order-4 contact) and the band edge from
 /// margin vertex `id`. False, with *why, when a sample is not free or a check proves a collision
 /// (nothing is added: only free pieces are edges). The ends are not checked: the margin vertex is
-/// checked with the edge it ends, and the order-4 contact has no strict curvature margin.
+/// checked with the edge it ends, and the order-4 contact has no strict curvature margin. A
+/// merge at a C^1 knot (`last_unsampled`) skips the sampled test too: there the curvature the
+/// test reads depends on which of the knot's pieces it takes, and the robot osculates one.
 bool add_band_edge(RigidGraph& g, int id, std::vector<GraphSample> samples, const BandEnd& end,
                    const std::function<bool(const GraphSample&, std::string*)>& free,
                    const std::function<PlacementResult(const GraphSample&)>& certify, int checks, double theta_weight,
                    std::vector<char>& joined, std::string* why) {
-  for (std::size_t i = 0; i < samples.size(); ++i) {
+  for (std::size_t i = 0; i + (end.last_unsampled ? 1 : 0) < samples.size(); ++i) {
     std::string w;
     if (!free(samples[i], &w)) {
       *why = "sample " + std::to_string(i) + " of the trace is not free (" + w + ")";
@@ -619,6 +622,61 @@ struct ParametricBand {
     return out;
   }
 
+  /// Where a trace that reaches the diagonal at a C^1 knot of the obstacle (its curvature
+  /// jumps) ends when the band chain cannot prove it. Contacts that merge across such a knot
+  /// need the robot to osculate the piece on one side there: in the knot's frame the height h
+  /// is (x - x1)^2 qL left of it and (x - x2)^2 qR right of it, and h, h' continuous at the
+  /// knot give x1^2 qL(0) = x2^2 qR(0) and x1 (qL(0) + r qR(0)) = O(x1^2) (r = sqrt(qL / qR)),
+  /// so x1, x2 -> 0 forces qL(0) or qR(0) -> 0: kappa_robot = -kappa_side. That point (contact
+  /// at D(kv) exactly, tangents anti-parallel, Newton in double on u from the trace's end): *at
+  /// and its vertex's reason. False when no C^1 knot is near, or Newton does not converge
+  /// within the trace's reach.
+  bool knot_osculation(const BandSystem& sys, const Z& e, int k, GraphSample* at, std::string* reason) const {
+    const NurbsCurve& o = obstacle(k);
+    const NurbsCurve& robot = builder.robot();
+    const double P = builder.robot_period().to_double(), a = sys.sep(e), b = e[3] - e[1];
+    const double um = sys.u(e[0] + 0.5 * a), vm = e[1] + 0.5 * b;
+    for (const Rational& knot : o.breakpoints()) {
+      const double kv = knot.to_double(), d = 1e-9 * (1 + std::abs(kv));
+      if (std::abs(kv - vm) > 20 * std::abs(b) + d) continue;
+      const double kl = o.curvature(kv - d), kr = o.curvature(kv + d);
+      if (!(std::abs(kl - kr) > 1e-6 * (1 + std::abs(kl) + std::abs(kr)))) continue;  // C^2 there: not this end
+      int side = -1;
+      double best = 0;
+      for (const int s : {0, 1}) {
+        double u = um;
+        bool ok = false;
+        for (int it = 0; it < 40 && !ok; ++it) {
+          const double f = robot.curvature(sys.u(u)) + (s == 0 ? kl : kr), df = robot.curvature_derivative(sys.u(u));
+          if (!(std::abs(df) > 0)) break;
+          const double du = f / df;
+          u -= du;
+          ok = std::abs(du) <= 1e-14 * P;
+        }
+        const double off = std::abs(std::remainder(u - um, P));
+        if (ok && off <= 20 * std::abs(a) + 1e-9 * P && (side < 0 || off < std::abs(std::remainder(best - um, P))))
+          side = s, best = sys.u(u);
+      }
+      if (side < 0) continue;
+      const Vec2 sd = robot.derivatives(best, 1)[1], dd = o.derivatives(kv, 1)[1], p = robot.evaluate(best), q = o.evaluate(kv);
+      const double theta = wrap_angle(std::atan2(dd[1], dd[0]) - std::atan2(sd[1], sd[0]) + std::numbers::pi);
+      if (std::abs(wrap_angle(theta - e[4])) > 0.05) continue;
+      const double c = std::cos(theta), sn = std::sin(theta);
+      at->q = {q[0] - (c * p[0] - sn * p[1]), q[1] - (sn * p[0] + c * p[1]), theta, t_star};
+      at->contacts = {{best, k, kv}, {best, k, kv}};
+      at->robot_points.clear();
+      *reason = "the two contacts merge at the obstacle's knot v = " + std::to_string(kv) +
+                ", a C^1 join where its curvature jumps (" + std::to_string(kl) + " | " + std::to_string(kr) +
+                "), and the robot osculates the piece on its " + (side == 0 ? "lower" : "upper") +
+                " side there (kappa_robot = -kappa_obstacle at u = " + std::to_string(best) +
+                ", Newton in double from the trace's end; diagonal_band.cpp, knot_osculation); not proved: the band "
+                "system's arc ends at a corner of its box there (the step 0 and one contact on the knot), where its "
+                "boundary test proves no end; its placement is not checked (no strict curvature margin there)";
+      return true;
+    }
+    return false;
+  }
+
   /// The trace as the band chain takes it (robot and obstacle parameters in their domains).
   std::vector<ContactPoint> chain_trace(const BandSystem& sys, const std::vector<Z>& pts) const {
     std::vector<ContactPoint> trace;
@@ -759,6 +817,8 @@ struct ImplicitBand {
     *why = "not certified (an implicit robot's gap edges are not built: its cover's gap is where the obstacle contacts are close)";
     return {};
   }
+  /// Not for an implicit robot yet (ParametricBand::knot_osculation).
+  bool knot_osculation(const ImplicitBandSystem&, const Z&, int, GraphSample*, std::string*) const { return false; }
   std::vector<ContactPoint> chain_trace(const ImplicitBandSystem& sys, const std::vector<Z>& pts) const {
     bool swap = false;
     return ordered(sys, pts, &swap);
@@ -932,9 +992,14 @@ void join_margins(RigidGraph& g, Side side, const std::vector<int>& margins, std
         GraphSample at;
         std::string reason, band_note;
         std::vector<GraphSample> arc = side.knot_arc(sys, tr.points, start, k, &at, &reason, &band_note);
-        if (arc.empty()) {
+        const bool traced = arc.empty() && side.knot_osculation(sys, tr.points.back(), k, &at, &reason);
+        if (arc.empty() && !traced) {
           unjoined(why + "; the band system: " + band_note);
           continue;
+        }
+        if (traced) {  // the trace to the merge point, in double
+          arc = samples;
+          arc.push_back(at);
         }
         std::size_t slot = 0;
         while (slot < knot_ends.size() && distance(knot_ends[slot], at, options.theta_weight) > 1e-9) ++slot;
@@ -945,8 +1010,11 @@ void join_margins(RigidGraph& g, Side side, const std::vector<int>& margins, std
         samples = std::move(arc);
         end.order4_vertex = &knot_vertex[slot];
         end.order4_reason = reason;
-        end.certified = true;
-        end.how = "ends where the contacts merge at a knot (" + band_note + ")";
+        end.certified = !traced;
+        end.last_unsampled = traced;
+        end.how = traced ? "ends where the contacts merge at a C^1 knot of the obstacle, traced in double; the band system: " +
+                               band_note
+                         : "ends where the contacts merge at a knot (" + band_note + ")";
         std::string why2;
         if (!add_band_edge(g, id, std::move(samples), end, free, certify, options.certified_checks_per_edge, options.theta_weight, joined, &why2)) unjoined(why2);
         continue;
