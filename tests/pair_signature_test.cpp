@@ -155,7 +155,7 @@ TEST(PairSignatures, ParametricCellsHoldingAKnownTwoContactStayOpen) {
                                   {Rational(p[0] + 2 * sigma[0]), Rational(p[1] + 2 * sigma[1])}));
     }
     const RigidTwoContactBuilder builder(robot, obstacles);
-    const TwoContactTuple t{k1, {0, 0}, k2, {1, 0}, *rc::gen::inRange(0, 2), span1, span2};
+    const TwoContactTuple t{k1, {0, 0}, k2, {1, 0}, *rc::gen::inRange(0, 2), span1, span2, {}, {}};
     const bool excluded = builder.pair_signatures_exclude(t, 200'000);
     if (excluded) ++dropped;
     RC_ASSERT(!excluded);
