@@ -85,18 +85,12 @@ std::string two(int a, int b) { return a == b ? std::to_string(a) : std::to_stri
 template <class PieceAt>
 std::optional<Rational> cell_boundary(double x, int count, const PieceAt& piece, const Rational& cell, double tol, bool* twice) {
   std::optional<Rational> found;
-  for (int i = 0; i < count; ++i) {
-    const RationalBezierPiece& p = piece(i);
-    const Rational w = p.u1 - p.u0;
-    long cells = 1;
-    while (Rational(cells) * cell < w) ++cells;
-    for (long j = 0; j <= cells; ++j) {
-      const Rational b = p.u0 + w * Rational(j) / Rational(cells);
-      if (std::abs(x - b.to_double()) > tol) continue;
-      if (found && !(*found == b)) *twice = true;
-      found = b;
+  for (const detail::CoverCell& c : detail::cover_cells(count, piece, cell))
+    for (const Rational* b : {&c.lo, &c.hi}) {
+      if (std::abs(x - b->to_double()) > tol) continue;
+      if (found && !(*found == *b)) *twice = true;
+      found = *b;
     }
-  }
   return found;
 }
 
@@ -616,7 +610,6 @@ BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle,
     std::vector<std::vector<double>> xs = e.samples;
     if (!forward) std::reverse(xs.begin(), xs.end());
     for (const auto& x : xs) out.points.push_back(point(x));
-    out.why.clear();
     return out;
   }
   return fail(where + " holds " + std::to_string(res.edges.size()) + " arc(s), none from the margin vertex to the other");
