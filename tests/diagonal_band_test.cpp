@@ -4,6 +4,7 @@
 // the contacts of every band sample, and the approach of the two contacts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -310,6 +311,91 @@ TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJ
   EXPECT_GE(at_knot, 2u);
   EXPECT_GE(at_order4, 2u);
   EXPECT_EQ(at_knot + at_order4, g.stats.band_edges);
+}
+
+TEST(DiagonalBand, APegHeldInARobotNotchIsOneCertifiedLoopWithItsRobotContactsInsideTheBand) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "a 17 s graph build in Release: too slow under the sanitizers";
+#endif
+  // The peg touches both walls of the notch at two fixed robot points, so the robot can turn
+  // about the peg's centre: one closed 2-contact loop over all theta. Its robot contacts are
+  // closer than 2 h (the band), its peg contacts far apart: the diagonal cover's boxes with the
+  // obstacle contacts apart (RigidGraphOptions::obstacle_cells) solve it. Checked without the graph code:
+  // the peg's centre in the robot's frame is one point, at distance 1/2 from both robot contacts
+  // along their normals. (Without obstacle_cells the cover leaves the loop's middle out: its
+  // other parts end at margin vertices and the band's traces follow it in double.)
+  const Scene scene = read_scene(std::string(KCONTACT_TEST_DATA) + "/scenes/peg-notch.json");
+  const NurbsCurve robot = robot_curve_at(scene.robot, 0.0);
+  RigidGraphOptions options;
+  options.tuple_time_limit_seconds = 0;
+  options.obstacle_cells = true;
+  const RigidGraph g = build_rigid_graph(robot, scene.obstacles, options);
+  ASSERT_EQ(g.status, "complete");
+  ASSERT_EQ(g.edges.size(), 1u);
+  ASSERT_EQ(g.vertices.size(), 1u);
+  const GraphEdge& e = g.edges[0];
+  EXPECT_EQ(g.vertices[0].kind, GraphVertexKind::Loop);
+  EXPECT_EQ(e.from, e.to);
+  EXPECT_TRUE(e.topology_certified) << e.reason;
+  EXPECT_TRUE(e.certified) << e.reason;
+  EXPECT_EQ(g.stats.margins_unjoined, 0u);
+  EXPECT_EQ(g.stats.band_edges, 0u);
+  const double P = (robot.domain_hi() - robot.domain_lo()).to_double();
+  const double h = options.diagonal_margin * P;
+  std::vector<double> theta;
+  std::array<double, 2> centre{};
+  for (std::size_t i = 0; i < e.samples.size(); ++i) {
+    const GraphSample& s = e.samples[i];
+    ASSERT_EQ(s.contacts.size(), 2u);
+    const double sep = std::abs(std::remainder(s.contacts[1].u - s.contacts[0].u, P));
+    EXPECT_LT(sep, 2 * h) << "sample " << i;
+    EXPECT_GT(sep, h) << "sample " << i;
+    // The peg's centre (the origin) in the robot's frame: R(-theta) (0 - x, 0 - y).
+    const double c = std::cos(s.q[2]), sn = std::sin(s.q[2]);
+    const std::array<double, 2> p{c * -s.q[0] + sn * -s.q[1], -sn * -s.q[0] + c * -s.q[1]};
+    if (i == 0) centre = p;
+    EXPECT_LT(std::hypot(p[0] - centre[0], p[1] - centre[1]), 1e-9) << "sample " << i;
+    for (const GraphContact& ct : s.contacts) {
+      const auto d = robot.derivatives(ct.u, 1);
+      const double dx = d[0][0] - p[0], dy = d[0][1] - p[1];
+      EXPECT_NEAR(std::hypot(dx, dy), 0.5, 1e-10) << "sample " << i;
+      EXPECT_LT(std::abs(dx * d[1][0] + dy * d[1][1]) / std::hypot(d[1][0], d[1][1]), 1e-9) << "sample " << i;
+      const Touch t = touch(robot, scene.obstacles[0], s, ct);
+      EXPECT_LT(t.offset, 1e-10) << "sample " << i;
+      EXPECT_LT(std::abs(t.sine), 1e-9) << "sample " << i;
+      EXPECT_LT(t.cosine, 0) << "sample " << i;
+    }
+    theta.push_back(std::remainder(s.q[2], 2 * std::numbers::pi));
+  }
+  // The notch is symmetric about x = 0; the peg (radius 1/2) is wider than the notch (depth
+  // 0.47, mouth 1): its centre lies below the robot's bottom edge y = -1.
+  EXPECT_NEAR(centre[0], 0, 1e-9);
+  EXPECT_LT(centre[1], -1);
+  // All of theta: no gap wider than 0.05 between sorted samples, around the circle.
+  std::sort(theta.begin(), theta.end());
+  double gap = theta.front() + 2 * std::numbers::pi - theta.back();
+  for (std::size_t i = 1; i < theta.size(); ++i) gap = std::max(gap, theta[i] - theta[i - 1]);
+  EXPECT_LT(gap, 0.05);
+
+  // Without obstacle cells: the same loop, as certified arcs where the peg's contacts lie on
+  // pieces that are not adjacent and band edges traced in double between them, each turn of
+  // theta once (a trace that went back along a certified arc would count twice).
+  options.obstacle_cells = false;
+  const RigidGraph d = build_rigid_graph(robot, scene.obstacles, options);
+  ASSERT_EQ(d.status, "complete");
+  std::vector<int> degree(d.vertices.size(), 0);
+  double turned = 0;
+  std::size_t certified = 0;
+  for (const GraphEdge& f : d.edges) {
+    ++degree.at(static_cast<std::size_t>(f.from));
+    ++degree.at(static_cast<std::size_t>(f.to));
+    certified += f.topology_certified ? 1 : 0;
+    for (std::size_t i = 1; i < f.samples.size(); ++i)
+      turned += std::abs(std::remainder(f.samples[i].q[2] - f.samples[i - 1].q[2], 2 * std::numbers::pi));
+  }
+  for (std::size_t v = 0; v < degree.size(); ++v) EXPECT_EQ(degree[v], 2) << "vertex " << v;
+  EXPECT_GE(certified, 2u);
+  EXPECT_NEAR(turned, 2 * std::numbers::pi, 1e-6);
 }
 
 TEST(DiagonalBand, ANearlyFlatContactNextToTheBandFitsTheTupleCapWithTheSmearSplitRule) {

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 #include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -179,6 +180,69 @@ TEST(RigidTwoContact, DiagonalCoverAvoidsTheDiagonalAndCoversTheRest) {
     }
   // Different obstacle curves: no diagonal.
   EXPECT_FALSE(b.touches_diagonal({0, {0, 0}, 0, {1, 0}, 0, {}, {}, {}, {}}));
+}
+
+TEST(RigidTwoContact, DiagonalCoverWithObstacleCellsCoversTheObstacleContactsApartOnce) {
+  // With obstacle cells (width <= g, a fraction of the obstacle's domain) the cover leaves out
+  // only |u2 - u1| < 2 h with |v2 - v1| < 2 g. Random points of each tuple (fixed seed): every
+  // point outside that set lies in exactly one box (with its swap, for the tuple whose two
+  // contacts use the same pieces), no point in two, and no box meets the diagonal. An open line
+  // (one piece) and a closed circle (four pieces, wrapping at its seam) as the obstacle.
+  const Rational h = q(1, 10), frac = q(1, 16);
+  const unsigned seed = 20261225;
+  std::mt19937 rng(seed);
+  std::vector<NurbsCurve> obstacles = parallel_lines(q(3), q(10));
+  obstacles.push_back(ellipse(q(1, 3), q(1, 3), q(5), q(0)));
+  const RigidTwoContactBuilder b(ellipse(q(2), q(1)), obstacles);
+  const double P = b.robot_period().to_double();
+  for (const int k : {0, 2}) {
+    const NurbsCurve& oc = b.obstacles()[static_cast<std::size_t>(k)];
+    const double Q = (oc.domain_hi() - oc.domain_lo()).to_double(), g = frac.to_double() * Q;
+    const bool wraps = b.obstacle_wraps(k);
+    EXPECT_EQ(wraps, k == 2);
+    const int no = b.obstacle_piece_count(k);
+    for (int p1 = 0; p1 < 4; ++p1)
+      for (int p2 = p1; p2 < 4; ++p2)
+        for (int o1 = 0; o1 < no; ++o1)
+          for (int o2 = (p1 == p2 ? o1 : 0); o2 < no; ++o2) {
+            const TwoContactTuple t{p1, {k, o1}, p2, {k, o2}, 0, {}, {}, {}, {}};
+            if (!b.touches_diagonal(t)) continue;
+            const auto cover = b.diagonal_cover(t, h, frac);
+            const auto old = b.diagonal_cover(t, h);
+            EXPECT_GT(cover.size(), old.size()) << "obstacle " << k << " tuple " << to_string(t);
+            for (const auto& s : cover) EXPECT_FALSE(b.touches_diagonal(s)) << to_string(s);
+            const auto &r1 = b.robot_piece(p1), &r2 = b.robot_piece(p2);
+            const auto &d1 = b.obstacle_piece({k, o1}), &d2 = b.obstacle_piece({k, o2});
+            auto in = [](const std::vector<Rational>& sp, const RationalBezierPiece& p, double x) {
+              const double lo = sp.empty() ? p.u0.to_double() : sp[0].to_double();
+              const double hi = sp.empty() ? p.u1.to_double() : sp[1].to_double();
+              return x > lo && x < hi;
+            };
+            auto count = [&](double u1, double v1, double u2, double v2) {
+              int n = 0;
+              for (const auto& s : cover)
+                n += in(s.u1_span, r1, u1) && in(s.v1_span, d1, v1) && in(s.u2_span, r2, u2) && in(s.v2_span, d2, v2);
+              return n;
+            };
+            auto pick = [&](const RationalBezierPiece& p) {
+              return std::uniform_real_distribution<double>(p.u0.to_double(), p.u1.to_double())(rng);
+            };
+            for (int i = 0; i < 400; ++i) {
+              const double u1 = pick(r1), u2 = pick(r2), v1 = pick(d1), v2 = pick(d2);
+              int n = count(u1, v1, u2, v2);
+              if (RigidTwoContactBuilder::is_diagonal(t)) n += count(u2, v2, u1, v1);
+              double du = std::abs(u2 - u1), dv = std::abs(v2 - v1);
+              du = std::min(du, P - du);
+              if (wraps) dv = std::min(dv, Q - dv);
+              EXPECT_LE(n, 1) << "seed " << seed << " point " << i << " of " << to_string(t);
+              if (du >= 2 * h.to_double() + 1e-9 || dv >= 2 * g + 1e-9) {
+                EXPECT_EQ(n, 1) << "seed " << seed << " point " << i << " of " << to_string(t) << ": (" << u1 << ", " << v1
+                                << ", " << u2 << ", " << v2 << ")";
+              }
+            }
+          }
+  }
+  EXPECT_THROW((void)b.diagonal_cover({0, {0, 0}, 0, {0, 0}, 0, {}, {}, {}, {}}, h, q(-1)), DomainError);
 }
 
 TEST(RigidTwoContact, ObstacleSpansKeepABoxOffTheDiagonal) {

@@ -233,6 +233,11 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
   cmd.add_option("--theta-weight", g.graph.theta_weight, "weight of theta in edge lengths, metric (x, y, W theta)")
       ->check(kPositive);
   cmd.add_flag_callback(
+      "--obstacle-cells", [&g] { g.graph.obstacle_cells = true; },
+      "parametric robots: also solve where the two robot contacts are within 2 h but the obstacle contacts are apart "
+      "(obstacle cells of the same fraction of the obstacle's domain), as for a notch of the robot holding a small peg; "
+      "costlier near the band");
+  cmd.add_flag_callback(
       "--no-edge-proofs", [&g] { g.graph.certify_edges = false; },
       "skip the proof of the free status along the edges (faster; every edge's free status is then sampled)");
   cmd.add_flag_callback(

@@ -312,76 +312,130 @@ bool RigidTwoContactBuilder::touches_diagonal(const TwoContactTuple& t) const {
   return meets(a[0], a[1], b[0], b[1], robot_period(), true);
 }
 
-std::vector<TwoContactTuple> RigidTwoContactBuilder::diagonal_cover(const TwoContactTuple& t,
-                                                                    const Rational& cell_width) const {
-  if (!(cell_width > Rational(0))) throw DomainError("rigid 2-contact: the diagonal cell width must be > 0");
-  if (!touches_diagonal(t)) return {t};
-  if (!t.u1_span.empty() || !t.u2_span.empty() || !t.v1_span.empty() || !t.v2_span.empty())
-    throw DomainError("rigid 2-contact " + to_string(t) + ": diagonal_cover takes whole pieces");
-  // Cells of the whole robot domain, piece by piece (global, cyclic order).
-  struct Cell {
-    int piece;
-    Rational lo, hi;
-  };
-  std::vector<Cell> cells;
-  std::vector<int> first_cell;
-  for (int i = 0; i < robot_piece_count(); ++i) {
-    const RationalBezierPiece& p = robot_piece(i);
+namespace {
+
+/// A cell of a diagonal cover: each piece cut into the fewest equal cells of width <= width
+/// (global order over the pieces; the same cells as graph_util.hpp's cover_cells).
+struct CoverCellR {
+  int piece;
+  Rational lo, hi;
+};
+template <class PieceAt>
+std::vector<CoverCellR> cells_of_pieces(int count, const PieceAt& piece, const Rational& width) {
+  std::vector<CoverCellR> cells;
+  for (int i = 0; i < count; ++i) {
+    const RationalBezierPiece& p = piece(i);
     const Rational w = p.u1 - p.u0;
     long m = 1;
-    while (Rational(m) * cell_width < w) ++m;
-    first_cell.push_back(static_cast<int>(cells.size()));
+    while (Rational(m) * width < w) ++m;
     for (long c = 0; c < m; ++c)
       cells.push_back({i, p.u0 + w * Rational(c) / Rational(m), c + 1 == m ? p.u1 : p.u0 + w * Rational(c + 1) / Rational(m)});
   }
-  const int n = static_cast<int>(cells.size());
-  auto cyclic = [n](int a, int b) {
-    const int d = std::abs(a - b) % n;
-    return std::min(d, n - d);
-  };
-  const bool same = is_diagonal(t);
-  auto cells_of = [&](int piece) {
-    std::vector<int> r;
-    for (int c = 0; c < n; ++c)
-      if (cells[static_cast<std::size_t>(c)].piece == piece) r.push_back(c);
-    return r;
-  };
-  const std::vector<int> A = cells_of(t.robot_piece_1), B = cells_of(t.robot_piece_2);
-  // Rows c1 with their admissible runs of c2 (contiguous within piece 2), merged when equal.
-  std::vector<TwoContactTuple> out;
+  return cells;
+}
+std::vector<int> cells_of_piece(const std::vector<CoverCellR>& cells, int piece) {
+  std::vector<int> r;
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    if (cells[c].piece == piece) r.push_back(static_cast<int>(c));
+  return r;
+}
+/// Index distance of cells a and b of n, around the curve when `cyclic`.
+int cell_distance(int a, int b, int n, bool cyclic) {
+  const int d = std::abs(a - b);
+  return cyclic ? std::min(d, n - d) : d;
+}
+/// The pairs (r, c) of rows x cols with ok(r, c), as rectangles [r0, r1] x [c0, c1] of cell
+/// indices: each row's admissible columns in runs of consecutive cells, consecutive rows with
+/// the same runs merged.
+template <class Ok>
+std::vector<std::array<int, 4>> merged_rectangles(const std::vector<int>& rows, const std::vector<int>& cols, const Ok& ok) {
+  std::vector<std::array<int, 4>> out;
   std::vector<std::pair<int, int>> prev_runs;
   int row_lo = -1, row_hi = -1;
   auto flush = [&]() {
     if (row_lo < 0) return;
-    for (const auto& [r0, r1] : prev_runs) {
-      TwoContactTuple s = t;
-      s.u1_span = {cells[static_cast<std::size_t>(row_lo)].lo, cells[static_cast<std::size_t>(row_hi)].hi};
-      s.u2_span = {cells[static_cast<std::size_t>(r0)].lo, cells[static_cast<std::size_t>(r1)].hi};
-      out.push_back(std::move(s));
-    }
+    for (const auto& [c0, c1] : prev_runs) out.push_back({row_lo, row_hi, c0, c1});
   };
-  for (const int c1 : A) {
+  for (const int r : rows) {
     std::vector<std::pair<int, int>> runs;
-    for (const int c2 : B) {
-      const bool ok = cyclic(c1, c2) >= 2 && (!same || c2 > c1);
-      if (!ok) continue;
-      if (!runs.empty() && runs.back().second == c2 - 1)
-        runs.back().second = c2;
+    for (const int c : cols) {
+      if (!ok(r, c)) continue;
+      if (!runs.empty() && runs.back().second == c - 1)
+        runs.back().second = c;
       else
-        runs.push_back({c2, c2});
+        runs.push_back({c, c});
     }
-    if (row_lo >= 0 && runs == prev_runs) {
-      row_hi = c1;
+    if (row_lo >= 0 && row_hi == r - 1 && runs == prev_runs) {
+      row_hi = r;
       continue;
     }
     flush();
-    prev_runs = runs;
-    row_lo = row_hi = c1;
+    prev_runs = std::move(runs);
+    row_lo = row_hi = r;
   }
   flush();
+  return out;
+}
+
+}  // namespace
+
+std::vector<TwoContactTuple> RigidTwoContactBuilder::diagonal_cover(const TwoContactTuple& t, const Rational& cell_width,
+                                                                    const Rational& obstacle_cell_fraction) const {
+  if (!(cell_width > Rational(0))) throw DomainError("rigid 2-contact: the diagonal cell width must be > 0");
+  if (obstacle_cell_fraction < Rational(0))
+    throw DomainError("rigid 2-contact: the diagonal cover's obstacle cell fraction must be >= 0");
+  if (!touches_diagonal(t)) return {t};
+  if (!t.u1_span.empty() || !t.u2_span.empty() || !t.v1_span.empty() || !t.v2_span.empty())
+    throw DomainError("rigid 2-contact " + to_string(t) + ": diagonal_cover takes whole pieces");
+  // Cells of the whole robot domain, piece by piece (global, cyclic order).
+  const std::vector<CoverCellR> cells =
+      cells_of_pieces(robot_piece_count(), [&](int i) -> const RationalBezierPiece& { return robot_piece(i); }, cell_width);
+  const int n = static_cast<int>(cells.size());
+  const bool same = is_diagonal(t);
+  const std::vector<int> A = cells_of_piece(cells, t.robot_piece_1), B = cells_of_piece(cells, t.robot_piece_2);
+  std::vector<TwoContactTuple> out;
+  auto span_of = [](const std::vector<CoverCellR>& cs, int lo, int hi) {
+    return std::vector<Rational>{cs[static_cast<std::size_t>(lo)].lo, cs[static_cast<std::size_t>(hi)].hi};
+  };
+  // The robot contacts apart: pairs of cells (c1, c2) neither equal nor adjacent.
+  for (const auto& r : merged_rectangles(A, B, [&](int c1, int c2) {
+         return cell_distance(c1, c2, n, true) >= 2 && (!same || c2 > c1);
+       })) {
+    TwoContactTuple s = t;
+    s.u1_span = span_of(cells, r[0], r[1]);
+    s.u2_span = span_of(cells, r[2], r[3]);
+    out.push_back(std::move(s));
+  }
+  // The robot contacts near, the obstacle contacts apart: each pair of robot cells at most one
+  // apart (c1 <= c2 for the same pieces: the swapped pair is the same configurations) with the
+  // pairs of obstacle cells neither equal nor adjacent (d1 < d2 when c1 = c2 as well).
+  if (obstacle_cell_fraction > Rational(0)) {
+    const int k = t.obstacle_1.curve;
+    const NurbsCurve& oc = obstacles_[static_cast<std::size_t>(k)];
+    const std::vector<CoverCellR> ocells = cells_of_pieces(
+        obstacle_piece_count(k), [&](int i) -> const RationalBezierPiece& { return obstacle_piece({k, i}); },
+        obstacle_cell_fraction * (oc.domain_hi() - oc.domain_lo()));
+    const int no = static_cast<int>(ocells.size());
+    const bool wraps = obstacle_wraps_[static_cast<std::size_t>(k)];
+    const std::vector<int> C = cells_of_piece(ocells, t.obstacle_1.piece), D = cells_of_piece(ocells, t.obstacle_2.piece);
+    for (const int c1 : A)
+      for (const int c2 : B) {
+        if (cell_distance(c1, c2, n, true) > 1 || (same && c2 < c1)) continue;
+        for (const auto& r : merged_rectangles(C, D, [&](int d1, int d2) {
+               return cell_distance(d1, d2, no, wraps) >= 2 && (!same || c1 != c2 || d2 > d1);
+             })) {
+          TwoContactTuple s = t;
+          s.u1_span = span_of(cells, c1, c1);
+          s.u2_span = span_of(cells, c2, c2);
+          s.v1_span = span_of(ocells, r[0], r[1]);
+          s.v2_span = span_of(ocells, r[2], r[3]);
+          out.push_back(std::move(s));
+        }
+      }
+  }
   for (const auto& s : out)
     if (touches_diagonal(s))
-      throw DomainError("rigid 2-contact " + to_string(t) + ": internal error: a diagonal cover box meets the diagonal");
+      throw DomainError("rigid 2-contact " + to_string(s) + ": internal error: a diagonal cover box meets the diagonal");
   return out;
 }
 

@@ -102,6 +102,7 @@ struct ParametricModel {
   double P, vper, tol;
   bool vwrap;
   double lambda0;  ///< the ratio at the chain's last point (R S' = lambda D' there)
+  Rational ocell;  ///< the cover's obstacle cell width (rigid_two_contact.hpp; 0: robot cells only)
 
   int rn() const { return builder.robot_piece_count(); }
   int on() const { return builder.obstacle_piece_count(obstacle); }
@@ -133,15 +134,25 @@ struct ParametricModel {
            near_knot(y[1], on(), op, vwrap ? vper : 0, tol) || near_knot(y[3], on(), op, vwrap ? vper : 0, tol);
   }
   /// The margin vertex's cover face: coordinate 0 (u1 = L, the band is u1 > L) or 2 (u2 = L,
-  /// the band is u2 < L).
+  /// the band is u2 < L) on a robot cell boundary; else coordinate 1 (v1 = L) or 3 (v2 = L) on an
+  /// obstacle cell boundary (the cover's boxes with the obstacle contacts apart), the band on
+  /// the side the trace goes.
   std::string margin_face(const ContactPoint& y, const Rational& cell, int* face, Rational* L) const {
     auto rp = [&](int i) -> const RationalBezierPiece& { return rpiece(i); };
     bool twice = false;
     const auto b0 = cell_boundary(y[0], rn(), rp, cell, tol, &twice), b2 = cell_boundary(y[2], rn(), rp, cell, tol, &twice);
-    if (twice || (b0 && b2)) return "the margin vertex lies on two cell boundaries";
-    if (!b0 && !b2) return "the margin vertex lies on no cell boundary of the diagonal cover";
-    *face = b0 ? 0 : 2;
-    *L = b0 ? *b0 : *b2;
+    std::optional<Rational> b1, b3;
+    if (ocell > Rational(0)) {
+      auto op = [&](int i) -> const RationalBezierPiece& { return opiece(i); };
+      const double vtol = 1e-9 * std::max(1.0, vper);
+      b1 = cell_boundary(y[1], on(), op, ocell, vtol, &twice);
+      b3 = cell_boundary(y[3], on(), op, ocell, vtol, &twice);
+    }
+    const int found = (b0 ? 1 : 0) + (b1 ? 1 : 0) + (b2 ? 1 : 0) + (b3 ? 1 : 0);
+    if (twice || found > 1) return "the margin vertex lies on two cell boundaries";
+    if (found == 0) return "the margin vertex lies on no cell boundary of the diagonal cover";
+    *face = b0 ? 0 : b1 ? 1 : b2 ? 2 : 3;
+    *L = b0 ? *b0 : b1 ? *b1 : b2 ? *b2 : *b3;
     return "";
   }
   /// The period of coordinate c's curve when it is closed.
@@ -182,9 +193,28 @@ struct ParametricModel {
   static double t_ratio(const PolySystem<Rational>& sys) {
     return std::max(std::abs(sys.box[kBandRatio].first.to_double()), std::abs(sys.box[kBandRatio].second.to_double()));
   }
-  /// The cut at the margin vertex's face in the run's coordinates; nullopt where the face is the
-  /// piece's own end (its side-condition u2 <= end already) or start (the box's face u1 = start).
-  std::optional<RPoly> cut(const Tuple& t, const PolySystem<Rational>& sys, int face, const Rational& L) const {
+  /// The cut at the margin vertex's face in the run's coordinates (`dir`: the side of an
+  /// obstacle face the band is on, +1 above L); nullopt where the face is the piece's own end
+  /// (its side-condition u2 <= end already) or start (the box's face u1 = start), or an end of
+  /// the contact's obstacle piece (a face of the box or a side-condition there).
+  std::optional<RPoly> cut(const Tuple& t, const PolySystem<Rational>& sys, int face, const Rational& L, int dir) const {
+    if (face == 1 || face == 3) {
+      const int o1 = t.obstacle.piece, o2 = t.obstacle_piece_2 >= 0 ? t.obstacle_piece_2 : o1;
+      const RationalBezierPiece& own = opiece(face == 1 ? o1 : o2);
+      if (L == own.u0 || L == own.u1) return std::nullopt;
+      const RPoly y1 = RPoly::variable(kBandV1, sys.box[kBandV1].first, sys.box[kBandV1].second);
+      const RPoly a = RPoly::variable(kBandStep, sys.box[kBandStep].first, sys.box[kBandStep].second);
+      const RPoly b = RPoly::variable(kBandRatio, sys.box[kBandRatio].first, sys.box[kBandRatio].second) * a;
+      RPoly v1 = y1, v2 = y1 + b;
+      if (o2 != o1) {  // v1 = k1 - sigma b, v2 = k2 + (1 - sigma) b (band_system.hpp)
+        const bool next = o2 == o1 + 1 || (vwrap && o1 == on() - 1 && o2 == 0);
+        const Rational k1 = next ? opiece(o1).u1 : opiece(o1).u0, k2 = next ? opiece(o2).u0 : opiece(o2).u1;
+        v1 = RPoly::constant(k1) - y1 * b;
+        v2 = RPoly::constant(k2) + b - y1 * b;
+      }
+      const RPoly& v = face == 1 ? v1 : v2;
+      return dir > 0 ? v - RPoly::constant(L) : RPoly::constant(L) - v;
+    }
     if (t.robot_piece_2 < 0 && (face == 2 ? L == rpiece(t.robot_piece).u1 : L == rpiece(t.robot_piece).u0)) return std::nullopt;
     const RPoly x1 = RPoly::variable(kBandU1, sys.box[kBandU1].first, sys.box[kBandU1].second);
     const RPoly a = RPoly::variable(kBandStep, sys.box[kBandStep].first, sys.box[kBandStep].second);
@@ -293,7 +323,7 @@ struct ImplicitModel {
     if (c == kIBandX1 || c == kIBandY1) return size;
     return (sys.box[static_cast<std::size_t>(c)].second - sys.box[static_cast<std::size_t>(c)].first).to_double();
   }
-  std::optional<RPoly> cut(const Tuple& t, const PolySystem<Rational>& sys, int face, const Rational& L) const {
+  std::optional<RPoly> cut(const Tuple& t, const PolySystem<Rational>& sys, int face, const Rational& L, int) const {
     if (t.obstacle_piece_2 < 0 && (face == 3 ? L == opiece(t.obstacle.piece).u1 : L == opiece(t.obstacle.piece).u0))
       return std::nullopt;
     const RPoly x1 = RPoly::variable(kIBandV1, sys.box[kIBandV1].first, sys.box[kIBandV1].second);
@@ -377,6 +407,7 @@ BandChain chain(const Model& md, const std::vector<ContactPoint>& pts, const std
     const double n = std::round((pts[1][static_cast<std::size_t>(face)] - L.to_double()) / per->to_double());
     L = L + Rational(static_cast<long>(n)) * *per;
   }
+  const int dir = pts[1][static_cast<std::size_t>(face)] > L.to_double() ? 1 : -1;  // the band's side of the face
 
   constexpr auto step = static_cast<std::size_t>(Model::step);
   ContactPoint joint = pts.front();  // where the next run must start
@@ -414,7 +445,7 @@ BandChain chain(const Model& md, const std::vector<ContactPoint>& pts, const std
       sys.box[c] = d;
     }
     if (r == 0)
-      if (const auto cut = md.cut(t, sys, face, L)) sys.conditions.push_back({cut->without_constant_axes(), 1});
+      if (const auto cut = md.cut(t, sys, face, L, dir)) sys.conditions.push_back({cut->without_constant_axes(), 1});
     restrict_to_own_box(sys);
     sys.exact_equations.reset();
     const CurveSolveResult res = solve_curve(sys.cast<Interval>(), so);
@@ -460,7 +491,8 @@ BandChain chain(const Model& md, const std::vector<ContactPoint>& pts, const std
 }  // namespace
 
 BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle, const std::vector<ContactPoint>& trace,
-                             const CurvatureContact* order4, const Rational& cell, const CurveSolverOptions& so) {
+                             const CurvatureContact* order4, const Rational& cell, const CurveSolverOptions& so,
+                             bool obstacle_cells) {
   BandChain out;
   if (order4 && !order4->certified) return out.why = "the order-4 contact is not certified", out;
   if (trace.size() < 2) return out.why = "the trace has fewer than two points", out;
@@ -488,8 +520,10 @@ BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle
   // the step is 0.
   const ContactPoint& zend = pts.back();
   const Vec2 sd = robot.derivatives(zend[0], 1)[1], dd = curve.derivatives(zend[1], 1)[1];
+  // The cover's obstacle cells: the same fraction of the obstacle's domain as `cell` of the robot's.
+  const Rational ocell = obstacle_cells ? cell / builder.robot_period() * (curve.domain_hi() - curve.domain_lo()) : Rational(0);
   const ParametricModel md{builder, obstacle, P, vper, 1e-9 * std::max(1.0, P), vwrap,
-                           -std::hypot(sd[0], sd[1]) / std::hypot(dd[0], dd[1])};
+                           -std::hypot(sd[0], sd[1]) / std::hypot(dd[0], dd[1]), ocell};
   out = chain(md, pts, mode, cell, so);
   if (swap)
     for (ContactPoint& y : out.points) y = {y[2], y[3], y[0], y[1], y[4]};
@@ -536,7 +570,7 @@ BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle,
   const bool vwrap = builder.obstacle_wraps(obstacle);
   const double vlo = curve.domain_lo().to_double(), vper = (curve.domain_hi() - curve.domain_lo()).to_double();
   const double tol = 1e-9 * std::max(1.0, P);
-  const ParametricModel md{builder, obstacle, P, vper, tol, vwrap, 0.0};
+  const ParametricModel md{builder, obstacle, P, vper, tol, vwrap, 0.0, Rational(0)};
   std::vector<ContactPoint> pts;
   for (ContactPoint y : trace) {
     y[0] = wrap_to(y[0], ulo, P);

@@ -514,14 +514,27 @@ struct ParametricBand {
 
   const NurbsCurve& obstacle(int k) const { return builder.obstacles()[static_cast<std::size_t>(k)]; }
   BandSystem system(const NurbsCurve& o) const { return BandSystem(builder.robot(), o); }
-  /// z's robot contacts lie in a pair of cells the cover leaves out (rigid_two_contact.hpp).
-  std::function<bool(const Z&)> gap_test(int) const {
+  /// z's contacts lie in cells the cover leaves out (rigid_two_contact.hpp): robot cells at most
+  /// one apart, with obstacle pieces of curve k at most one apart (the tuple touches the
+  /// diagonal), or with RigidGraphOptions::obstacle_cells obstacle cells at most one apart.
+  std::function<bool(const Z&)> gap_test(int k) const {
     auto cells = std::make_shared<const std::vector<CoverCell>>(
         cover_cells(builder.robot_piece_count(), [&](int i) -> const RationalBezierPiece& { return builder.robot_piece(i); }, cell));
+    const NurbsCurve& o = obstacle(k);
+    // Without obstacle cells, one cell per piece (a width no piece exceeds).
+    const Rational whole = o.domain_hi() - o.domain_lo();
+    auto ocells = std::make_shared<const std::vector<CoverCell>>(cover_cells(
+        builder.obstacle_piece_count(k), [&](int i) -> const RationalBezierPiece& { return builder.obstacle_piece({k, i}); },
+        options.obstacle_cells ? Rational(options.diagonal_margin) * whole : whole));
     const double lo = builder.robot().domain_lo().to_double(), P = builder.robot_period().to_double();
-    return [cells, lo, P](const Z& z) {
+    const double vlo = o.domain_lo().to_double(), Q = whole.to_double();
+    const bool wraps = builder.obstacle_wraps(k);
+    return [cells, ocells, lo, P, vlo, Q, wraps](const Z& z) {
       const int a = cover_cell_of(*cells, wrap_to(z[0], lo, P), 0), b = cover_cell_of(*cells, wrap_to(z[2], lo, P), 0);
-      return a >= 0 && b >= 0 && cover_gap(a, b, static_cast<int>(cells->size()), true);
+      if (a < 0 || b < 0 || !cover_gap(a, b, static_cast<int>(cells->size()), true)) return false;
+      auto v = [&](double x) { return wraps ? wrap_to(x, vlo, Q) : x; };
+      const int c = cover_cell_of(*ocells, v(z[1]), 0), d = cover_cell_of(*ocells, v(z[3]), 0);
+      return c >= 0 && d >= 0 && cover_gap(c, d, static_cast<int>(ocells->size()), wraps);
     };
   }
   double band(const NurbsCurve&) const { return band_width; }
@@ -689,7 +702,7 @@ struct ParametricBand {
     if (cache)
       if (const BandChain* c = cache->find(k, best, trace)) return *c;
     return certify_band_trace(builder, k, trace, best >= 0 ? &cc.contacts[static_cast<std::size_t>(best)] : nullptr, cell,
-                              band_solver_options());
+                              band_solver_options(), options.obstacle_cells);
   }
   CurveSolverOptions band_solver_options() const { return band_box_options(options, seconds, t0); }
   /// The chain's points as graph samples, the first replaced by the margin vertex's own.

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <numeric>
@@ -285,7 +286,11 @@ class FreeChecker {
       v -= f / df;
     }
     if (!o.closed()) v = std::clamp(v, lo, hi);
-    const auto d = o.derivatives(o.closed() ? wrap_to(v, lo, hi - lo) : v, 1);
+    const auto d = o.derivatives(o.closed() ? wrap_to(v, lo, hi - lo) : v, 2);
+    // Newton may stop at the farthest point instead (the robot stretch of a notch holding a
+    // small peg, whose contacts are far apart on the peg): no foot point, no depth.
+    if (!(d[1][0] * d[1][0] + d[1][1] * d[1][1] + (d[0][0] - p[0]) * d[2][0] + (d[0][1] - p[1]) * d[2][1] > 0))
+      return -std::numeric_limits<double>::infinity();
     const double len = std::hypot(d[1][0], d[1][1]);
     return ((p[0] - d[0][0]) * -d[1][1] + (p[1] - d[0][1]) * d[1][0]) / len;
   }
@@ -1517,8 +1522,9 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
   const Rational cell = Rational(options.diagonal_margin) * builder.robot_period();
   RigidTwoContactBuilder::PruneStats ps;
   std::vector<TwoContactTuple> tuples;
+  const Rational obstacle_fraction = options.obstacle_cells ? Rational(options.diagonal_margin) : Rational(0);
   for (const auto& t : builder.candidate_tuples(&ps))
-    for (auto& s : builder.diagonal_cover(t, cell)) tuples.push_back(std::move(s));
+    for (auto& s : builder.diagonal_cover(t, cell, obstacle_fraction)) tuples.push_back(std::move(s));
   st.tuples_total = ps.total;
   st.tuples_pruned = ps.pruned_distance + ps.pruned_angle + ps.pruned_convex;
   if (ps.pruned_convex > 0)
@@ -1592,6 +1598,10 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
             for (const Rational& x : u.u1_span) k += " " + x.str();
             k += ";";
             for (const Rational& x : u.u2_span) k += " " + x.str();
+            for (const auto* sp : {&u.v1_span, &u.v2_span}) {
+              k += ";";
+              for (const Rational& x : *sp) k += " " + x.str();
+            }
             return k;
           },
           [&](std::size_t i) -> char {
@@ -1656,14 +1666,28 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
   };
   m.free = [&](const GraphSample& s, std::string* why, FreeHit* hit) { return checker.free(s, why, hit); };
   const double diagonal_band = 2 * cell.to_double() * (1 + 1e-9) + 1e-12 * robot_period;
+  // The part of the band the cover leaves out (diagonal_cover): robot contacts within 2 h and
+  // (RigidGraphOptions::obstacle_cells) obstacle contacts within 2 g, g = h's fraction of the
+  // obstacle's domain.
   m.in_band = [&](const GraphSample& s) {
+    const int k = s.contacts[0].obstacle;
+    if (k != s.contacts[1].obstacle) return false;
     double sep = std::abs(s.contacts[0].u - s.contacts[1].u);
     sep = std::min(sep, std::abs(robot_period - sep));
-    return s.contacts[0].obstacle == s.contacts[1].obstacle && sep <= diagonal_band;
+    if (!options.obstacle_cells) return sep <= diagonal_band;
+    const double P = obstacle_period[static_cast<std::size_t>(k)];
+    double vsep = std::abs(s.contacts[0].v - s.contacts[1].v);
+    if (builder.obstacle_wraps(k)) vsep = std::min(vsep, std::abs(P - vsep));
+    return sep <= diagonal_band && vsep <= 2 * options.diagonal_margin * P * (1 + 1e-9) + 1e-12 * P;
   };
-  m.band_reason = "the two robot contacts come within the diagonal band (|u2 - u1| < 2 h, h = " +
-                  std::to_string(options.diagonal_margin) +
-                  " of the robot's domain); the curve continues towards a curvature contact (not certified there)";
+  m.band_reason = options.obstacle_cells
+                      ? "the two contacts come within the diagonal band (robot |u2 - u1| < 2 h and obstacle |v2 - v1| < 2 g, h = g = " +
+                            std::to_string(options.diagonal_margin) +
+                            " of the robot's and the obstacle's domains); the curve continues towards a curvature contact (not "
+                            "certified there)"
+                      : "the two robot contacts come within the diagonal band (|u2 - u1| < 2 h, h = " +
+                            std::to_string(options.diagonal_margin) +
+                            " of the robot's domain); the curve continues towards a curvature contact (not certified there)";
   m.compare_u = true;
   m.robot_period = robot_period;
   m.certify = [&](const GraphSample& s) {

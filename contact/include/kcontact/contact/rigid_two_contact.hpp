@@ -30,8 +30,14 @@
 // neither equal nor adjacent on the closed curve (for the tuple whose two contacts use the same
 // pieces, only c1 < c2: the swapped solutions are the same configurations), merged into strips.
 // Every 2-contact with |u2 - u1| >= 2 h (modulo the period) lies in a sub-box, and no sub-box
-// meets the diagonal. The band |u2 - u1| < 2 h is not analysed: a curve that enters it ends at
-// a margin vertex (it continues towards an order-4 contact, DESIGN.md section 3); the graph says so.
+// meets the diagonal. Optionally (obstacle cells of width <= g, a fraction of the obstacle
+// curve's domain) the pairs of robot cells at most one apart are covered as well where the
+// obstacle contacts are apart: their sub-boxes pair such robot cells with pairs of obstacle cells
+// neither equal nor adjacent, so every 2-contact with |v2 - v1| >= 2 g lies in a sub-box too (a
+// robot notch holding a small peg: robot contacts close, obstacle contacts far apart). What is
+// left, |u2 - u1| < 2 h with |v2 - v1| < 2 g (without the option: |u2 - u1| < 2 h), is not
+// analysed: a curve that enters it ends at a margin vertex (it continues towards an order-4
+// contact, DESIGN.md section 3); the graph says so.
 //
 // Pruning (candidate_tuples): a tuple is dropped before any system is built when a necessary
 // condition provably fails on its pieces: the chord lengths |S(u1) - S(u2)| and
@@ -124,7 +130,11 @@ class RigidTwoContactBuilder {
   bool touches_diagonal(const TwoContactTuple& t) const;
   /// Sub-tuples covering the tuple away from the diagonal (see the file comment), cells of width
   /// <= cell_width (robot parameter units, > 0); {t} when the tuple does not touch the diagonal.
-  std::vector<TwoContactTuple> diagonal_cover(const TwoContactTuple& t, const Rational& cell_width) const;
+  /// With obstacle_cell_fraction > 0 the pairs of robot cells at most one apart are covered too
+  /// where the obstacle contacts are apart: obstacle cells of width <= that fraction of the
+  /// obstacle curve's domain, in pairs neither equal nor adjacent.
+  std::vector<TwoContactTuple> diagonal_cover(const TwoContactTuple& t, const Rational& cell_width,
+                                              const Rational& obstacle_cell_fraction = Rational(0)) const;
 
   /// Every unordered tuple of contacts (contact = robot piece, obstacle piece; contact 1 <= contact 2
   /// in that order) in both charts that survives the pruning tests above.

@@ -46,9 +46,13 @@ struct BandChain {
 /// point where both contacts merge at a knot they straddle (a C^1 join where the curvature
 /// jumps: proofs 2b; the trace's last point must straddle a knot, and the last arc must end on
 /// the face u2 - u1 = 0, a proved boundary point of that box: the chain's last point). `cell` is the diagonal
-/// cover's cell width (the margin vertex lies on a cell boundary); `so` bounds each run's solve.
+/// cover's cell width (the margin vertex lies on a cell boundary: of the robot's cells, or, with
+/// `obstacle_cells` (RigidGraphOptions::obstacle_cells), of the obstacle's, whose width is the
+/// same fraction of the obstacle's domain as `cell` of the robot's; the first box is cut at that
+/// face); `so` bounds each run's solve.
 BandChain certify_band_trace(const RigidTwoContactBuilder& builder, int obstacle, const std::vector<ContactPoint>& trace,
-                             const CurvatureContact* order4, const Rational& cell, const CurveSolverOptions& so);
+                             const CurvatureContact* order4, const Rational& cell, const CurveSolverOptions& so,
+                             bool obstacle_cells = false);
 
 /// The same for an implicit robot (build_implicit_band_system): trace points (v1, X1, Y1, v2,
 /// theta), the robot point of contact 1 in the robot's frame, with v2 > v1 (modulo the period

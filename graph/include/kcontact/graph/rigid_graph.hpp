@@ -140,6 +140,15 @@ struct RigidGraphOptions {
   std::size_t band_max_work = 500'000'000;  ///< 0: none
   double tuple_time_limit_seconds = 0;
   double diagonal_margin = 1.0 / 32;  ///< cell width h of the diagonal cover, fraction of the robot's domain
+  /// Parametric robots: the diagonal cover also solves the pairs of robot cells at most one apart
+  /// where the obstacle contacts are apart (obstacle cells of width g = diagonal_margin of the
+  /// obstacle's domain, in pairs neither equal nor adjacent; rigid_two_contact.hpp), leaving out
+  /// only |u2 - u1| < 2 h with |v2 - v1| < 2 g. That finds the curves whose robot contacts stay
+  /// close while the obstacle's are far apart (a notch of the robot holding a small peg), which
+  /// the band's traces otherwise miss or follow in double. Off by default: near the band the
+  /// ordinary system is ill-conditioned and these boxes are costly (corridor-band: 410,437 boxes
+  /// and 146 s against 151,786 and 77 s, the same 10 edges).
+  bool obstacle_cells = false;
   double theta_weight = 1.0;      ///< metric weight of theta in edge lengths
   int free_check_samples = 64;    ///< robot / obstacle polyline samples per Bezier piece
   bool progress = false;          ///< progress line on stderr
