@@ -147,7 +147,7 @@ struct RigidGraphOptions {
   /// close while the obstacle's are far apart (a notch of the robot holding a small peg), which
   /// the band's traces otherwise miss or follow in double. Off by default: near the band the
   /// ordinary system is ill-conditioned and these boxes are costly (corridor-band: 410,437 boxes
-  /// and 146 s against 151,786 and 77 s, the same 10 edges).
+  /// against 151,786, 121 s against 65 s, the same 10 edges).
   bool obstacle_cells = false;
   double theta_weight = 1.0;      ///< metric weight of theta in edge lengths
   int free_check_samples = 64;    ///< robot / obstacle polyline samples per Bezier piece
