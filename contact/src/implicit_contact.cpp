@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "kcontact/bezier/rotation.hpp"
+#include "kcontact/contact/cover_cells.hpp"
 #include "kcontact/kernel/error.hpp"
 #include "pair_signature.hpp"
 #include "robot_arcs.hpp"
@@ -361,28 +362,12 @@ std::vector<ImplicitContactTuple> ImplicitContactBuilder::diagonal_cover(const I
   const int k = t.obstacles[0].curve;
   const NurbsCurve& o = obstacles_[static_cast<std::size_t>(k)];
   const Rational h = cell_fraction * (o.domain_hi() - o.domain_lo());
-  struct Cell {
-    int piece;
-    Rational lo, hi;
-  };
-  std::vector<Cell> cells;
   const auto& pieces = obstacle_pieces_[static_cast<std::size_t>(k)];
-  for (int i = 0; i < static_cast<int>(pieces.size()); ++i) {
-    const Rational w = pieces[static_cast<std::size_t>(i)].u1 - pieces[static_cast<std::size_t>(i)].u0;
-    long m = 1;
-    while (Rational(m) * h < w) ++m;
-    const Rational& u0 = pieces[static_cast<std::size_t>(i)].u0;
-    for (long c = 0; c < m; ++c)
-      cells.push_back({i, u0 + w * Rational(c) / Rational(m),
-                       c + 1 == m ? pieces[static_cast<std::size_t>(i)].u1 : u0 + w * Rational(c + 1) / Rational(m)});
-  }
+  const std::vector<detail::CoverCell> cells = detail::cover_cells(
+      static_cast<int>(pieces.size()), [&](int i) -> const RationalBezierPiece& { return pieces[static_cast<std::size_t>(i)]; }, h);
   const int n = static_cast<int>(cells.size());
   const bool wraps = obstacle_wraps_[static_cast<std::size_t>(k)];
-  auto apart = [&](int a, int b) {
-    int d = std::abs(a - b);
-    if (wraps) d = std::min(d, n - d);
-    return d >= 2;
-  };
+  auto apart = [&](int a, int b) { return detail::cover_distance(a, b, n, wraps) >= 2; };
   const bool same = t.obstacles[0].piece == t.obstacles[1].piece;
   std::vector<ImplicitContactTuple> out;
   for (int a = 0; a < n; ++a) {

@@ -15,6 +15,7 @@
 
 #include "kcontact/bezier/bernstein_poly.hpp"
 #include "kcontact/bezier/rotation.hpp"
+#include "kcontact/contact/cover_cells.hpp"
 #include "kcontact/kernel/error.hpp"
 #include "kcontact/kernel/interval.hpp"
 #include "convex_prune.hpp"
@@ -314,36 +315,6 @@ bool RigidTwoContactBuilder::touches_diagonal(const TwoContactTuple& t) const {
 
 namespace {
 
-/// A cell of a diagonal cover: each piece cut into the fewest equal cells of width <= width
-/// (global order over the pieces; the same cells as graph_util.hpp's cover_cells).
-struct CoverCellR {
-  int piece;
-  Rational lo, hi;
-};
-template <class PieceAt>
-std::vector<CoverCellR> cells_of_pieces(int count, const PieceAt& piece, const Rational& width) {
-  std::vector<CoverCellR> cells;
-  for (int i = 0; i < count; ++i) {
-    const RationalBezierPiece& p = piece(i);
-    const Rational w = p.u1 - p.u0;
-    long m = 1;
-    while (Rational(m) * width < w) ++m;
-    for (long c = 0; c < m; ++c)
-      cells.push_back({i, p.u0 + w * Rational(c) / Rational(m), c + 1 == m ? p.u1 : p.u0 + w * Rational(c + 1) / Rational(m)});
-  }
-  return cells;
-}
-std::vector<int> cells_of_piece(const std::vector<CoverCellR>& cells, int piece) {
-  std::vector<int> r;
-  for (std::size_t c = 0; c < cells.size(); ++c)
-    if (cells[c].piece == piece) r.push_back(static_cast<int>(c));
-  return r;
-}
-/// Index distance of cells a and b of n, around the curve when `cyclic`.
-int cell_distance(int a, int b, int n, bool cyclic) {
-  const int d = std::abs(a - b);
-  return cyclic ? std::min(d, n - d) : d;
-}
 /// The pairs (r, c) of rows x cols with ok(r, c), as rectangles [r0, r1] x [c0, c1] of cell
 /// indices: each row's admissible columns in runs of consecutive cells, consecutive rows with
 /// the same runs merged.
@@ -388,18 +359,18 @@ std::vector<TwoContactTuple> RigidTwoContactBuilder::diagonal_cover(const TwoCon
   if (!t.u1_span.empty() || !t.u2_span.empty() || !t.v1_span.empty() || !t.v2_span.empty())
     throw DomainError("rigid 2-contact " + to_string(t) + ": diagonal_cover takes whole pieces");
   // Cells of the whole robot domain, piece by piece (global, cyclic order).
-  const std::vector<CoverCellR> cells =
-      cells_of_pieces(robot_piece_count(), [&](int i) -> const RationalBezierPiece& { return robot_piece(i); }, cell_width);
+  const std::vector<detail::CoverCell> cells =
+      detail::cover_cells(robot_piece_count(), [&](int i) -> const RationalBezierPiece& { return robot_piece(i); }, cell_width);
   const int n = static_cast<int>(cells.size());
   const bool same = is_diagonal(t);
-  const std::vector<int> A = cells_of_piece(cells, t.robot_piece_1), B = cells_of_piece(cells, t.robot_piece_2);
+  const std::vector<int> A = detail::cells_of_piece(cells, t.robot_piece_1), B = detail::cells_of_piece(cells, t.robot_piece_2);
   std::vector<TwoContactTuple> out;
-  auto span_of = [](const std::vector<CoverCellR>& cs, int lo, int hi) {
+  auto span_of = [](const std::vector<detail::CoverCell>& cs, int lo, int hi) {
     return std::vector<Rational>{cs[static_cast<std::size_t>(lo)].lo, cs[static_cast<std::size_t>(hi)].hi};
   };
   // The robot contacts apart: pairs of cells (c1, c2) neither equal nor adjacent.
   for (const auto& r : merged_rectangles(A, B, [&](int c1, int c2) {
-         return cell_distance(c1, c2, n, true) >= 2 && (!same || c2 > c1);
+         return detail::cover_distance(c1, c2, n, true) >= 2 && (!same || c2 > c1);
        })) {
     TwoContactTuple s = t;
     s.u1_span = span_of(cells, r[0], r[1]);
@@ -412,17 +383,17 @@ std::vector<TwoContactTuple> RigidTwoContactBuilder::diagonal_cover(const TwoCon
   if (obstacle_cell_fraction > Rational(0)) {
     const int k = t.obstacle_1.curve;
     const NurbsCurve& oc = obstacles_[static_cast<std::size_t>(k)];
-    const std::vector<CoverCellR> ocells = cells_of_pieces(
+    const std::vector<detail::CoverCell> ocells = detail::cover_cells(
         obstacle_piece_count(k), [&](int i) -> const RationalBezierPiece& { return obstacle_piece({k, i}); },
         obstacle_cell_fraction * (oc.domain_hi() - oc.domain_lo()));
     const int no = static_cast<int>(ocells.size());
     const bool wraps = obstacle_wraps_[static_cast<std::size_t>(k)];
-    const std::vector<int> C = cells_of_piece(ocells, t.obstacle_1.piece), D = cells_of_piece(ocells, t.obstacle_2.piece);
+    const std::vector<int> C = detail::cells_of_piece(ocells, t.obstacle_1.piece), D = detail::cells_of_piece(ocells, t.obstacle_2.piece);
     for (const int c1 : A)
       for (const int c2 : B) {
-        if (cell_distance(c1, c2, n, true) > 1 || (same && c2 < c1)) continue;
+        if (detail::cover_distance(c1, c2, n, true) > 1 || (same && c2 < c1)) continue;
         for (const auto& r : merged_rectangles(C, D, [&](int d1, int d2) {
-               return cell_distance(d1, d2, no, wraps) >= 2 && (!same || c1 != c2 || d2 > d1);
+               return detail::cover_distance(d1, d2, no, wraps) >= 2 && (!same || c1 != c2 || d2 > d1);
              })) {
           TwoContactTuple s = t;
           s.u1_span = span_of(cells, c1, c1);
