@@ -13,7 +13,7 @@ KCONTACT_PACKAGES=(
   libgtest-dev librapidcheck-dev libbenchmark-dev
 )
 
-kc_log() { printf '==> %s\n' "$*" >&2; }
+kc_log() { printf '==> [%s] %s\n' "$(date +%H:%M:%S)" "$*" >&2; }
 
 kc_install_packages() {
   local missing=()

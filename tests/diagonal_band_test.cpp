@@ -315,7 +315,7 @@ TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJ
 
 TEST(DiagonalBand, APegHeldInARobotNotchIsOneCertifiedLoopWithItsRobotContactsInsideTheBand) {
 #ifdef KCONTACT_SANITIZED
-  GTEST_SKIP() << "a 17 s graph build in Release: too slow under the sanitizers";
+  GTEST_SKIP() << "two graph builds, 23 s in Release: too slow under the sanitizers";
 #endif
   // The peg touches both walls of the notch at two fixed robot points, so the robot can turn
   // about the peg's centre: one closed 2-contact loop over all theta. Its robot contacts are
@@ -378,24 +378,31 @@ TEST(DiagonalBand, APegHeldInARobotNotchIsOneCertifiedLoopWithItsRobotContactsIn
   EXPECT_LT(gap, 0.05);
 
   // Without obstacle cells: the same loop, as certified arcs where the peg's contacts lie on
-  // pieces that are not adjacent and band edges traced in double between them, each turn of
-  // theta once (a trace that went back along a certified arc would count twice).
+  // pieces that are not adjacent and gap edges between them (the cover's left-out boxes, one per
+  // chart and pair of peg pieces, chained: band_chain.hpp, certify_gap_trace), each turn of
+  // theta once (a trace that went back along a certified arc would count twice). The graph says
+  // what its cover left out.
   options.obstacle_cells = false;
   const RigidGraph d = build_rigid_graph(robot, scene.obstacles, options);
   ASSERT_EQ(d.status, "complete");
   std::vector<int> degree(d.vertices.size(), 0);
   double turned = 0;
-  std::size_t certified = 0;
+  std::size_t gaps = 0;
   for (const GraphEdge& f : d.edges) {
     ++degree.at(static_cast<std::size_t>(f.from));
     ++degree.at(static_cast<std::size_t>(f.to));
-    certified += f.topology_certified ? 1 : 0;
+    EXPECT_TRUE(f.topology_certified) << "edge " << f.id << ": " << f.reason;
+    EXPECT_TRUE(f.certified) << "edge " << f.id << ": " << f.reason;
+    gaps += f.reason.rfind("across a gap of the diagonal cover", 0) == 0 ? 1 : 0;
     for (std::size_t i = 1; i < f.samples.size(); ++i)
       turned += std::abs(std::remainder(f.samples[i].q[2] - f.samples[i - 1].q[2], 2 * std::numbers::pi));
   }
   for (std::size_t v = 0; v < degree.size(); ++v) EXPECT_EQ(degree[v], 2) << "vertex " << v;
-  EXPECT_GE(certified, 2u);
+  EXPECT_EQ(gaps, 2u);
   EXPECT_NEAR(turned, 2 * std::numbers::pi, 1e-6);
+  std::size_t band_notes = 0;
+  for (const std::string& n : d.notes) band_notes += n.find("is not solved by the certified solver (the diagonal band)") != std::string::npos;
+  EXPECT_EQ(band_notes, 1u);
 }
 
 TEST(DiagonalBand, ANearlyFlatContactNextToTheBandFitsTheTupleCapWithTheSmearSplitRule) {

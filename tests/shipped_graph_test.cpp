@@ -313,7 +313,7 @@ TEST(ShippedScenes, ChannelCurvesAlongTheDiagonalAreCertifiedAcrossTheCoversGaps
   ASSERT_NE(gap_edge, nullptr);
   // The gap certification refuses what it cannot prove: the edge's samples as a trace are
   // certified again; with one contact's obstacle parameter moved onto the other's range, or the
-  // trace run on into a covered cell pair, they are refused.
+  // trace passing through a covered cell pair, they are refused.
   std::vector<ContactPoint> trace;
   for (const auto& s : gap_edge->samples)
     trace.push_back({s.contacts[0].u, s.contacts[0].v, s.contacts[1].u, s.contacts[1].v, s.q[2]});
@@ -329,14 +329,16 @@ TEST(ShippedScenes, ChannelCurvesAlongTheDiagonalAreCertifiedAcrossTheCoversGaps
   const BandChain refused = certify_gap_trace(b, k, overlap, cell, so);
   EXPECT_TRUE(refused.points.empty());
   EXPECT_NE(refused.why.find("are not apart"), std::string::npos) << refused.why;
+  // A point between the ends with contact 2 moved 1.5 cells away from contact 1 (the robot
+  // contacts are about 0.29 apart, cells of 0.25: one cell apart): it lies in a pair of robot
+  // cells two or more apart, which the cover solves.
   std::vector<ContactPoint> longer = trace;
-  ContactPoint past = trace.back();
-  for (const std::size_t c : {0u, 2u}) past[c] += 1.5 * cell.to_double() * (trace.back()[c] - trace.front()[c] > 0 ? 1 : -1);
-  longer.back() = {0.5 * (trace.back()[0] + past[0]), trace.back()[1], 0.5 * (trace.back()[2] + past[2]), trace.back()[3], trace.back()[4]};
-  longer.push_back(past);
+  ContactPoint off = trace[trace.size() - 2];
+  off[2] += 1.5 * cell.to_double() * (std::remainder(off[2] - off[0], P) > 0 ? 1 : -1);
+  longer.insert(longer.end() - 1, off);
   const BandChain covered = certify_gap_trace(b, k, longer, cell, so);
   EXPECT_TRUE(covered.points.empty());
-  EXPECT_NE(covered.why.find("more than one cell pair"), std::string::npos) << covered.why;
+  EXPECT_NE(covered.why.find("lies in a pair of cells the cover solves"), std::string::npos) << covered.why;
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <utility>
@@ -75,6 +76,18 @@ std::string stopped(const CurveSolveResult& res, const CurveSolverOptions& so) {
   }
   if (res.status != CurveStatus::Complete) return std::string("the solve stopped (") + to_string(res.status) + ")";
   return "";
+}
+
+/// Solves `sys` on its narrowed box (its polynomials re-expressed there first) and adds the
+/// solve's boxes and work to `out` (one more run).
+CurveSolveResult solve_narrowed(PolySystem<Rational>& sys, const CurveSolverOptions& so, BandChain& out) {
+  restrict_to_own_box(sys);
+  sys.exact_equations.reset();
+  CurveSolveResult res = solve_curve(sys.cast<Interval>(), so);
+  ++out.runs;
+  out.boxes += res.stats.boxes;
+  out.work += res.stats.work;
+  return res;
 }
 
 std::string two(int a, int b) { return a == b ? std::to_string(a) : std::to_string(a) + "/" + std::to_string(b); }
@@ -446,12 +459,7 @@ BandChain chain(const Model& md, const std::vector<ContactPoint>& pts, const std
     }
     if (r == 0)
       if (const auto cut = md.cut(t, sys, face, L, dir)) sys.conditions.push_back({cut->without_constant_axes(), 1});
-    restrict_to_own_box(sys);
-    sys.exact_equations.reset();
-    const CurveSolveResult res = solve_curve(sys.cast<Interval>(), so);
-    ++out.runs;
-    out.boxes += res.stats.boxes;
-    out.work += res.stats.work;
+    const CurveSolveResult res = solve_narrowed(sys, so, out);
     const std::string where =
         "band box " + std::to_string(r + 1) + " of " + std::to_string(runs.size()) + " (" + Model::text(m) + ")";
     if (const std::string w = stopped(res, so); !w.empty()) return fail(where + ": " + w);
@@ -560,7 +568,7 @@ BandChain certify_implicit_band_trace(const ImplicitContactBuilder& builder, int
 }
 
 BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle, const std::vector<ContactPoint>& trace,
-                            const Rational& cell, const CurveSolverOptions& so) {
+                            const Rational& cell, const CurveSolverOptions& so, bool obstacle_cells) {
   BandChain out;
   auto fail = [&](std::string why) { return failed(out, std::move(why)); };
   if (trace.size() < 3) return fail("the trace has no point between its ends");
@@ -569,7 +577,7 @@ BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle,
   const double P = builder.robot_period().to_double(), ulo = robot.domain_lo().to_double();
   const bool vwrap = builder.obstacle_wraps(obstacle);
   const double vlo = curve.domain_lo().to_double(), vper = (curve.domain_hi() - curve.domain_lo()).to_double();
-  const double tol = 1e-9 * std::max(1.0, P);
+  const double tol = 1e-9 * std::max(1.0, P), vtol = 1e-9 * std::max(1.0, vper);
   const ParametricModel md{builder, obstacle, P, vper, tol, vwrap, 0.0, Rational(0)};
   std::vector<ContactPoint> pts;
   for (ContactPoint y : trace) {
@@ -578,75 +586,141 @@ BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle,
     if (vwrap) y[1] = wrap_to(y[1], vlo, vper), y[3] = wrap_to(y[3], vlo, vper);
     pts.push_back(y);
   }
-  const int chart = theta_to_chart(pts.front()[4]).chart;
-  if (!in_chart(pts, chart)) return fail("the trace crosses a rotation chart's edge");
-  // The cell pair and the obstacle pieces of the points between the ends (the ends lie on the
-  // pair's faces, where the covered boxes' arcs end).
-  const std::vector<detail::CoverCell> cells =
+  // The cover's cells (rigid_two_contact.hpp): the robot's, and the obstacle's (one per piece
+  // unless obstacle cells are on, then of the same fraction of its domain as `cell` of the robot's).
+  const int on = builder.obstacle_piece_count(obstacle);
+  const std::vector<detail::CoverCell> rcells =
       detail::cover_cells(builder.robot_piece_count(), [&](int i) -> const RationalBezierPiece& { return builder.robot_piece(i); }, cell);
-  int c1 = -1, c2 = -1;
-  std::optional<Placement> place;
-  for (std::size_t i = 1; i + 1 < pts.size(); ++i) {
-    const int a = detail::cover_cell_of(cells, pts[i][0], tol), b = detail::cover_cell_of(cells, pts[i][2], tol);
-    if (a < 0 || b < 0) return fail("a trace point lies on a cell boundary of the diagonal cover");
-    if (c1 >= 0 && (a != c1 || b != c2)) return fail("the trace passes through more than one cell pair of the diagonal cover's gap");
-    c1 = a, c2 = b;
-    const Placement m = md.placement(pts[i]);
-    if (m.o1 < 0 || m.o2 < 0) return fail("a trace point is outside the obstacle's domain");
-    if (place && !(m == *place)) return fail("an obstacle contact crosses a knot along the trace");
-    place = m;
-  }
-  if (!detail::cover_gap(c1, c2, static_cast<int>(cells.size()), true))
-    return fail("the trace's cell pair is covered, not a gap of the cover");
-  const detail::CoverCell& k1 = cells[static_cast<std::size_t>(c1)];
-  const detail::CoverCell& k2 = cells[static_cast<std::size_t>(c2)];
-  // The obstacle contacts' ranges along the trace, padded by a quarter of the gap between them.
-  double lo1 = INFINITY, hi1 = -INFINITY, lo2 = INFINITY, hi2 = -INFINITY;
-  for (const ContactPoint& y : pts) {
-    lo1 = std::min(lo1, y[1]), hi1 = std::max(hi1, y[1]);
-    lo2 = std::min(lo2, y[3]), hi2 = std::max(hi2, y[3]);
-  }
-  const double gap = std::max(lo2 - hi1, lo1 - hi2);
-  if (!(gap > 1e-6 * std::max(1.0, vper)))
-    return fail("the obstacle contacts' ranges along the trace are not apart (a gap of " + std::to_string(gap) + ")");
-  const double pad = 0.25 * gap;
-  auto span = [&](int piece, double lo, double hi) {
-    const RationalBezierPiece& p = builder.obstacle_piece({obstacle, piece});
-    return std::vector<Rational>{std::max(p.u0, Rational(lo - pad)), std::min(p.u1, Rational(hi + pad))};
+  const Rational whole = curve.domain_hi() - curve.domain_lo();
+  const std::vector<detail::CoverCell> ocells = detail::cover_cells(
+      on, [&](int i) -> const RationalBezierPiece& { return builder.obstacle_piece({obstacle, i}); },
+      obstacle_cells ? cell / builder.robot_period() * whole : whole);
+  const int nr = static_cast<int>(rcells.size()), no = static_cast<int>(ocells.size());
+  // Runs of the points between the ends with one rotation chart and one pair of robot cells and
+  // of obstacle cells, each a pair the cover leaves out (the ends lie on the faces where the
+  // covered boxes' arcs end).
+  struct Key {
+    int chart, a, b, c, d;
+    bool operator==(const Key&) const = default;
   };
-  TwoContactTuple t{k1.piece, {obstacle, place->o1}, k2.piece, {obstacle, place->o2}, chart,
-                    {k1.lo, k1.hi}, {k2.lo, k2.hi}, span(place->o1, lo1, hi1), span(place->o2, lo2, hi2)};
-  const std::string where = "the gap box " + to_string(t);
-  PolySystem<Rational> sys;
-  try {
-    if (builder.touches_diagonal(t)) return fail(where + " meets the diagonal family");
-    sys = builder.build(t);
-  } catch (const DomainError& e) {
-    return fail(where + ": " + e.what());
+  struct Run {
+    Key key;
+    std::size_t first, last;
+  };
+  std::vector<Run> runs;
+  for (std::size_t i = 1; i + 1 < pts.size(); ++i) {
+    const Key k{theta_to_chart(pts[i][4]).chart, detail::cover_cell_of(rcells, pts[i][0], tol),
+                detail::cover_cell_of(rcells, pts[i][2], tol), detail::cover_cell_of(ocells, pts[i][1], vtol),
+                detail::cover_cell_of(ocells, pts[i][3], vtol)};
+    const std::string at = "trace point " + std::to_string(i) + " of " + std::to_string(pts.size());
+    if (k.a < 0 || k.b < 0) return fail(at + " lies on a cell boundary of the diagonal cover");
+    if (k.c < 0 || k.d < 0) return fail(at + " lies on a knot or cell boundary of the obstacle, or outside its domain");
+    if (!detail::cover_gap(k.a, k.b, nr, true) || !detail::cover_gap(k.c, k.d, no, vwrap))
+      return fail(at + " lies in a pair of cells the cover solves, not in its gap");
+    if (runs.empty() || !(runs.back().key == k)) runs.push_back({k, i, i});
+    else runs.back().last = i;
   }
-  const CurveSolveResult res = solve_curve(sys.cast<Interval>(), so);
-  out.runs = 1;
-  out.boxes = res.stats.boxes;
-  out.work = res.stats.work;
-  if (const std::string w = stopped(res, so); !w.empty()) return fail(where + ": " + w);
-  auto point = [&](const std::vector<double>& x) { return ContactPoint{x[0], x[1], x[2], x[3], chart_to_theta(chart, x[4])}; };
-  for (const CurveEdge& e : res.edges) {
-    if (e.closed) continue;
-    const ContactPoint pf = point(res.vertices[static_cast<std::size_t>(e.from)].point);
-    const ContactPoint pt = point(res.vertices[static_cast<std::size_t>(e.to)].point);
-    const bool forward = md.same(pf, pts.front()) && md.same(pt, pts.back());
-    if (!forward && !(md.same(pt, pts.front()) && md.same(pf, pts.back()))) continue;
-    if (!e.certified) return fail(where + ": the arc between the margin vertices is not certified (" + e.reason + ")");
-    for (const int v : {e.from, e.to})
+  for (std::size_t r = 0; r < runs.size(); ++r)
+    for (std::size_t q = 0; q < r; ++q)
+      if (runs[q].key == runs[r].key)
+        return fail("the trace enters one box of the cover's gap twice (trace points " + std::to_string(runs[q].first) +
+                    " and " + std::to_string(runs[r].first) + ")");
+  constexpr std::size_t kMaxRuns = 64;
+  if (runs.size() > kMaxRuns)
+    return fail("the trace passes through " + std::to_string(runs.size()) + " boxes of the cover's gap (at most " +
+                std::to_string(kMaxRuns) + ")");
+  // v moved by the period to lie next to cell g (a wrapping curve).
+  auto near = [&](double v, const detail::CoverCell& g) {
+    if (!vwrap) return v;
+    const double mid = 0.5 * (g.lo.to_double() + g.hi.to_double());
+    return v - vper * std::round((v - mid) / vper);
+  };
+  auto point = [&](int chart, const std::vector<double>& x) {
+    return ContactPoint{x[0], x[1], x[2], x[3], chart_to_theta(chart, x[4])};
+  };
+  ContactPoint joint = pts.front();
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const Run& run = runs[r];
+    const bool last = r + 1 == runs.size();
+    const detail::CoverCell& k1 = rcells[static_cast<std::size_t>(run.key.a)];
+    const detail::CoverCell& k2 = rcells[static_cast<std::size_t>(run.key.b)];
+    const detail::CoverCell& g1 = ocells[static_cast<std::size_t>(run.key.c)];
+    const detail::CoverCell& g2 = ocells[static_cast<std::size_t>(run.key.d)];
+    // The obstacle contacts' ranges over the run and the trace points on either side of it,
+    // padded by a quarter of the gap between them and clipped to the cells.
+    double lo1 = INFINITY, hi1 = -INFINITY, lo2 = INFINITY, hi2 = -INFINITY;
+    for (std::size_t i = run.first - 1; i <= run.last + 1; ++i) {
+      const double v1 = near(pts[i][1], g1), v2 = near(pts[i][3], g2);
+      lo1 = std::min(lo1, v1), hi1 = std::max(hi1, v1), lo2 = std::min(lo2, v2), hi2 = std::max(hi2, v2);
+    }
+    double gap = std::max(lo2 - hi1, lo1 - hi2);
+    if (vwrap) {
+      // Two arcs of the circle: apart when the gaps on both sides and the arcs make up the period.
+      auto up = [&](double d) { return d - vper * std::floor(d / vper); };
+      const double ga = up(lo2 - hi1), gb = up(lo1 - hi2);
+      gap = std::abs(ga + gb + (hi1 - lo1) + (hi2 - lo2) - vper) <= vtol ? std::min(ga, gb) : -1;
+    }
+    const std::string where = "gap box " + std::to_string(r + 1) + " of " + std::to_string(runs.size());
+    if (!(gap > 1e-6 * std::max(1.0, vper)))
+      return fail(where + ": the obstacle contacts' ranges are not apart (a gap of " + std::to_string(gap) + ")");
+    const double pad = 0.25 * gap;
+    auto span = [&](const detail::CoverCell& g, double lo, double hi) {
+      return std::vector<Rational>{std::max(g.lo, Rational(lo - pad)), std::min(g.hi, Rational(hi + pad))};
+    };
+    TwoContactTuple t{k1.piece, {obstacle, g1.piece}, k2.piece, {obstacle, g2.piece}, run.key.chart,
+                      {k1.lo, k1.hi}, {k2.lo, k2.hi}, span(g1, lo1, hi1), span(g2, lo2, hi2)};
+    const std::string box = "the " + where + " " + to_string(t);
+    PolySystem<Rational> sys;
+    try {
+      if (builder.touches_diagonal(t)) return fail(box + " meets the diagonal family");
+      sys = builder.build(t);
+    } catch (const DomainError& e) {
+      return fail(box + ": " + e.what());
+    }
+    // The rotation about the run: the chart parameter's range over the run and the points on
+    // either side of it (clipped to the chart, whose edges the arcs cross), padded like the band
+    // chain's boxes. (Narrowing the robot cells the same way made the peg's two solves stop
+    // at the 20,000-box cap: its robot contacts do not move.)
+    if (sys.names.size() == 5 && sys.names[4] == "s") {
+      double slo = INFINITY, shi = -INFINITY;
+      const double off = run.key.chart == 1 ? std::numbers::pi : 0.0;
+      for (std::size_t i = run.first - 1; i <= run.last + 1; ++i) {
+        const double sv = std::clamp(std::tan(0.5 * wrap_angle(pts[i][4] - off)), -1.0, 1.0);
+        slo = std::min(slo, sv), shi = std::max(shi, sv);
+      }
+      const double pad = 0.25 * (shi - slo) + 2e-3;
+      Dom& d = sys.box[4];
+      d = {std::max(d.first, Rational(slo - pad)), std::min(d.second, Rational(shi + pad))};
+      if (!(d.first < d.second)) return fail(box + ": the trace's rotation lies outside the box's chart");
+    }
+    const CurveSolveResult res = solve_narrowed(sys, so, out);
+    if (const std::string w = stopped(res, so); !w.empty()) return fail(box + ": " + w);
+    // The one arc that starts at the joint (the margin vertex, or the previous box's end).
+    const CurveEdge* arc = nullptr;
+    bool forward = true;
+    for (const CurveEdge& e : res.edges) {
+      if (e.closed) continue;
+      const bool f = md.same(point(run.key.chart, res.vertices[static_cast<std::size_t>(e.from)].point), joint);
+      const bool b = md.same(point(run.key.chart, res.vertices[static_cast<std::size_t>(e.to)].point), joint);
+      if (!f && !b) continue;
+      if (arc || (f && b)) return fail(box + ": more than one arc end lies at " + (r == 0 ? "the margin vertex" : "the previous box's end"));
+      arc = &e, forward = f;
+    }
+    if (!arc)
+      return fail(box + " holds " + std::to_string(res.edges.size()) + " arc(s), none from " +
+                  (r == 0 ? "the margin vertex" : "the previous box's end"));
+    if (!arc->certified) return fail(box + ": its arc is not certified (" + arc->reason + ")");
+    for (const int v : {arc->from, arc->to})
       if (!res.vertices[static_cast<std::size_t>(v)].certified)
-        return fail(where + ": an end of the arc between the margin vertices is not proved (" +
-                    res.vertices[static_cast<std::size_t>(v)].reason + ")");
-    std::vector<std::vector<double>> xs = e.samples;
+        return fail(box + ": an end of its arc is not proved (" + res.vertices[static_cast<std::size_t>(v)].reason + ")");
+    const ContactPoint exit = point(run.key.chart, res.vertices[static_cast<std::size_t>(forward ? arc->to : arc->from)].point);
+    if (last && !md.same(exit, pts.back())) return fail(box + ": its arc does not end at the margin vertex");
+    std::vector<std::vector<double>> xs = arc->samples;
     if (!forward) std::reverse(xs.begin(), xs.end());
-    for (const auto& x : xs) out.points.push_back(point(x));
-    return out;
+    for (std::size_t i = (r == 0 ? 0 : 1); i < xs.size(); ++i) out.points.push_back(point(run.key.chart, xs[i]));
+    joint = exit;
   }
-  return fail(where + " holds " + std::to_string(res.edges.size()) + " arc(s), none from the margin vertex to the other");
+  return out;
 }
 
 }  // namespace kc

@@ -396,9 +396,9 @@ bool add_band_edge(RigidGraph& g, int id, std::vector<GraphSample> samples, cons
   e.certified = false;
   const std::string band = kBandEdgeReason;
   e.reason = end.gap ? std::string(kGapEdgeReason) +
-                           ": a certified arc of the 2-contact system on the cover's pair of cells next to the "
-                           "diagonal, with the obstacle contacts' ranges kept apart (band_chain.hpp), from the margin "
-                           "vertex to the other; free status sampled; " + end.how
+                           ": certified arcs of the 2-contact system on the cover's left-out boxes next to the "
+                           "diagonal (one per chart and pair of cells), with the obstacle contacts' ranges kept apart "
+                           "(band_chain.hpp), joined from the margin vertex to the other; free status sampled; " + end.how
              : end.certified ? band + ": certified arcs of the band system in blown-up coordinates "
                                       "(contact/band_system.hpp), one per box, joined at knots, from the margin vertex to "
                                       "where the two contacts merge; free status sampled; " + end.how
@@ -625,13 +625,13 @@ struct ParametricBand {
   /// size. Empty with *why otherwise.
   std::vector<GraphSample> gap_arc(const BandSystem& sys, const std::vector<Z>& pts, const GraphSample& margin,
                                    const GraphSample& target, int k, std::string* why) const {
-    const BandChain chain = certify_gap_trace(builder, k, chain_trace(sys, pts), cell, band_solver_options());
+    const BandChain chain = certify_gap_trace(builder, k, chain_trace(sys, pts), cell, band_solver_options(), options.obstacle_cells);
     *boxes += chain.boxes;
     if (chain.points.empty()) return *why = "the gap box: " + chain.why, std::vector<GraphSample>{};
     std::vector<GraphSample> out = chain_samples(sys, chain, margin, k);
     out.back() = target;
-    *why = "the ordinary system's certified arc across a gap of the cover, one box, " + std::to_string(chain.boxes) +
-           " solver boxes";
+    *why = "the ordinary system's certified arcs across a gap of the cover, " + std::to_string(chain.runs) + " box(es), " +
+           std::to_string(chain.boxes) + " solver boxes";
     return out;
   }
 

@@ -1523,10 +1523,25 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
   RigidTwoContactBuilder::PruneStats ps;
   std::vector<TwoContactTuple> tuples;
   const Rational obstacle_fraction = options.obstacle_cells ? Rational(options.diagonal_margin) : Rational(0);
-  for (const auto& t : builder.candidate_tuples(&ps))
+  std::size_t band_tuples = 0;  // tuples whose box meets the diagonal family: the cover leaves part out
+  for (const auto& t : builder.candidate_tuples(&ps)) {
+    band_tuples += builder.touches_diagonal(t) ? 1 : 0;
     for (auto& s : builder.diagonal_cover(t, cell, obstacle_fraction)) tuples.push_back(std::move(s));
+  }
   st.tuples_total = ps.total;
   st.tuples_pruned = ps.pruned_distance + ps.pruned_angle + ps.pruned_convex;
+  if (band_tuples > 0)
+    g.notes.push_back(
+        std::to_string(band_tuples) + " piece tuple(s) hold two contacts on one obstacle curve that may merge: their part " +
+        (options.obstacle_cells ? "with the robot contacts in cells at most one apart (|u2 - u1| < 2 h) and the obstacle contacts "
+                                  "in cells at most one apart (|v2 - v1| < 2 g)"
+                                : "with the robot contacts in cells at most one apart (|u2 - u1| < 2 h) and the obstacle contacts "
+                                  "on one piece or adjacent ones") +
+        (options.obstacle_cells ? ", h = g = " + std::to_string(options.diagonal_margin) + " of the curves' domains"
+                                : ", h = " + std::to_string(options.diagonal_margin) + " of the robot's domain") +
+        ", is not solved by the certified solver (the diagonal band): the curves that enter it are "
+        "followed from their diagonal-margin vertices, but a 2-contact curve that stays inside it is not found "
+        "(proofs/rigid_two_contact.md 2; --obstacle-cells or a smaller --diagonal-margin narrow it)");
   if (ps.pruned_convex > 0)
     g.notes.push_back(std::to_string(ps.pruned_convex) +
                       " piece tuple(s) not solved: the robot is strictly convex (exact curvature signs, turning once around) "
@@ -1796,9 +1811,20 @@ RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<
   const Rational cell(options.diagonal_margin);
   ImplicitContactBuilder::PruneStats ps;
   std::vector<ImplicitContactTuple> tuples;
-  for (const auto& t : builder.candidate_pairs(&ps))
+  std::size_t band_tuples = 0;  // pairs whose contacts may merge: the cover leaves part out
+  for (const auto& t : builder.candidate_pairs(&ps)) {
+    band_tuples += builder.touches_diagonal(t) ? 1 : 0;
     for (auto& s : builder.diagonal_cover(t, cell)) tuples.push_back(std::move(s));
+  }
   st.tuples_total = ps.total;
+  if (band_tuples > 0)
+    g.notes.push_back(std::to_string(band_tuples) +
+                      " piece pair(s) hold two contacts on one obstacle curve that may merge: their part with the obstacle "
+                      "contacts in cells at most one apart (|v2 - v1| < 2 h, h = " +
+                      std::to_string(options.diagonal_margin) +
+                      " of the obstacle's domain) is not solved by the certified solver (the diagonal band): the curves "
+                      "that enter it are followed from their diagonal-margin vertices, but a 2-contact curve that stays "
+                      "inside it is not found (proofs/rigid_two_contact.md 2; a smaller --diagonal-margin narrows it)");
   st.tuples_pruned = ps.pruned_distance + ps.pruned_convex;
   if (ps.pruned_convex > 0)
     g.notes.push_back(std::to_string(ps.pruned_convex) +

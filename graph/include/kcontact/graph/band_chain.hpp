@@ -64,16 +64,21 @@ BandChain certify_implicit_band_trace(const ImplicitContactBuilder& builder, int
                                       const Rational& cell_fraction, const CurveSolverOptions& so);
 
 /// A trace from a diagonal-margin vertex to another one (contacts in the trace's order, on
-/// obstacle curve `obstacle`) that runs through a gap of the diagonal cover: a pair of robot
-/// cells at most one cell apart, which the cover leaves out, where the two contacts stay apart
-/// on the obstacle. Its box is that cell pair with the obstacle parameters' ranges about the
-/// trace, padded by a quarter of the gap between them and kept apart (TwoContactTuple::v1_span,
-/// v2_span), so that it does not meet the diagonal family; the ordinary 2-contact system is
-/// solved there (`so`), and must be solved completely, with one certified arc from the trace's
-/// first point to its last and both ends proved (matched like the graph's stitches, within
-/// 1e-7). Its samples are the chain's points (runs = 1); the box's other arcs are not used (they
-/// are curves the cover left out). `cell` as for certify_band_trace.
+/// obstacle curve `obstacle`) that runs through the gap of the diagonal cover: pairs of robot
+/// cells at most one cell apart with obstacle pieces at most one apart (with `obstacle_cells`,
+/// obstacle cells at most one apart, as certify_band_trace's), which the cover leaves out, where
+/// the two contacts stay apart on the obstacle. The points between the ends are cut into runs
+/// of one rotation chart, one robot cell pair and one obstacle cell pair (at most 64 runs, no
+/// box met twice); each run's box is its cells with the obstacle parameters' ranges over the
+/// run and the points on either side of it, padded by a quarter of the gap between them and
+/// kept apart (TwoContactTuple::v1_span, v2_span), so that it does not meet the diagonal family. The
+/// ordinary 2-contact system is solved there (`so`), and must be solved completely, with one
+/// certified arc from the previous box's end (the trace's first point for the first box) and
+/// both ends proved; the last one ends at the trace's last point (points matched like the
+/// graph's stitches, within 1e-7). The arcs' samples are the chain's points (runs = boxes); the
+/// boxes' other arcs are not used (they are curves the cover left out). `cell` as for
+/// certify_band_trace.
 BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle, const std::vector<ContactPoint>& trace,
-                            const Rational& cell, const CurveSolverOptions& so);
+                            const Rational& cell, const CurveSolverOptions& so, bool obstacle_cells = false);
 
 }  // namespace kc
