@@ -1532,13 +1532,13 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
   st.tuples_pruned = ps.pruned_distance + ps.pruned_angle + ps.pruned_convex;
   if (band_tuples > 0)
     g.notes.push_back(
-        std::to_string(band_tuples) + " piece tuple(s) hold two contacts on one obstacle curve that may merge: their part " +
-        (options.obstacle_cells ? "with the robot contacts in cells at most one apart (|u2 - u1| < 2 h) and the obstacle contacts "
-                                  "in cells at most one apart (|v2 - v1| < 2 g)"
-                                : "with the robot contacts in cells at most one apart (|u2 - u1| < 2 h) and the obstacle contacts "
-                                  "on one piece or adjacent ones") +
-        (options.obstacle_cells ? ", h = g = " + std::to_string(options.diagonal_margin) + " of the curves' domains"
-                                : ", h = " + std::to_string(options.diagonal_margin) + " of the robot's domain") +
+        std::to_string(band_tuples) +
+        " piece tuple(s) hold two contacts on one obstacle curve that may merge: their part with the robot contacts in "
+        "cells at most one apart (|u2 - u1| < 2 h) and the obstacle contacts " +
+        (options.obstacle_cells ? "in cells at most one apart (|v2 - v1| < 2 g), h = g = " + std::to_string(options.diagonal_margin) +
+                                      " of the curves' domains"
+                                : "on one piece or adjacent ones, h = " + std::to_string(options.diagonal_margin) +
+                                      " of the robot's domain") +
         ", is not solved by the certified solver (the diagonal band): the curves that enter it are "
         "followed from their diagonal-margin vertices, but a 2-contact curve that stays inside it is not found "
         "(proofs/rigid_two_contact.md 2; --obstacle-cells or a smaller --diagonal-margin narrow it)");
