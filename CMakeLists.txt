@@ -16,6 +16,7 @@ option(KCONTACT_BUILD_BENCH "Build the benchmarks" ON)
 option(KCONTACT_BUILD_APP "Build the kcontact executable" ON)
 option(KCONTACT_FUZZ "Also build the libFuzzer targets (needs clang; combine with KCONTACT_SANITIZE)" OFF)
 option(KCONTACT_CGAL_TESTS "Build the differential tests against CGAL's algebraic kernel (slow to compile)" ON)
+option(KCONTACT_PCH "Precompile the headers that most files of a target share (CGAL's intervals, Eigen, JSON, GoogleTest)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(KcontactFlags)

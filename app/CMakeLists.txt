@@ -10,6 +10,7 @@ add_library(kcontact::app ALIAS kcontact_app)
 target_include_directories(kcontact_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(kcontact_app PUBLIC kcontact::graph kcontact::bezier kcontact::solver
                       PRIVATE nlohmann_json::nlohmann_json)
+kcontact_precompile(kcontact_app <algorithm> <cmath> <string> <utility> <vector> <nlohmann/json.hpp> <kcontact/app/scene.hpp> <kcontact/graph/rigid_graph.hpp>)
 
 if(KCONTACT_BUILD_APP AND NOT KCONTACT_FUZZ)
   add_executable(kcontact src/main.cpp)

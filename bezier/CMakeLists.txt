@@ -9,3 +9,4 @@ add_library(kcontact_bezier
 add_library(kcontact::bezier ALIAS kcontact_bezier)
 target_include_directories(kcontact_bezier PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(kcontact_bezier PUBLIC kcontact::kernel)
+kcontact_precompile(kcontact_bezier <algorithm> <cmath> <string> <utility> <vector> <kcontact/kernel/scalar.hpp> <kcontact/bezier/bernstein_poly.hpp>)

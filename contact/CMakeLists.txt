@@ -5,3 +5,5 @@ add_library(kcontact_contact src/rigid_two_contact.cpp src/implicit_contact.cpp 
 add_library(kcontact::contact ALIAS kcontact_contact)
 target_include_directories(kcontact_contact PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(kcontact_contact PUBLIC kcontact::solver kcontact::bezier)
+kcontact_precompile(kcontact_contact <algorithm> <cmath> <string> <utility> <vector> <kcontact/bezier/nurbs_curve.hpp> <kcontact/solver/curve_solver.hpp>
+                    <kcontact/contact/rigid_two_contact.hpp> <kcontact/contact/placement.hpp>)

@@ -15,3 +15,4 @@ add_library(kcontact_solver
 add_library(kcontact::solver ALIAS kcontact_solver)
 target_include_directories(kcontact_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(kcontact_solver PUBLIC kcontact::bezier PRIVATE Eigen3::Eigen)
+kcontact_precompile(kcontact_solver <algorithm> <cmath> <string> <utility> <vector> <kcontact/solver/curve_solver.hpp> <kcontact/solver/zero_dim_solver.hpp>)

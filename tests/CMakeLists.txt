@@ -9,8 +9,9 @@ set(KCONTACT_TEST_LABEL "unit" CACHE STRING "CTest label of this configuration's
 set(KCONTACT_TEST_OPT "-O1" CACHE STRING "optimisation flag for the test sources only")
 include(GoogleTest)
 
-function(kcontact_test name)
-  add_executable(${name} ${ARGN})
+# The compile settings every test source shares (kcontact_test_pch must have the same ones to lend
+# its precompiled header).
+function(kcontact_test_settings name)
   target_link_libraries(${name} PRIVATE kcontact::app GTest::gtest GTest::gtest_main rapidcheck rapidcheck_gtest)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   if(KCONTACT_TEST_OPT)
@@ -21,6 +22,27 @@ function(kcontact_test name)
   endif()
   target_compile_definitions(${name} PRIVATE KCONTACT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              KCONTACT_SCENES="${PROJECT_SOURCE_DIR}/scenes")
+endfunction()
+
+# One precompiled header for all the test programs (GoogleTest, rapidcheck and the kcontact
+# headers most tests include): built once here, reused by every kcontact_test target.
+if(KCONTACT_PCH)
+  add_library(kcontact_test_pch OBJECT pch_anchor.cpp)
+  kcontact_test_settings(kcontact_test_pch)
+  target_precompile_headers(kcontact_test_pch PRIVATE <algorithm> <array> <cmath> <numbers> <string> <vector>
+    <gtest/gtest.h> <rapidcheck.h> <rapidcheck/gtest.h> <kcontact/app/scene.hpp> <kcontact/graph/rigid_graph.hpp>)
+endif()
+
+# kcontact_test(NAME [NO_PCH] SOURCE...): a GoogleTest program whose tests ctest discovers.
+# NO_PCH: the program's sources are compiled with other definitions (the CGAL tests), so they
+# cannot use the shared precompiled header.
+function(kcontact_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "NO_PCH" "" "")
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
+  kcontact_test_settings(${name})
+  if(KCONTACT_PCH AND NOT arg_NO_PCH)
+    target_precompile_headers(${name} REUSE_FROM kcontact_test_pch)
+  endif()
   gtest_discover_tests(${name}
     PROPERTIES LABELS "${KCONTACT_TEST_LABEL}"
                ENVIRONMENT "RC_PARAMS=max_success=${KCONTACT_RC_CASES} seed=${KCONTACT_RC_SEED} verbose_progress=0"
@@ -59,13 +81,13 @@ endif()
 kcontact_test(solver_tests solver_test.cpp)
 kcontact_test(curve_solver_tests curve_solver_test.cpp)
 if(KCONTACT_CGAL_TESTS)
-  kcontact_test(solver_cgal_tests solver_cgal_test.cpp)
+  kcontact_test(solver_cgal_tests NO_PCH solver_cgal_test.cpp)
   target_compile_definitions(solver_cgal_tests PRIVATE CGAL_USE_GMP CGAL_USE_MPFR CGAL_USE_MPFI)
   target_link_libraries(solver_cgal_tests PRIVATE MPFI::MPFI)
   # CGAL's algebraic kernel trips GCC 12's middle-end warnings inside its own headers.
   target_compile_options(solver_cgal_tests PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-use-after-free -Wno-maybe-uninitialized>)
   # Curve topology against CGAL's curve analysis (Curve_analysis_2): the same CGAL setup.
-  kcontact_test(curve_cgal_tests curve_cgal_test.cpp)
+  kcontact_test(curve_cgal_tests NO_PCH curve_cgal_test.cpp)
   target_compile_definitions(curve_cgal_tests PRIVATE CGAL_USE_GMP CGAL_USE_MPFR CGAL_USE_MPFI)
   target_link_libraries(curve_cgal_tests PRIVATE MPFI::MPFI)
   target_compile_options(curve_cgal_tests PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-use-after-free -Wno-maybe-uninitialized>)
