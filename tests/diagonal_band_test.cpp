@@ -403,6 +403,38 @@ TEST(DiagonalBand, APegHeldInARobotNotchIsOneCertifiedLoopWithItsRobotContactsIn
   std::size_t band_notes = 0;
   for (const std::string& n : d.notes) band_notes += n.find("is not solved by the certified solver (the diagonal band)") != std::string::npos;
   EXPECT_EQ(band_notes, 1u);
+
+  // A gap edge's chain from its samples thinned to every k-th one (and both ends): the curve
+  // then crosses several faces, or a whole box, between two kept points; points interpolated
+  // between them name those boxes (certify_gap_trace), and the chain is the same arc, through
+  // the same boxes, ending at the same margin vertex.
+  const RigidTwoContactBuilder builder(robot, scene.obstacles);
+  const Rational cell = Rational(options.diagonal_margin) * builder.robot_period();
+  CurveSolverOptions so = options.solver;
+  so.max_boxes = options.band_max_boxes;
+  const GraphEdge* gap_edge = nullptr;
+  for (const GraphEdge& f : d.edges)
+    if (!gap_edge && f.reason.rfind("across a gap of the diagonal cover", 0) == 0) gap_edge = &f;
+  ASSERT_NE(gap_edge, nullptr);
+  std::vector<ContactPoint> full;
+  for (const GraphSample& s : gap_edge->samples)
+    full.push_back({s.contacts[0].u, s.contacts[0].v, s.contacts[1].u, s.contacts[1].v, s.q[2]});
+  const int k = gap_edge->samples.front().contacts[0].obstacle;
+  const BandChain whole = certify_gap_trace(builder, k, full, cell, so);
+  ASSERT_TRUE(whole.why.empty()) << whole.why;
+  const std::size_t strides[] = {full.size() / 8, full.size() / 4};
+  for (const std::size_t stride : strides) {
+    ASSERT_GE(stride, 2u);
+    std::vector<ContactPoint> thin;
+    for (std::size_t i = 0; i + 1 < full.size(); i += stride) thin.push_back(full[i]);
+    thin.push_back(full.back());
+    const BandChain c = certify_gap_trace(builder, k, thin, cell, so);
+    EXPECT_TRUE(c.why.empty()) << "one sample in " << stride << " (" << thin.size() << " points): " << c.why;
+    EXPECT_EQ(c.runs, whole.runs) << "one sample in " << stride;
+    ASSERT_GE(c.points.size(), 2u);
+    for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(c.points.back()[i], whole.points.back()[i], 1e-7) << "one sample in " << stride;
+    EXPECT_NEAR(std::remainder(c.points.back()[4] - whole.points.back()[4], 2 * std::numbers::pi), 0, 1e-7);
+  }
 }
 
 TEST(DiagonalBand, ANearlyFlatContactNextToTheBandFitsTheTupleCapWithTheSmearSplitRule) {

@@ -586,6 +586,18 @@ BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle,
     if (vwrap) y[1] = wrap_to(y[1], vlo, vper), y[3] = wrap_to(y[3], vlo, vper);
     pts.push_back(y);
   }
+  // An end given with its contacts in the other order (a margin vertex keeps its own tuple's) is
+  // the same configuration: it is put in the order of its neighbour, which the boxes' arcs follow.
+  {
+    auto swapped = [](const ContactPoint& y) { return ContactPoint{y[2], y[3], y[0], y[1], y[4]}; };
+    auto apart = [&](const ContactPoint& y, const ContactPoint& z) {
+      double d = std::abs(std::remainder(y[0] - z[0], P)) + std::abs(std::remainder(y[2] - z[2], P));
+      for (const std::size_t i : {std::size_t{1}, std::size_t{3}}) d += std::abs(vwrap ? std::remainder(y[i] - z[i], vper) : y[i] - z[i]);
+      return d;
+    };
+    for (const auto& [end, next] : {std::pair<std::size_t, std::size_t>{0, 1}, {pts.size() - 1, pts.size() - 2}})
+      if (apart(swapped(pts[end]), pts[next]) < apart(pts[end], pts[next])) pts[end] = swapped(pts[end]);
+  }
   // The cover's cells (rigid_two_contact.hpp): the robot's, and the obstacle's (one per piece
   // unless obstacle cells are on, then of the same fraction of its domain as `cell` of the robot's).
   const int on = builder.obstacle_piece_count(obstacle);
@@ -596,6 +608,7 @@ BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle,
       on, [&](int i) -> const RationalBezierPiece& { return builder.obstacle_piece({obstacle, i}); },
       obstacle_cells ? cell / builder.robot_period() * whole : whole);
   const int nr = static_cast<int>(rcells.size()), no = static_cast<int>(ocells.size());
+  std::vector<std::size_t> trace_index;
   // Runs of the points between the ends with one rotation chart and one pair of robot cells and
   // of obstacle cells, each a pair the cover leaves out (the ends lie on the faces where the
   // covered boxes' arcs end).
@@ -607,24 +620,76 @@ BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle,
     Key key;
     std::size_t first, last;
   };
+  auto key_of = [&](const ContactPoint& y) {
+    return Key{theta_to_chart(y[4]).chart, detail::cover_cell_of(rcells, y[0], tol), detail::cover_cell_of(rcells, y[2], tol),
+               detail::cover_cell_of(ocells, y[1], vtol), detail::cover_cell_of(ocells, y[3], vtol)};
+  };
+  auto gap_key = [&](const Key& k) {
+    return k.a >= 0 && k.b >= 0 && k.c >= 0 && k.d >= 0 && detail::cover_gap(k.a, k.b, nr, true) &&
+           detail::cover_gap(k.c, k.d, no, vwrap);
+  };
+  // Between consecutive points whose boxes differ (and between an end and its neighbour), the
+  // curve may pass through a box that no trace point lies in: two faces crossed in one step, or
+  // a short visit. Points interpolated on the straight segment between the two (in unwrapped
+  // parameters; not on the curve) name such boxes, in the order the segment meets them. They
+  // only choose boxes and pad their obstacle ranges: every box's arc is still solved and joined
+  // exactly, so a box guessed wrong refuses the edge, as a missing one did. origin[i]: the trace
+  // point that pts[i] is, or follows.
+  {
+    constexpr int kSteps = 16;
+    std::vector<ContactPoint> dense{pts.front()};
+    std::vector<std::size_t> origin{0};
+    for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+      const ContactPoint& y = pts[i];
+      const ContactPoint& z = pts[i + 1];
+      const bool inner_y = i > 0, inner_z = i + 2 < pts.size();
+      if (!(inner_y && inner_z && key_of(y) == key_of(z))) {
+        const double du1 = std::remainder(z[0] - y[0], P), du2 = std::remainder(z[2] - y[2], P);
+        const double dv1 = vwrap ? std::remainder(z[1] - y[1], vper) : z[1] - y[1];
+        const double dv2 = vwrap ? std::remainder(z[3] - y[3], vper) : z[3] - y[3];
+        const double dt = wrap_angle(z[4] - y[4]);
+        std::optional<Key> prev;
+        if (inner_y) prev = key_of(y);
+        for (int j = 1; j < kSteps; ++j) {
+          const double f = static_cast<double>(j) / kSteps;
+          ContactPoint w{wrap_to(y[0] + f * du1, ulo, P), y[1] + f * dv1, wrap_to(y[2] + f * du2, ulo, P), y[3] + f * dv2,
+                         wrap_angle(y[4] + f * dt)};
+          if (vwrap) w[1] = wrap_to(w[1], vlo, vper), w[3] = wrap_to(w[3], vlo, vper);
+          const Key k = key_of(w);
+          if (!gap_key(k) || (prev && *prev == k) || (inner_z && key_of(z) == k)) continue;
+          dense.push_back(w);
+          origin.push_back(i);
+          prev = k;
+        }
+      }
+      dense.push_back(z);
+      origin.push_back(i + 1);
+    }
+    pts = std::move(dense);
+    trace_index = std::move(origin);
+  }
   std::vector<Run> runs;
   for (std::size_t i = 1; i + 1 < pts.size(); ++i) {
-    const Key k{theta_to_chart(pts[i][4]).chart, detail::cover_cell_of(rcells, pts[i][0], tol),
-                detail::cover_cell_of(rcells, pts[i][2], tol), detail::cover_cell_of(ocells, pts[i][1], vtol),
-                detail::cover_cell_of(ocells, pts[i][3], vtol)};
-    const std::string at = "trace point " + std::to_string(i) + " of " + std::to_string(pts.size());
-    if (k.a < 0 || k.b < 0) return fail(at + " lies on a cell boundary of the diagonal cover");
-    if (k.c < 0 || k.d < 0) return fail(at + " lies on a knot or cell boundary of the obstacle, or outside its domain");
+    const Key k = key_of(pts[i]);
+    const std::string at = "trace point " + std::to_string(trace_index[i]) + " of " + std::to_string(trace.size());
+    if (k.a < 0 || k.b < 0 || k.c < 0 || k.d < 0) {
+      // On a face between cells (as the joints of a chain's arcs are): no box of its own; the
+      // points on either side name the boxes there.
+      auto inside = [&](double v) { return v >= ocells.front().lo.to_double() - vtol && v <= ocells.back().hi.to_double() + vtol; };
+      if (!inside(pts[i][1]) || !inside(pts[i][3])) return fail(at + " lies outside the obstacle's domain");
+      continue;
+    }
     if (!detail::cover_gap(k.a, k.b, nr, true) || !detail::cover_gap(k.c, k.d, no, vwrap))
       return fail(at + " lies in a pair of cells the cover solves, not in its gap");
     if (runs.empty() || !(runs.back().key == k)) runs.push_back({k, i, i});
     else runs.back().last = i;
   }
+  if (runs.empty()) return fail("no point between the trace's ends lies inside a box of the cover's gap");
   for (std::size_t r = 0; r < runs.size(); ++r)
     for (std::size_t q = 0; q < r; ++q)
       if (runs[q].key == runs[r].key)
-        return fail("the trace enters one box of the cover's gap twice (trace points " + std::to_string(runs[q].first) +
-                    " and " + std::to_string(runs[r].first) + ")");
+        return fail("the trace enters one box of the cover's gap twice (trace points " + std::to_string(trace_index[runs[q].first]) +
+                    " and " + std::to_string(trace_index[runs[r].first]) + ")");
   constexpr std::size_t kMaxRuns = 64;
   if (runs.size() > kMaxRuns)
     return fail("the trace passes through " + std::to_string(runs.size()) + " boxes of the cover's gap (at most " +

@@ -69,7 +69,8 @@ BandChain certify_implicit_band_trace(const ImplicitContactBuilder& builder, int
 /// obstacle cells at most one apart, as certify_band_trace's), which the cover leaves out, where
 /// the two contacts stay apart on the obstacle. The points between the ends are cut into runs
 /// of one rotation chart, one robot cell pair and one obstacle cell pair (at most 64 runs, no
-/// box met twice); each run's box is its cells with the obstacle parameters' ranges over the
+/// box met twice), with points interpolated between consecutive points in different boxes to
+/// name the boxes of the gap that the curve may pass between them; each run's box is its cells with the obstacle parameters' ranges over the
 /// run and the points on either side of it, padded by a quarter of the gap between them and
 /// kept apart (TwoContactTuple::v1_span, v2_span), so that it does not meet the diagonal family. The
 /// ordinary 2-contact system is solved there (`so`), and must be solved completely, with one
