@@ -586,14 +586,21 @@ BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle,
     if (vwrap) y[1] = wrap_to(y[1], vlo, vper), y[3] = wrap_to(y[3], vlo, vper);
     pts.push_back(y);
   }
+  // z - y in unwrapped parameters (the short way round each closed curve, and theta's circle).
+  auto step = [&](const ContactPoint& y, const ContactPoint& z) {
+    ContactPoint d;
+    for (std::size_t i = 0; i < 4; ++i)
+      d[i] = i % 2 == 0 ? std::remainder(z[i] - y[i], P) : vwrap ? std::remainder(z[i] - y[i], vper) : z[i] - y[i];
+    d[4] = wrap_angle(z[4] - y[4]);
+    return d;
+  };
   // An end given with its contacts in the other order (a margin vertex keeps its own tuple's) is
   // the same configuration: it is put in the order of its neighbour, which the boxes' arcs follow.
   {
     auto swapped = [](const ContactPoint& y) { return ContactPoint{y[2], y[3], y[0], y[1], y[4]}; };
     auto apart = [&](const ContactPoint& y, const ContactPoint& z) {
-      double d = std::abs(std::remainder(y[0] - z[0], P)) + std::abs(std::remainder(y[2] - z[2], P));
-      for (const std::size_t i : {std::size_t{1}, std::size_t{3}}) d += std::abs(vwrap ? std::remainder(y[i] - z[i], vper) : y[i] - z[i]);
-      return d;
+      const ContactPoint d = step(y, z);
+      return std::abs(d[0]) + std::abs(d[1]) + std::abs(d[2]) + std::abs(d[3]);
     };
     for (const auto& [end, next] : {std::pair<std::size_t, std::size_t>{0, 1}, {pts.size() - 1, pts.size() - 2}})
       if (apart(swapped(pts[end]), pts[next]) < apart(pts[end], pts[next])) pts[end] = swapped(pts[end]);
@@ -642,21 +649,19 @@ BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle,
     for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
       const ContactPoint& y = pts[i];
       const ContactPoint& z = pts[i + 1];
-      const bool inner_y = i > 0, inner_z = i + 2 < pts.size();
-      if (!(inner_y && inner_z && key_of(y) == key_of(z))) {
-        const double du1 = std::remainder(z[0] - y[0], P), du2 = std::remainder(z[2] - y[2], P);
-        const double dv1 = vwrap ? std::remainder(z[1] - y[1], vper) : z[1] - y[1];
-        const double dv2 = vwrap ? std::remainder(z[3] - y[3], vper) : z[3] - y[3];
-        const double dt = wrap_angle(z[4] - y[4]);
-        std::optional<Key> prev;
-        if (inner_y) prev = key_of(y);
+      // The ends lie on faces: they name no box (no key has chart -1).
+      const Key none{-1, -1, -1, -1, -1};
+      const Key ky = i > 0 ? key_of(y) : none, kz = i + 2 < pts.size() ? key_of(z) : none;
+      if (ky == none || !(ky == kz)) {
+        const ContactPoint d = step(y, z);
+        Key prev = ky;
         for (int j = 1; j < kSteps; ++j) {
           const double f = static_cast<double>(j) / kSteps;
-          ContactPoint w{wrap_to(y[0] + f * du1, ulo, P), y[1] + f * dv1, wrap_to(y[2] + f * du2, ulo, P), y[3] + f * dv2,
-                         wrap_angle(y[4] + f * dt)};
+          ContactPoint w{wrap_to(y[0] + f * d[0], ulo, P), y[1] + f * d[1], wrap_to(y[2] + f * d[2], ulo, P), y[3] + f * d[3],
+                         wrap_angle(y[4] + f * d[4])};
           if (vwrap) w[1] = wrap_to(w[1], vlo, vper), w[3] = wrap_to(w[3], vlo, vper);
           const Key k = key_of(w);
-          if (!gap_key(k) || (prev && *prev == k) || (inner_z && key_of(z) == k)) continue;
+          if (!gap_key(k) || prev == k || kz == k) continue;
           dense.push_back(w);
           origin.push_back(i);
           prev = k;
@@ -668,6 +673,7 @@ BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle,
     pts = std::move(dense);
     trace_index = std::move(origin);
   }
+  auto inside = [&](double v) { return v >= ocells.front().lo.to_double() - vtol && v <= ocells.back().hi.to_double() + vtol; };
   std::vector<Run> runs;
   for (std::size_t i = 1; i + 1 < pts.size(); ++i) {
     const Key k = key_of(pts[i]);
@@ -675,12 +681,10 @@ BandChain certify_gap_trace(const RigidTwoContactBuilder& builder, int obstacle,
     if (k.a < 0 || k.b < 0 || k.c < 0 || k.d < 0) {
       // On a face between cells (as the joints of a chain's arcs are): no box of its own; the
       // points on either side name the boxes there.
-      auto inside = [&](double v) { return v >= ocells.front().lo.to_double() - vtol && v <= ocells.back().hi.to_double() + vtol; };
       if (!inside(pts[i][1]) || !inside(pts[i][3])) return fail(at + " lies outside the obstacle's domain");
       continue;
     }
-    if (!detail::cover_gap(k.a, k.b, nr, true) || !detail::cover_gap(k.c, k.d, no, vwrap))
-      return fail(at + " lies in a pair of cells the cover solves, not in its gap");
+    if (!gap_key(k)) return fail(at + " lies in a pair of cells the cover solves, not in its gap");
     if (runs.empty() || !(runs.back().key == k)) runs.push_back({k, i, i});
     else runs.back().last = i;
   }
