@@ -42,6 +42,18 @@ Touch touch(const NurbsCurve& robot, const NurbsCurve& obstacle, const GraphSamp
   return {std::hypot(px - o[0][0], py - o[0][1]), (tx * o[1][1] - ty * o[1][0]) / n, (tx * o[1][0] + ty * o[1][1]) / n};
 }
 
+/// Both contacts of s touch: the placed robot point on the obstacle's within 1e-10, tangents
+/// anti-parallel within 1e-9 (NurbsCurve's own evaluation).
+void expect_touches_twice(const NurbsCurve& robot, const NurbsCurve& obstacle, const GraphSample& s, const std::string& where) {
+  ASSERT_EQ(s.contacts.size(), 2u) << where;
+  for (const GraphContact& c : s.contacts) {
+    const Touch t = touch(robot, obstacle, s, c);
+    EXPECT_LT(t.offset, 1e-10) << where;
+    EXPECT_LT(std::abs(t.sine), 1e-9) << where;
+    EXPECT_LT(t.cosine, 0) << where;
+  }
+}
+
 TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
 #ifdef KCONTACT_SANITIZED
   GTEST_SKIP() << "a 20 s graph build in Release: too slow under the sanitizers";
@@ -100,12 +112,7 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
     for (std::size_t i = 0; i < e.samples.size(); ++i) {
       const GraphSample& s = e.samples[i];
       ASSERT_EQ(s.contacts.size(), 2u);
-      for (const GraphContact& c : s.contacts) {
-        const Touch t = touch(robot, obstacle, s, c);
-        EXPECT_LT(t.offset, 1e-10) << "edge " << e.id << " sample " << i;
-        EXPECT_LT(std::abs(t.sine), 1e-9) << "edge " << e.id << " sample " << i;
-        EXPECT_LT(t.cosine, 0);
-      }
+      expect_touches_twice(robot, obstacle, s, "edge " + std::to_string(e.id) + " sample " + std::to_string(i));
       const double sep = std::abs(std::remainder(s.contacts[1].u - s.contacts[0].u, P));
       EXPECT_LE(sep, last_sep * (1 + 1e-9)) << "the contacts do not approach each other at sample " << i;
       last_sep = sep;
@@ -219,6 +226,76 @@ TEST(DiagonalBand, CurvesEnteringTheBandEndAtOrderFourContacts) {
   EXPECT_EQ(chains, g.stats.band_edges);
 }
 
+TEST(DiagonalBand, TheBandSweepCertifiesTheCurvesThroughTheBandAndFindsOneThatNeverLeavesIt) {
+#ifdef KCONTACT_SANITIZED
+  GTEST_SKIP() << "a 40 s graph build in Release: too slow under the sanitizers";
+#endif
+  // irit3-band with the band sweep (band_sweep.hpp, proofs 2g): the band the cover leaves out is
+  // solved by the band system on each robot cell and its arcs are stitched to the cover's, so no
+  // curve ends at a diagonal-margin vertex: the curves that enter the band run to the order-4
+  // contacts where their contacts merge, proved points on the face u2 - u1 = 0, each one of the
+  // order-4 contacts that the independent search of proofs 5b proves. And the sweep finds a curve
+  // that never leaves the band: it leaves an order-4 contact and stops being free before its
+  // contacts are 2 h apart, so no margin vertex leads to it and the default graph cannot have it
+  // (its band edges end at the two order-4 contacts that margin vertices lead to).
+  const Scene scene = read_scene(std::string(KCONTACT_TEST_DATA) + "/scenes/irit3-band.json");
+  const NurbsCurve robot = robot_curve_at(scene.robot, 0.0);
+  const NurbsCurve& obstacle = scene.obstacles.at(0);
+  RigidGraphOptions options;
+  options.tuple_time_limit_seconds = 0;
+  options.band_sweep = true;
+  const RigidGraph g = build_rigid_graph(robot, scene.obstacles, options);
+  ASSERT_EQ(g.status, "complete");
+  EXPECT_GT(g.stats.sweep_tuples, 0u);
+  EXPECT_GT(g.stats.sweep_boxes, 0u);
+  EXPECT_EQ(g.stats.band_edges, 0u);  // nothing is traced
+  // The robot's seam (knot 15) is clamped, not C^1 in its parametrisation: the band system
+  // cannot straddle it, and the note says that part is not swept.
+  EXPECT_GT(g.stats.sweep_unbuilt, 0u);
+  bool noted = false;
+  for (const auto& n : g.notes) noted = noted || (n.find("solved by the band sweep") != std::string::npos && n.find("not swept") != std::string::npos);
+  EXPECT_TRUE(noted);
+  const double P = (robot.domain_hi() - robot.domain_lo()).to_double();
+  std::vector<const GraphVertex*> merges;
+  for (const GraphVertex& v : g.vertices) {
+    EXPECT_NE(v.kind, GraphVertexKind::DiagonalMargin) << v.reason;
+    EXPECT_NE(v.kind, GraphVertexKind::Unresolved) << v.reason;
+    if (v.kind != GraphVertexKind::CurvatureContact) continue;
+    merges.push_back(&v);
+    EXPECT_NE(v.reason.find("proved boundary point"), std::string::npos) << v.reason;
+    ASSERT_EQ(v.at.contacts.size(), 2u);
+    const GraphContact& c = v.at.contacts[0];
+    EXPECT_NEAR(std::remainder(c.u - v.at.contacts[1].u, P), 0, 1e-9);
+    EXPECT_NEAR(c.v, v.at.contacts[1].v, 1e-9);
+    // kappa_robot + kappa_obstacle = 0 and equal arc-length derivatives, in double.
+    const double kr = robot.curvature(c.u), ko = obstacle.curvature(c.v);
+    EXPECT_NEAR(kr + ko, 0, 1e-8 * (1 + std::abs(kr))) << "vertex " << v.id;
+    EXPECT_NEAR(dkappa_ds(robot, c.u) - dkappa_ds(obstacle, c.v), 0, 1e-7 * (1 + std::abs(dkappa_ds(robot, c.u))));
+  }
+  // Each merge is a certified order-4 contact of the search of proofs 5b (its own solver).
+  const CurvatureContactResult cc = find_curvature_contacts(RigidTwoContactBuilder(robot, scene.obstacles));
+  ASSERT_EQ(cc.status, "complete");
+  for (const GraphVertex* v : merges) {
+    bool found = false;
+    for (const CurvatureContact& c : cc.contacts)
+      found = found || (c.certified && std::abs(std::remainder(c.u - v->at.contacts[0].u, P)) < 1e-7 &&
+                        std::abs(c.v - v->at.contacts[0].v) < 1e-7 && std::abs(std::remainder(c.q.theta - v->at.q[2], 2 * std::numbers::pi)) < 1e-7);
+    EXPECT_TRUE(found) << "vertex " << v->id << " is not a certified order-4 contact";
+  }
+  EXPECT_GE(merges.size(), 3u);
+  std::size_t inside = 0;  // edges whose robot contacts stay within 2 h: wholly inside the band
+  const double h = options.diagonal_margin * P;
+  for (const GraphEdge& e : g.edges) {
+    double widest = 0;
+    for (const GraphSample& s : e.samples) widest = std::max(widest, std::abs(std::remainder(s.contacts[1].u - s.contacts[0].u, P)));
+    inside += widest < 2 * h ? 1 : 0;
+    EXPECT_TRUE(e.topology_certified) << e.reason;
+    EXPECT_NE(e.free_status, "collision") << "edge " << e.id;
+    for (std::size_t i = 0; i < e.samples.size(); ++i)
+      expect_touches_twice(robot, obstacle, e.samples[i], "edge " + std::to_string(e.id) + " sample " + std::to_string(i));
+  }
+  EXPECT_GE(inside, 1u);
+}
 
 TEST(DiagonalBand, CurvesEndWhereTheContactsMergeAtAKnotWhereTheThirdDerivativeJumps) {
 #ifdef KCONTACT_SANITIZED

@@ -129,7 +129,10 @@ std::string graph_stats_to_json(const RigidGraph& g, double seconds_total, long 
                           {"band_edges", s.band_edges},
                           {"band_edges_topology_certified", s.band_edges_certified},
                           {"band_solver_boxes", s.band_boxes},
-                          {"margins_unjoined", s.margins_unjoined}};
+                          {"margins_unjoined", s.margins_unjoined},
+                          {"sweep_tuples", s.sweep_tuples},
+                          {"sweep_unbuilt", s.sweep_unbuilt},
+                          {"sweep_solver_boxes", s.sweep_boxes}};
   out["vertices"] = g.vertices.size();
   std::map<std::string, std::size_t> by_kind;
   for (const GraphVertex& v : g.vertices) ++by_kind[to_string(v.kind)];

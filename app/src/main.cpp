@@ -238,6 +238,11 @@ void configure_graph(CLI::App& cmd, CliArgs& a) {
       "(obstacle cells of the same fraction of the obstacle's domain), as for a notch of the robot holding a small peg; "
       "costlier near the band");
   cmd.add_flag_callback(
+      "--band-sweep", [&g] { g.graph.band_sweep = true; },
+      "parametric robots: also solve the diagonal band the cover leaves out, by the band system in blown-up "
+      "coordinates on each robot cell, so that the curves entering it are certified to the order-4 contacts and a curve "
+      "staying inside it is found (not with --obstacle-cells)");
+  cmd.add_flag_callback(
       "--no-edge-proofs", [&g] { g.graph.certify_edges = false; },
       "skip the proof of the free status along the edges (faster; every edge's free status is then sampled)");
   cmd.add_flag_callback(

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <set>
 #include <numbers>
 #include <numeric>
 #include <optional>
@@ -23,6 +24,7 @@
 #include "kcontact/contact/implicit_contact.hpp"
 #include "kcontact/contact/placement.hpp"
 #include "kcontact/contact/rigid_two_contact.hpp"
+#include "kcontact/graph/band_sweep.hpp"
 #include "diagonal_band.hpp"
 #include "edge_certify.hpp"
 #include "graph_util.hpp"
@@ -664,12 +666,19 @@ struct Model {
   double scale = 1;         ///< coordinate scale of the scene (tolerances)
   std::array<std::string, 5> unknown_names{"u1", "v1", "u2", "v2", "s"};
   std::array<double, 5> whole_domain{1, 1, 1, 1, 4};  ///< per unknown (s: both charts)
+  /// Tuples from this index on are band sweep tuples (band_sweep.hpp): a system that cannot be
+  /// built is noted instead of failing the build, their side-condition points are cell faces
+  /// shared with neighbouring tuples, and a point where the two contacts merge is an order-4
+  /// contact that ends the curve.
+  std::size_t first_sweep = std::numeric_limits<std::size_t>::max();
 };
 
 void check_options(const RigidGraphOptions& options) {
   if (!(options.diagonal_margin > 0 && options.diagonal_margin < 0.5))
     throw DomainError("rigid graph: the diagonal margin must lie in (0, 1/2) (a fraction of the robot's domain)");
   if (!(options.theta_weight >= 0)) throw DomainError("rigid graph: the theta weight must be >= 0");
+  if (options.band_sweep && options.obstacle_cells)
+    throw DomainError("rigid graph: the band sweep solves the default cover's band; it cannot be combined with obstacle cells");
   if (options.certified_checks_per_edge < 0 || options.certified_checks_per_edge > 1000)
     throw DomainError("rigid graph: certified_checks_per_edge must lie in [0, 1000]");
   if (options.free_check_samples < 4 || options.free_check_samples > 4096)
@@ -748,6 +757,7 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
     bool done = false;
     bool empty = false;  ///< proved empty by proved_empty (no curve solve)
     CurveSolveResult r;
+    std::string build_error;  ///< a band sweep tuple whose system could not be built
     double build_s = 0;
     double volume = 0;  ///< of the tuple's box, each side over its unknown's whole domain
     std::string stopped_by;  ///< which cap stopped a Budget solve
@@ -781,11 +791,21 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
         }
         Solved& out = solved[ti];
         const auto tb = Clock::now();
-        const PolySystem<Interval> sys = m.build(ti).cast<Interval>();
+        PolySystem<Interval> sys;
+        try {
+          sys = m.build(ti).cast<Interval>();
+        } catch (const DomainError& e) {
+          if (ti < m.first_sweep) throw;
+          out.build_error = e.what();
+          out.done = true;
+          ++finished;
+          continue;
+        }
         out.build_s = since(tb);
         out.volume = 1;
         for (std::size_t j = 0; j < sys.box.size() && j < m.whole_domain.size(); ++j)
           out.volume *= (sys.box[j].second - sys.box[j].first).to_double() / m.whole_domain[j];
+        if (ti >= m.first_sweep) out.volume = 0;  // band coordinates: not a part of the unknowns' domain
         if (options.quick_exclusion_boxes > 0 && proved_empty(sys, options.quick_exclusion_boxes)) {
           out.done = true;
           out.empty = true;
@@ -844,6 +864,12 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
       continue;
     }
     st.seconds_build += solved[ti].build_s;
+    if (!solved[ti].build_error.empty()) {
+      ++st.sweep_unbuilt;
+      g.notes.push_back("tuple " + m.name(ti) + ": not solved: " + solved[ti].build_error +
+                        "; the curves that enter this part of the band end at diagonal-margin vertices");
+      continue;
+    }
     examined_volume += solved[ti].volume;
     ++st.tuples_solved;
     if (solved[ti].empty) {
@@ -851,6 +877,11 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
       continue;
     }
     const CurveSolveResult& r = solved[ti].r;
+    const bool sweep = ti >= m.first_sweep;
+    if (sweep) {
+      ++st.sweep_tuples;
+      st.sweep_boxes += r.stats.boxes;
+    }
     st.boxes += r.stats.boxes;
     st.work += r.stats.work;
     st.boxes_excluded_region += r.stats.excluded_region;
@@ -892,7 +923,28 @@ RigidGraph assemble(const Model& m, const std::vector<NurbsCurve>& obstacles, co
         for (const auto& b : cv.box) x.push_back(0.5 * (b[0] + b[1]));
       }
       nd.at = m.sample(ti, x);
-      switch (cv.kind) {
+      // A band sweep's side-conditions are the cover's cell faces and the pieces' ends (and the
+      // first contact's anti-parallel condition, which vanishes on the curve only at a zero
+      // tangent): faces shared with the neighbouring tuples.
+      const CurveVertexKind kind = sweep && cv.kind == CurveVertexKind::ConditionBoundary ? CurveVertexKind::DomainBoundary : cv.kind;
+      if (sweep && kind == CurveVertexKind::DomainBoundary && nd.at.contacts.size() == 2 &&
+          nd.at.contacts[0].obstacle == nd.at.contacts[1].obstacle) {
+        // The face where the two contacts merge (u2 - u1 = 0): an order-4 contact.
+        const auto k = static_cast<std::size_t>(nd.at.contacts[0].obstacle);
+        double du = std::abs(nd.at.contacts[0].u - nd.at.contacts[1].u), dv = std::abs(nd.at.contacts[0].v - nd.at.contacts[1].v);
+        du = std::min(du, std::abs(robot_period - du));
+        if (obstacle_closed[k]) dv = std::min(dv, std::abs(obstacle_period[k] - dv));
+        if (du <= 1e-9 * robot_period && dv <= 1e-9 * std::max(1.0, obstacle_period[k])) {
+          nd.kind = GraphVertexKind::CurvatureContact;
+          nd.reason = std::string("the two contacts merge (an order-4 contact: the band system's ") +
+                      (cv.certified ? "proved boundary point" : "unproved point") + " on the face u2 - u1 = 0, " + m.name(ti) +
+                      (cv.certified ? "" : ": " + cv.reason) + "; its placement is sampled)";
+          node_of[vi] = uf.add();
+          nodes.push_back(std::move(nd));
+          continue;
+        }
+      }
+      switch (kind) {
         case CurveVertexKind::DomainBoundary: {
           // Which face: an obstacle end of an open curve is a true end; every other face is shared.
           nd.kind = GraphVertexKind::Unresolved;
@@ -1524,13 +1576,33 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
   std::vector<TwoContactTuple> tuples;
   const Rational obstacle_fraction = options.obstacle_cells ? Rational(options.diagonal_margin) : Rational(0);
   std::size_t band_tuples = 0;  // tuples whose box meets the diagonal family: the cover leaves part out
+  // The band sweep's piece tuples: those the candidate enumeration keeps, in both contact orders.
+  std::set<std::array<int, 7>> band_candidates;
+  auto piece_key = [](const TwoContactTuple& t) {
+    return std::array<int, 7>{t.robot_piece_1, t.obstacle_1.curve, t.obstacle_1.piece, t.robot_piece_2,
+                              t.obstacle_2.curve, t.obstacle_2.piece, t.chart};
+  };
   for (const auto& t : builder.candidate_tuples(&ps)) {
-    band_tuples += builder.touches_diagonal(t) ? 1 : 0;
+    if (builder.touches_diagonal(t)) {
+      ++band_tuples;
+      band_candidates.insert(piece_key(t));
+      TwoContactTuple sw = t;
+      std::swap(sw.robot_piece_1, sw.robot_piece_2);
+      std::swap(sw.obstacle_1, sw.obstacle_2);
+      band_candidates.insert(piece_key(sw));
+    }
     for (auto& s : builder.diagonal_cover(t, cell, obstacle_fraction)) tuples.push_back(std::move(s));
   }
   st.tuples_total = ps.total;
   st.tuples_pruned = ps.pruned_distance + ps.pruned_angle + ps.pruned_convex;
-  if (band_tuples > 0)
+  // The band sweep (band_sweep.hpp): the left-out part of the band on each robot cell.
+  const bool sweeping = options.band_sweep && !options.obstacle_cells && band_tuples > 0;
+  std::vector<SweepTuple> sweep;
+  std::vector<SweepGap> sweep_gaps;
+  if (sweeping)
+    for (auto& t : band_sweep_tuples(builder, cell, &sweep_gaps))
+      if (band_candidates.count(piece_key(t.pieces))) sweep.push_back(std::move(t));
+  if (band_tuples > 0 && !sweeping)
     g.notes.push_back(
         std::to_string(band_tuples) +
         " piece tuple(s) hold two contacts on one obstacle curve that may merge: their part with the robot contacts in "
@@ -1541,13 +1613,14 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
                                       " of the robot's domain") +
         ", is not solved by the certified solver (the diagonal band): the curves that enter it are "
         "followed from their diagonal-margin vertices, but a 2-contact curve that stays inside it is not found "
-        "(proofs/rigid_two_contact.md 2; --obstacle-cells or a smaller --diagonal-margin narrow it)");
+        "(proofs/rigid_two_contact.md 2; --band-sweep solves it, --obstacle-cells or a smaller --diagonal-margin narrow it)");
   if (ps.pruned_convex > 0)
     g.notes.push_back(std::to_string(ps.pruned_convex) +
                       " piece tuple(s) not solved: the robot is strictly convex (exact curvature signs, turning once around) "
                       "and both contacts lie on one straight line or on one obstacle curve bending toward its solid, where it "
                       "cannot touch twice");
   std::vector<std::array<Rational, 2>> s_domain;  // per kept tuple
+  std::vector<std::array<Rational, 2>> sweep_s;   // per kept band sweep tuple
   // Certified rotation pruning: a tuple whose two contacts cannot both be anti-parallel
   // tangencies at a common s (interval range tests per contact, cached per piece pair and chart).
   {
@@ -1555,10 +1628,13 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     // The (robot piece, obstacle piece, chart) keys first, then their ranges on all threads.
     std::map<std::array<int, 4>, std::size_t> index;
     std::vector<std::array<int, 4>> keys;
-    for (const auto& t : tuples)
+    auto add_keys = [&](const TwoContactTuple& t) {
       for (const auto& k : {std::array<int, 4>{t.robot_piece_1, t.obstacle_1.curve, t.obstacle_1.piece, t.chart},
                             std::array<int, 4>{t.robot_piece_2, t.obstacle_2.curve, t.obstacle_2.piece, t.chart}})
         if (index.emplace(k, keys.size()).second) keys.push_back(k);
+    };
+    for (const auto& t : tuples) add_keys(t);
+    for (const auto& t : sweep) add_keys(t.pieces);
     std::vector<std::vector<std::array<Rational, 2>>> range_of(keys.size());
     std::vector<char> range_done(keys.size(), 0);
     run_on_threads(
@@ -1602,6 +1678,16 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
       }
     }
     tuples = std::move(kept);
+    std::vector<SweepTuple> kept_sweep;
+    for (auto& t : sweep) {
+      if (meet(t.pieces)) {
+        sweep_s.push_back(common_hull(t.pieces));
+        kept_sweep.push_back(std::move(t));
+      } else {
+        ++st.tuples_pruned_certified;
+      }
+    }
+    sweep = std::move(kept_sweep);
     // Pair signatures: the chord and both tangents of the two contacts (both charts at once).
     if (options.pair_signatures) {
       const std::vector<char> answer = pair_signature_answers(
@@ -1654,8 +1740,10 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
   const FreeChecker checker(robot, obstacles, options.free_check_samples);
 
   Model m;
-  m.tuples = tuples.size();
+  m.tuples = tuples.size() + sweep.size();
+  m.first_sweep = tuples.size();
   m.build = [&](std::size_t i) {
+    if (i >= m.first_sweep) return build_sweep_system(builder, sweep[i - m.first_sweep], sweep_s[i - m.first_sweep]);
     PolySystem<Rational> sys = builder.build(tuples[i]);
     const auto& sd = s_domain[i];
     if (sd[0] > sys.box[kS].first || sd[1] < sys.box[kS].second) {
@@ -1666,12 +1754,26 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     return sys;
   };
   m.name = [&](std::size_t i) {
+    if (i >= m.first_sweep) {
+      const auto& sd = sweep_s[i - m.first_sweep];
+      return to_string(sweep[i - m.first_sweep]) + " s in [" + format_rational(sd[0]) + ", " + format_rational(sd[1]) + "]";
+    }
     const auto& sd = s_domain[i];
     return to_string(tuples[i]) + (sd[0] > Rational(-1) || sd[1] < Rational(1)
                                        ? " s in [" + format_rational(sd[0]) + ", " + format_rational(sd[1]) + "]"
                                        : std::string());
   };
   m.sample = [&](std::size_t i, const std::vector<double>& x) {
+    if (i >= m.first_sweep) {
+      const SweepTuple& t = sweep[i - m.first_sweep];
+      const std::array<double, 5> y = sweep_contacts(builder, t, x);
+      const std::vector<double> yv(y.begin(), y.end());
+      GraphSample s;
+      const RigidConfiguration q = builder.configuration(t.pieces, yv);
+      s.q = {q.x, q.y, q.theta, options.t_star};
+      s.contacts = {{y[kU1], t.pieces.obstacle_1.curve, y[kV1]}, {y[kU2], t.pieces.obstacle_2.curve, y[kV2]}};
+      return s;
+    }
     const TwoContactTuple& t = tuples[i];
     GraphSample s;
     const RigidConfiguration q = builder.configuration(t, x);
@@ -1781,6 +1883,25 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
     return out;
   };
   RigidGraph out = assemble(m, obstacles, options, t_start, std::move(g));
+  if (sweeping) {
+    std::string note = std::to_string(band_tuples) +
+                       " piece tuple(s) hold two contacts on one obstacle curve that may merge: their part with the robot "
+                       "contacts in cells at most one apart (|u2 - u1| < 2 h, h = " + std::to_string(options.diagonal_margin) +
+                       " of the robot's domain) and the obstacle contacts on one piece or adjacent ones (the diagonal band) is "
+                       "solved by the band sweep: the band system in blown-up coordinates on each robot cell, " +
+                       std::to_string(out.stats.sweep_tuples) + " sweep tuple(s) solved, their arcs stitched to the cover's at "
+                       "the cells' faces and ended at the order-4 contacts where the two contacts merge (proofs/rigid_two_contact.md 2g)";
+    if (out.stats.sweep_unbuilt > 0 || !sweep_gaps.empty()) {
+      note += "; not swept: " + std::to_string(out.stats.sweep_unbuilt) + " sweep tuple(s) whose band system cannot be built (their notes say why)";
+      for (const auto& gap : sweep_gaps) note += ", " + gap.where;
+      note += ": a 2-contact curve that stays inside those parts is not found, and the curves that enter them end at "
+              "diagonal-margin vertices, followed as without the sweep";
+    } else {
+      note += "; with every tuple complete (see the notes for any stopped), every 2-contact curve of the band is found by "
+              "the certified solver";
+    }
+    out.notes.push_back(std::move(note));
+  }
   // Curves that end at the diagonal band: continued to the order-4 contacts they reach.
   const double left = options.time_limit_seconds > 0 ? std::max(1.0, options.time_limit_seconds - since(t_start)) : 0.0;
   detail::join_diagonal_margins(
@@ -1802,6 +1923,7 @@ RigidGraph build_rigid_graph(const NurbsCurve& robot, const std::vector<NurbsCur
 RigidGraph build_rigid_graph(const ImplicitRobotSlice& robot, const std::vector<NurbsCurve>& obstacles,
                              const RigidGraphOptions& options) {
   check_options(options);
+  if (options.band_sweep) throw DomainError("rigid graph: the band sweep is for parametric robots (not yet for implicit ones)");
   const auto t_start = Clock::now();
   RigidGraph g;
   g.implicit_robot = true;

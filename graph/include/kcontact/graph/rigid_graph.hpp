@@ -149,6 +149,15 @@ struct RigidGraphOptions {
   /// ordinary system is ill-conditioned and these boxes are costly (corridor-band: 410,437 boxes
   /// against 151,786, 121 s against 65 s, the same 10 edges).
   bool obstacle_cells = false;
+  /// Parametric robots, default cover (not with obstacle_cells): solve the part of the band the
+  /// cover leaves out as well, by the band system in blown-up coordinates on each robot cell
+  /// (graph/src/band_sweep.hpp; proofs/rigid_two_contact.md 2g). Its certified arcs are stitched
+  /// to the cover's at the cells' faces, so the curves that enter the band are certified through
+  /// it to the order-4 contacts where their contacts merge, and a curve that stays inside the
+  /// band is found; where a part of the band cannot be swept (a knot where a curve is not C^1 in
+  /// its parametrisation) the curves entering it end at diagonal-margin vertices as without it,
+  /// and graph.json's notes say which part.
+  bool band_sweep = false;
   double theta_weight = 1.0;      ///< metric weight of theta in edge lengths
   int free_check_samples = 64;    ///< robot / obstacle polyline samples per Bezier piece
   bool progress = false;          ///< progress line on stderr
@@ -218,6 +227,10 @@ struct RigidGraphStats {
   /// The band systems' solver boxes (band edges' certification): those of the chains the join
   /// uses (a chain certified ahead on another thread and then not used is not counted).
   std::size_t band_boxes = 0;
+  /// The band sweep (RigidGraphOptions::band_sweep): its tuples solved (after pruning), those
+  /// whose band system could not be built (their part of the band is traced as without the
+  /// sweep), and the solver boxes they took (also counted in boxes).
+  std::size_t sweep_tuples = 0, sweep_unbuilt = 0, sweep_boxes = 0;
   double seconds_band = 0;
   double seconds_certify = 0;
   /// The free status along edges (parametric robots, graph/src/edge_certify.hpp): segments
