@@ -130,7 +130,9 @@ TEST(BandSweep, TheTuplesHoldEachPointOfTheLeftOutBandOnceAndNothingTheCoverSolv
   // irit3-band: cells narrower than the robot's pieces (cuts inside a piece); the peg in a notch:
   // cells as wide as the pieces (contacts straddling a knot anywhere in the two pieces).
   check_partition(std::string(KCONTACT_TEST_DATA) + "/scenes/irit3-band.json", 7, 5, 0);
+#ifndef KCONTACT_SANITIZED  // the peg's exact rational band systems take a minute to build there
   check_partition(std::string(KCONTACT_TEST_DATA) + "/scenes/peg-notch.json", 11, 40, 3);
+#endif
 }
 
 TEST(BandSweep, IsRefusedWithObstacleCells) {

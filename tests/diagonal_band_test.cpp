@@ -235,15 +235,17 @@ TEST(DiagonalBand, TheBandSweepCertifiesTheCurvesThroughTheBandAndFindsOneThatNe
   // curve ends at a diagonal-margin vertex: the curves that enter the band run to the order-4
   // contacts where their contacts merge, proved points on the face u2 - u1 = 0, each one of the
   // order-4 contacts that the independent search of proofs 5b proves. And the sweep finds a curve
-  // that never leaves the band: it leaves an order-4 contact and stops being free before its
-  // contacts are 2 h apart, so no margin vertex leads to it and the default graph cannot have it
-  // (its band edges end at the two order-4 contacts that margin vertices lead to).
+  // that stays in the band: it leaves an order-4 contact and stops being free before its
+  // contacts are 2 h apart, and no margin vertex leads to it (the default graph does not have it:
+  // its band edges end at the two order-4 contacts that margin vertices lead to, on robot pieces 1
+  // and 11; this one is on piece 7).
   const Scene scene = read_scene(std::string(KCONTACT_TEST_DATA) + "/scenes/irit3-band.json");
   const NurbsCurve robot = robot_curve_at(scene.robot, 0.0);
   const NurbsCurve& obstacle = scene.obstacles.at(0);
   RigidGraphOptions options;
   options.tuple_time_limit_seconds = 0;
   options.band_sweep = true;
+  options.certify_edges = false;  // the free status is not what this test checks (6 s of edge proofs)
   const RigidGraph g = build_rigid_graph(robot, scene.obstacles, options);
   ASSERT_EQ(g.status, "complete");
   EXPECT_GT(g.stats.sweep_tuples, 0u);

@@ -38,8 +38,9 @@ struct SweepTuple {
   int sign = 0;
 };
 
-/// Where the sweep cannot reach: a robot or obstacle placement it does not express (one piece
-/// across its own seam, two pieces adjacent at both ends), with the reason.
+/// Where the sweep cannot reach: a placement it does not express (the two contacts on either side
+/// of the seam of a robot or a wrapping obstacle of one piece), with the reason. Placements whose
+/// band system cannot be built are found when it is built (build_sweep_system throws).
 struct SweepGap {
   std::string where;
 };
